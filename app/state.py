@@ -1,0 +1,120 @@
+"""The one module that names Streamlit session-state keys.
+
+Pages never write ``st.session_state[...]`` with a literal key: they call the accessors here, so
+the state of a study is in one place. What the user edits is a :class:`core.scenario.Scenario`
+(the *study*); it is saved to the store under a name, and a new browser session (or a page
+reload) reopens the study saved last.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import streamlit as st
+
+# Session keys (one place).
+SCENARIO = "scenario"  # the Scenario being edited
+STUDY = "study_name"  # the name it is saved under in the store
+TEMP_UNIT = "display_temperature_unit"  # "degC" | "degF"
+POWER_UNIT = "display_power_unit"  # "kW" | "kBtuh"
+JOB_IDS = "job_ids"  # {kind: job id} started from this session
+DRAFT = "draft"  # {name: value}: per-page working data not yet in the Scenario
+FLASH = "flash"  # one message shown once on the next run (e.g. after a save)
+BOOTED = "booted"  # the session has tried to reopen the last study
+
+TEMP_UNITS = ("degC", "degF")
+POWER_UNITS = ("kW", "kBtuh")
+
+MAX_UPLOAD_MB = 50
+"""Upload limit [MB]; the same number is in app/.streamlit/config.toml (server.maxUploadSize)."""
+
+
+def db_path() -> str | None:
+    """Path of the store file: ``$MPC_STUDIO_DB`` or the store's own default (``None``)."""
+    return os.environ.get("MPC_STUDIO_DB") or None
+
+
+def init() -> None:
+    """Give every key its default once per session."""
+    ss = st.session_state
+    ss.setdefault(SCENARIO, None)
+    ss.setdefault(STUDY, None)
+    ss.setdefault(TEMP_UNIT, TEMP_UNITS[0])
+    ss.setdefault(POWER_UNIT, POWER_UNITS[0])
+    ss.setdefault(JOB_IDS, {})
+    ss.setdefault(DRAFT, {})
+    ss.setdefault(FLASH, None)
+    ss.setdefault(BOOTED, False)
+
+
+def scenario() -> Any:
+    """The Scenario being edited, or ``None`` before a study is opened."""
+    return st.session_state.get(SCENARIO)
+
+
+def study_name() -> str | None:
+    return st.session_state.get(STUDY)
+
+
+def set_study(scenario_obj: Any, name: str | None) -> None:
+    """Make ``scenario_obj`` the study being edited (saved as ``name``); clears page drafts."""
+    st.session_state[SCENARIO] = scenario_obj
+    st.session_state[STUDY] = name
+    st.session_state[DRAFT] = {}
+
+
+def update_scenario(scenario_obj: Any) -> None:
+    """Replace the edited Scenario without touching drafts (a step stored its result)."""
+    st.session_state[SCENARIO] = scenario_obj
+
+
+def booted() -> bool:
+    return bool(st.session_state.get(BOOTED))
+
+
+def mark_booted() -> None:
+    st.session_state[BOOTED] = True
+
+
+def temp_unit() -> str:
+    return st.session_state.get(TEMP_UNIT, TEMP_UNITS[0])
+
+
+def power_unit() -> str:
+    return st.session_state.get(POWER_UNIT, POWER_UNITS[0])
+
+
+def draft(name: str, default: Any = None) -> Any:
+    """Working data of a page (e.g. a column map being edited) that is not in the Scenario yet."""
+    return st.session_state[DRAFT].get(name, default)
+
+
+def set_draft(name: str, value: Any) -> None:
+    st.session_state[DRAFT][name] = value
+
+
+def drop_draft(name: str) -> None:
+    st.session_state[DRAFT].pop(name, None)
+
+
+def job_id(kind: str) -> str | None:
+    """Id of the last job of ``kind`` started from this session."""
+    return st.session_state[JOB_IDS].get(kind)
+
+
+def set_job_id(kind: str, value: str) -> None:
+    st.session_state[JOB_IDS][kind] = value
+
+
+def flash(message: str | None = None) -> str | None:
+    """Set a one-shot message (with ``message``) or pop it (without)."""
+    if message is not None:
+        st.session_state[FLASH] = message
+        return None
+    return st.session_state.pop(FLASH, None)
+
+
+def widget_key(page: str, name: str) -> str:
+    """Key of a widget: ``<page>.<name>``, so keys of different pages never clash."""
+    return f"{page}.{name}"

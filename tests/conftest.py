@@ -1,0 +1,39 @@
+"""Fixtures shared by the whole suite."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+
+def _shared_data_dir() -> Path:
+    """The real weather files: ``$MPC_STUDIO_SHARED_DATA`` or ``../shared/data`` beside the repo."""
+    env = os.environ.get("MPC_STUDIO_SHARED_DATA")
+    return Path(env) if env else REPO_ROOT.parent / "shared" / "data"
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    return REPO_ROOT
+
+
+@pytest.fixture(scope="session")
+def shared_data() -> Path:
+    path = _shared_data_dir()
+    if not path.is_dir():
+        pytest.fail(f"shared data folder not found at {path}; set MPC_STUDIO_SHARED_DATA")
+    return path
+
+
+@pytest.fixture(scope="session")
+def chicago_epw(shared_data: Path) -> Path:
+    return shared_data / "USA_IL_Chicago-OHare.Intl.AP.725300_TMY3.epw"
+
+
+@pytest.fixture(scope="session")
+def sf_epw(shared_data: Path) -> Path:
+    return shared_data / "USA_CA_San.Francisco.Intl.AP.724940_TMY3.epw"
