@@ -13,10 +13,10 @@ COPY pyproject.toml README.md ./
 COPY core ./core
 COPY app ./app
 COPY sample_data ./sample_data
-RUN pip install --no-cache-dir .
+# Editable, so the code finds sample_data/ beside it.
+RUN pip install --no-cache-dir -e .
 
-ENV MPC_STUDIO_DB=/data/store.duckdb \
-    MPC_STUDIO_CACHE=/data/cache
+ENV MPC_STUDIO_DB=/data/store.duckdb
 VOLUME ["/data"]
 EXPOSE 8501
 HEALTHCHECK CMD python -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8501/_stcore/health')"

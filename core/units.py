@@ -220,12 +220,16 @@ def base_unit(unit_or_quantity: str) -> str:
 def check_quantity(unit: str, quantity: str, *, column: str | None = None) -> None:
     """Raise :class:`UnitError` unless ``unit`` measures ``quantity`` (e.g. ``degF`` is a temperature)."""
     if quantity not in QUANTITIES:
-        raise UnitError(f"unknown quantity '{quantity}'", expected="one of " + ", ".join(QUANTITIES))
+        raise UnitError(
+            f"unknown quantity '{quantity}'", expected="one of " + ", ".join(QUANTITIES)
+        )
     want = QUANTITIES[quantity]
     try:
         got = base_unit(unit)
     except UnitError as exc:
-        raise UnitError(exc.message, column=column, expected=exc.expected, found=exc.found) from None
+        raise UnitError(
+            exc.message, column=column, expected=exc.expected, found=exc.found
+        ) from None
     if got != want:
         raise UnitError(
             f"unit '{unit}' does not measure {quantity.replace('_', ' ')}",

@@ -43,10 +43,12 @@ class Variable:
 
 
 def _v(name, quantity, description, kind, zoned=False, minimum=None, maximum=None) -> Variable:
-    return Variable(name, quantity, QUANTITIES[quantity], description, kind, zoned, None, minimum,
-                    maximum)  # fmt: skip
+    return Variable(
+        name, quantity, QUANTITIES[quantity], description, kind, zoned, None, minimum, maximum
+    )
 
 
+# fmt: off
 _ENTRIES: tuple[Variable, ...] = (
     # Weather (Modelica Buildings names)
     _v("weaTDryBul", "temperature", "Outdoor dry-bulb temperature", "weather", False, 203.15, 343.15),
@@ -59,18 +61,18 @@ _ENTRIES: tuple[Variable, ...] = (
     _v("weaHDirNor", "power_flux", "Direct normal irradiance", "weather", False, 0.0, 1400.0),
     _v("weaHDifHor", "power_flux", "Diffuse horizontal irradiance", "weather", False, 0.0, 800.0),
     _v("weaHHorIR", "power_flux", "Horizontal infrared radiation from the sky", "weather", False, 0.0,
-       700.0),  # fmt: skip
+       700.0),
     _v("weaHExtHor", "power_flux", "Extraterrestrial horizontal irradiance", "weather", False, 0.0, 1500.0),
     _v("weaHExtNor", "power_flux", "Extraterrestrial direct normal irradiance", "weather", False, 0.0,
-       1500.0),  # fmt: skip
+       1500.0),
     _v("weaHGloWes", "power_flux", "Total irradiance on a vertical facade facing west", "weather", False,
-       0.0, 1500.0),  # fmt: skip
+       0.0, 1500.0),
     _v("weaHGloEas", "power_flux", "Total irradiance on a vertical facade facing east", "weather", False,
-       0.0, 1500.0),  # fmt: skip
+       0.0, 1500.0),
     _v("weaHGloSou", "power_flux", "Total irradiance on a vertical facade facing south", "weather", False,
-       0.0, 1500.0),  # fmt: skip
+       0.0, 1500.0),
     _v("weaHGloNor", "power_flux", "Total irradiance on a vertical facade facing north", "weather", False,
-       0.0, 1500.0),  # fmt: skip
+       0.0, 1500.0),
     _v("weaIllGloHor", "illuminance", "Global horizontal illuminance", "weather", False, 0.0, 200000.0),
     _v("weaIllDirNor", "illuminance", "Direct normal illuminance", "weather", False, 0.0, 200000.0),
     _v("weaIllDifHor", "illuminance", "Diffuse horizontal illuminance", "weather", False, 0.0, 200000.0),
@@ -101,13 +103,13 @@ _ENTRIES: tuple[Variable, ...] = (
     _v("TZon", "temperature", "Air temperature of zone {zone}", "zone", True, 223.15, 343.15),
     _v("TMas", "temperature", "Interior mass temperature of zone {zone}", "zone", True, 223.15, 343.15),
     _v("TWal", "temperature", "Exterior wall node temperature of zone {zone}", "zone", True, 203.15,
-       353.15),  # fmt: skip
+       353.15),
     _v("TSla", "temperature", "Floor slab temperature of zone {zone}", "zone", True, 223.15, 343.15),
     _v("RHZon", "ratio", "Relative humidity of zone {zone}", "zone", True, 0.0, 1.0),
     _v("conHea", "ratio", "Heater control signal of zone {zone} (0 off, 1 full)", "control", True, 0.0,
-       1.0),  # fmt: skip
+       1.0),
     _v("conCoo", "ratio", "Cooling control signal of zone {zone} (0 off, 1 full)", "control", True, 0.0,
-       1.0),  # fmt: skip
+       1.0),
     _v("QHea", "power", "Heat delivered to zone {zone}", "control", True, 0.0, None),
     _v("QCoo", "power", "Heat removed from zone {zone}", "control", True, 0.0, None),
     _v("PHea", "power", "Heater electric power of zone {zone}", "system", True, 0.0, None),
@@ -127,6 +129,7 @@ _ENTRIES: tuple[Variable, ...] = (
     _v("TZonMin", "temperature", "Lower comfort bound of zone {zone}", "constraint", True, 223.15, 343.15),
     _v("TZonMax", "temperature", "Upper comfort bound of zone {zone}", "constraint", True, 223.15, 343.15),
 )
+# fmt: on
 
 GLOSSARY: dict[str, Variable] = {v.name: v for v in _ENTRIES}
 """Every known name (per-zone variables under their stem, e.g. ``TZon``)."""
@@ -165,8 +168,17 @@ def lookup(name: str) -> Variable:
         )
     if zone is None:
         return entry
-    return Variable(entry.name + "_" + zone, entry.quantity, entry.unit, entry.description,
-                    entry.kind, True, zone, entry.minimum, entry.maximum)  # fmt: skip
+    return Variable(
+        entry.name + "_" + zone,
+        entry.quantity,
+        entry.unit,
+        entry.description,
+        entry.kind,
+        True,
+        zone,
+        entry.minimum,
+        entry.maximum,
+    )
 
 
 def base_unit_of(name: str) -> str:

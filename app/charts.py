@@ -1,0 +1,189 @@
+"""Plotly figures of core time series: display units on the axes, local time on the time axis.
+
+Core frames are UTC, glossary names, base units. Here (the display boundary) each column is
+converted with :func:`core.units.convert` to the unit the user picked and the index is shown in
+the site's time zone. Nothing is computed beyond that.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import pandas as pd
+import plotly.graph_objects as go
+from plotly.subplots import make_subplots
+
+from core.units import convert
+from core.variables import base_unit_of
+
+# Base unit -> display unit, by the user's two choices (temperature, power).
+_DISPLAY = {
+    "K": lambda t, p: t,
+    "W": lambda t, p: p,
+    "J": lambda t, p: "kWh",
+    "$/J": lambda t, p: "$/kWh",
+    "$/W": lambda t, p: "$/kW",
+    "Pa": lambda t, p: "kPa",
+    "rad": lambda t, p: "deg",
+    "1": lambda t, p: "1",
+    "kg/J": lambda t, p: "kg/kWh",
+}
+
+
+def display_unit(base: str, temp_unit: str = "degC", power_unit: str = "kW") -> str:
+    """Display unit for a base unit given the user's temperature and power choices."""
+    pick = _DISPLAY.get(base)
+    return pick(temp_unit, power_unit) if pick else base
+
+
+def _base(column: str) -> str:
+    try:
+        return base_unit_of(column)
+    except Exception:  # a column outside the glossary (e.g. a KPI) is plotted as is
+        return "1"
+
+
+def to_display(
+    frame: pd.DataFrame, tz: str | None, temp_unit: str = "degC", power_unit: str = "kW"
+) -> tuple[pd.DataFrame, dict[str, str]]:
+    """Copy of ``frame`` in display units with a local-time index; also ``{column: unit}``."""
+    out = pd.DataFrame(index=frame.index)
+    units: dict[str, str] = {}
+    for col in frame.columns:
+        base = _base(col)
+        unit = display_unit(base, temp_unit, power_unit)
+        values = pd.to_numeric(frame[col], errors="coerce")
+        out[col] = convert(values, base, unit) if unit != base else values
+        units[col] = unit
+    if isinstance(out.index, pd.DatetimeIndex) and tz:
+        idx = out.index if out.index.tz is not None else out.index.tz_localize("UTC")
+        out.index = idx.tz_convert(tz)
+    return out, units
+
+
+def timeseries(
+    frame: pd.DataFrame,
+    columns: Iterable[str] | None = None,
+    *,
+    tz: str | None = None,
+    temp_unit: str = "degC",
+    power_unit: str = "kW",
+    title: str = "",
+    band: Sequence[tuple[str, str]] = (),
+    step_columns: Iterable[str] = (),
+    height_per_row: int = 220,
+) -> go.Figure:
+    """One subplot row per display unit, shared local-time x axis.
+
+    Parameters
+    ----------
+    frame
+        UTC-indexed frame in base units with glossary column names.
+    columns
+        Columns to plot (default all numeric columns).
+    tz
+        IANA time zone of the site for the time axis (UTC if ``None``).
+    band
+        Pairs ``(lower, upper)`` of columns drawn as a shaded band (e.g. the comfort band).
+    step_columns
+        Columns drawn as steps (controls, prices: values held over each interval).
+    """
+    columns = list(columns) if columns is not None else list(frame.columns)
+    band_cols = {c for pair in band for c in pair}
+    wanted = [c for c in dict.fromkeys([*columns, *band_cols]) if c in frame.columns]
+    shown, units = to_display(frame[wanted], tz, temp_unit, power_unit)
+    rows = list(dict.fromkeys(units[c] for c in wanted))
+    fig = make_subplots(
+        rows=max(len(rows), 1), cols=1, shared_xaxes=True, vertical_spacing=0.06
+    )
+    steps = set(step_columns)
+    for lo, hi in band:
+        if lo not in shown or hi not in shown:
+            continue
+        r = rows.index(units[lo]) + 1
+        fig.add_trace(
+            go.Scatter(x=shown.index, y=shown[hi], name=hi, line={"width": 0}, showlegend=False,
+                       line_shape="hv", hoverinfo="skip"),
+            row=r, col=1,
+        )  # fmt: skip
+        fig.add_trace(
+            go.Scatter(x=shown.index, y=shown[lo], name=f"comfort band ({lo}..{hi})",
+                       fill="tonexty", fillcolor="rgba(46, 160, 67, 0.18)", line={"width": 0},
+                       line_shape="hv"),
+            row=r, col=1,
+        )  # fmt: skip
+    for col in columns:
+        if col not in shown or col in band_cols:
+            continue
+        r = rows.index(units[col]) + 1
+        fig.add_trace(
+            go.Scatter(
+                x=shown.index,
+                y=shown[col],
+                name=f"{col} [{units[col]}]",
+                mode="lines",
+                line_shape="hv" if col in steps else "linear",
+            ),
+            row=r,
+            col=1,
+        )
+    for i, unit in enumerate(rows, start=1):
+        fig.update_yaxes(title_text=f"[{unit}]", row=i, col=1)
+    fig.update_xaxes(title_text=f"local time ({tz or 'UTC'})", row=max(len(rows), 1), col=1)
+    fig.update_layout(
+        title=title or None,
+        height=max(height_per_row * max(len(rows), 1), 260),
+        margin={"l": 60, "r": 20, "t": 40 if title else 20, "b": 40},
+        legend={"orientation": "h", "y": -0.15 if len(rows) < 3 else -0.08},
+        hovermode="x unified",
+    )
+    return fig
+
+
+def measured_vs_predicted(
+    measured: pd.Series,
+    predicted: pd.Series,
+    *,
+    tz: str | None,
+    temp_unit: str = "degC",
+    power_unit: str = "kW",
+    title: str = "",
+) -> go.Figure:
+    """Measured and predicted series of one output on one axis."""
+    frame = pd.DataFrame({"measured": measured, "predicted": predicted})
+    base = _base(str(measured.name))
+    unit = display_unit(base, temp_unit, power_unit)
+    shown = frame.apply(lambda s: convert(s, base, unit) if unit != base else s)
+    if tz and isinstance(shown.index, pd.DatetimeIndex):
+        shown.index = shown.index.tz_convert(tz)
+    fig = go.Figure()
+    fig.add_trace(go.Scatter(x=shown.index, y=shown["measured"], name="measured", mode="lines"))
+    fig.add_trace(
+        go.Scatter(
+            x=shown.index, y=shown["predicted"], name="predicted", line={"dash": "dash"}
+        )
+    )
+    fig.update_layout(
+        title=title or None,
+        height=280,
+        margin={"l": 60, "r": 20, "t": 40 if title else 20, "b": 40},
+        yaxis_title=f"{measured.name} [{unit}]",
+        xaxis_title=f"local time ({tz or 'UTC'})",
+        legend={"orientation": "h"},
+    )
+    return fig
+
+
+def bars(values: pd.DataFrame, unit: str, title: str = "") -> go.Figure:
+    """Grouped bars: one group per row (e.g. KPI), one bar per column (e.g. run)."""
+    fig = go.Figure()
+    for col in values.columns:
+        fig.add_trace(go.Bar(x=list(values.index), y=values[col], name=str(col)))
+    fig.update_layout(
+        barmode="group",
+        title=title or None,
+        yaxis_title=f"[{unit}]",
+        height=300,
+        margin={"l": 60, "r": 20, "t": 40 if title else 20, "b": 40},
+    )
+    return fig

@@ -1,0 +1,358 @@
+"""The RC model type shared by estimation, optimisation and the closed loop; and ``simulate``.
+
+Conventions (see also :mod:`core.models.network`)
+-------------------------------------------------
+- ``x``: node temperatures [K] in ``.states`` order; ``u``: controls in ``.controls`` order
+  (``conHea_<z>`` 0..1 [1] or ``QHea_<z>`` [W]); ``d``: disturbances in ``.disturbances`` order
+  (glossary names, base units); ``p``: every parameter of the table in table order (base units).
+- ``.f(x, u, d, p) -> xdot`` [K/s]; ``.h(x, u, d, p) -> y`` in ``.outputs`` order: zone air
+  temperatures ``TZon_<z>`` [K], electric powers ``PHea_<z>`` [W], then ``PTot`` [W].
+- The model is linear in (x, u, d) for fixed p: ``xdot = A x + B u + E d``, ``y = C x + D u + F d``.
+- Time series follow zero-order hold: the value of u and d at ``t_k`` holds over ``[t_k, t_k+1)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+import pandas as pd
+from scipy.linalg import expm
+
+from core.errors import DataError, ModelError
+from core.models.network import Network, build_symbolic
+
+PARAMETER_COLUMNS = ("Free", "Value", "Minimum", "Maximum", "Covariance", "Unit")
+
+
+def parameter_table(rows: list[tuple]) -> pd.DataFrame:
+    """A parameter table from rows ``(Name, Free, Value, Minimum, Maximum, Unit)``.
+
+    The table is MPCPy's format (``Name,Free,Value,Minimum,Maximum,Covariance,Unit``), indexed by
+    ``Name``, values in base units; ``Covariance`` starts as NaN (filled by estimation).
+    """
+    frame = pd.DataFrame(
+        [
+            {
+                "Name": r[0],
+                "Free": bool(r[1]),
+                "Value": float(r[2]),
+                "Minimum": float(r[3]),
+                "Maximum": float(r[4]),
+                "Covariance": np.nan,
+                "Unit": str(r[5]),
+            }
+            for r in rows
+        ]
+    )
+    return frame.set_index("Name")
+
+
+def _check_table(table: pd.DataFrame) -> pd.DataFrame:
+    missing = [c for c in PARAMETER_COLUMNS if c not in table.columns]
+    if missing:
+        raise ModelError(
+            f"parameter table lacks columns {missing}; expected {list(PARAMETER_COLUMNS)}"
+        )
+    table = table.loc[:, list(PARAMETER_COLUMNS)].copy()
+    table.index.name = "Name"
+    if table.index.has_duplicates:
+        dup = table.index[table.index.duplicated()].tolist()
+        raise ModelError(f"parameter table has duplicate names {dup}")
+    table["Free"] = table["Free"].astype(bool)
+    for c in ("Value", "Minimum", "Maximum", "Covariance"):
+        table[c] = table[c].astype(float)
+    bad = table.index[~np.isfinite(table["Value"])].tolist()
+    if bad:
+        raise ModelError(f"parameters {bad} have no finite value")
+    free = table[table["Free"]]
+    out = free.index[(free["Value"] < free["Minimum"]) | (free["Value"] > free["Maximum"])]
+    if len(out):
+        name = out[0]
+        raise ModelError(
+            f"parameter '{name}' = {table.at[name, 'Value']:g} lies outside its bounds "
+            f"[{table.at[name, 'Minimum']:g}, {table.at[name, 'Maximum']:g}]"
+        )
+    return table
+
+
+@dataclass(frozen=True, eq=False)
+class RCModel:
+    """A linear RC model as casadi functions, with its parameter table.
+
+    network: the declarative network; parameters: the table (indexed by ``Name``, columns
+    ``Free Value Minimum Maximum Covariance Unit``, base units); descriptions: parameter name ->
+    plain-language description; template: name of the template that made it (or ``""``).
+    """
+
+    network: Network
+    parameters: pd.DataFrame
+    descriptions: Mapping[str, str] = field(default_factory=dict)
+    template: str = ""
+    _sym: dict = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        table = _check_table(self.parameters)
+        object.__setattr__(self, "parameters", table)
+        sym = build_symbolic(self.network, tuple(table.index))
+        object.__setattr__(self, "_sym", sym)
+        args = [sym["x"], sym["u"], sym["d"], sym["p"]]
+        names = ["x", "u", "d", "p"]
+        object.__setattr__(self, "f", ca.Function("f", args, [sym["xdot"]], names, ["xdot"]))
+        object.__setattr__(self, "h", ca.Function("h", args, [sym["y"]], names, ["y"]))
+
+    # names -------------------------------------------------------------------------------------
+    @property
+    def states(self) -> tuple[str, ...]:
+        return self._sym["states"]
+
+    @property
+    def controls(self) -> tuple[str, ...]:
+        return self._sym["controls"]
+
+    @property
+    def disturbances(self) -> tuple[str, ...]:
+        return self._sym["disturbances"]
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        return self._sym["outputs"]
+
+    @property
+    def power_outputs(self) -> tuple[str, ...]:
+        """Names of the electric power outputs [W] (``PHea_<z>`` ..., ``PTot``)."""
+        return self._sym["power_outputs"]
+
+    @property
+    def zones(self) -> tuple[str, ...]:
+        return tuple(s.removeprefix("TZon_") for s in self.states if s.startswith("TZon_"))
+
+    @property
+    def control_bounds(self) -> dict[str, tuple[float, float]]:
+        """``{control: (lo, hi)}`` in base units."""
+        return dict(self.network.controls)
+
+    @property
+    def p(self) -> np.ndarray:
+        """Parameter values in table order [base units]."""
+        return self.parameters["Value"].to_numpy(dtype=float)
+
+    @property
+    def free_parameters(self) -> tuple[str, ...]:
+        return tuple(self.parameters.index[self.parameters["Free"]])
+
+    # derived models ----------------------------------------------------------------------------
+    def with_parameters(self, values: Mapping[str, float]) -> RCModel:
+        """A copy with some parameter values replaced ``{name: value}`` [base units]."""
+        table = self.parameters.copy()
+        unknown = [k for k in values if k not in table.index]
+        if unknown:
+            raise ModelError(f"unknown parameters {unknown}; the model has {list(table.index)}")
+        for k, v in values.items():
+            table.at[k, "Value"] = float(v)
+        return dataclasses.replace(self, parameters=table)
+
+    def with_table(self, table: pd.DataFrame) -> RCModel:
+        """A copy with a whole new parameter table (same names)."""
+        missing = [k for k in self.parameters.index if k not in table.index]
+        if missing:
+            raise ModelError(f"parameter table lacks {missing}")
+        return dataclasses.replace(self, parameters=table.loc[self.parameters.index])
+
+    def _p(self, p) -> np.ndarray:
+        if p is None:
+            return self.p
+        if isinstance(p, Mapping):
+            return self.with_parameters(p).p
+        arr = np.asarray(p, dtype=float).ravel()
+        if arr.size != len(self.parameters):
+            raise ModelError(f"expected {len(self.parameters)} parameter values, got {arr.size}")
+        return arr
+
+    def linear(self, p=None) -> tuple[np.ndarray, ...]:
+        """``(A, B, E, C, D, F)`` with ``xdot = A x + B u + E d`` [K/s], ``y = C x + D u + F d``."""
+        pv = self._p(p)
+        s = self._sym
+        jac = ca.Function(
+            "lin",
+            [s["p"]],
+            [ca.jacobian(s["xdot"], v) for v in (s["x"], s["u"], s["d"])]
+            + [ca.jacobian(s["y"], v) for v in (s["x"], s["u"], s["d"])],
+        )
+        out = jac(pv)
+        return tuple(np.array(ca.DM(m).full(), dtype=float) for m in out)
+
+    def discretize(self, dt: float, p=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Exact zero-order-hold discretisation over ``dt`` [s]: ``x+ = Ad x + Bd u + Ed d``."""
+        A, B, E, *_ = self.linear(p)
+        return _zoh(A, np.hstack([B, E]), float(dt), B.shape[1])
+
+    def step_function(self, dt: float, n_sub: int = 4) -> ca.Function:
+        """RK4 with ``n_sub`` sub-steps over ``dt`` [s]: ``F(x, u, d, p) -> x_next`` (SX-based).
+
+        The local error per sub-step is O(h^5) with ``h = dt / n_sub``; for the slowest-to-fastest
+        time constant ``tau_min`` of the model it is below ``(h / tau_min)^5 / 120`` relative, and
+        the method is stable for ``h < 2.78 tau_min``. Use :func:`rk4_substeps` to choose ``n_sub``.
+        """
+        s = self._sym
+        x, u, d, p = s["x"], s["u"], s["d"], s["p"]
+        h = float(dt) / int(n_sub)
+        xk = x
+        for _ in range(int(n_sub)):
+            k1 = self.f(xk, u, d, p)
+            k2 = self.f(xk + h / 2 * k1, u, d, p)
+            k3 = self.f(xk + h / 2 * k2, u, d, p)
+            k4 = self.f(xk + h * k3, u, d, p)
+            xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return ca.Function("F", [x, u, d, p], [xk], ["x", "u", "d", "p"], ["x_next"])
+
+    def time_constants(self, p=None) -> np.ndarray:
+        """Time constants ``-1/Re(eig(A))`` [s], ascending."""
+        A = self.linear(p)[0]
+        ev = np.linalg.eigvals(A).real
+        with np.errstate(divide="ignore"):
+            return np.sort(-1.0 / ev)
+
+    def describe(self) -> pd.DataFrame:
+        """The parameter table with a ``Description`` column (for the wizard)."""
+        out = self.parameters.copy()
+        out["Description"] = [self.descriptions.get(n, "") for n in out.index]
+        return out
+
+
+def rk4_substeps(model: RCModel, dt: float, p=None, accuracy: float = 0.2) -> int:
+    """Number of RK4 sub-steps so that ``h = dt/n <= accuracy * tau_min`` (relative error per
+    sub-step below ``accuracy^5/120``, 2.7e-6 for the default 0.2)."""
+    tau = model.time_constants(p)
+    tau = tau[np.isfinite(tau) & (tau > 0)]
+    if tau.size == 0:
+        return 1
+    return max(1, int(np.ceil(float(dt) / (accuracy * tau[0]))))
+
+
+def _zoh(A: np.ndarray, BE: np.ndarray, dt: float, nu: int):
+    n, m = A.shape[0], BE.shape[1]
+    M = np.zeros((n + m, n + m))
+    M[:n, :n] = A * dt
+    M[:n, n:] = BE * dt
+    eM = expm(M)
+    Ad = eM[:n, :n]
+    G = eM[:n, n:]
+    return Ad, G[:, :nu], G[:, nu:]
+
+
+# data helpers ----------------------------------------------------------------------------------
+def _columns(frame: pd.DataFrame | None, names: tuple[str, ...], what: str) -> np.ndarray:
+    if not names:
+        return np.zeros((0 if frame is None else len(frame), 0))
+    if frame is None:
+        raise DataError(f"no {what} given", expected=f"columns {list(names)}", found="None")
+    missing = [n for n in names if n not in frame.columns]
+    if missing:
+        raise DataError(
+            f"{what} lack the columns the model needs",
+            column=missing[0],
+            expected=f"columns {list(names)}",
+            found=f"columns {list(frame.columns)}",
+        )
+    values = frame.loc[:, list(names)].to_numpy(dtype=float)
+    bad = ~np.isfinite(values)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise DataError(
+            f"{what} have a missing or non-finite value at {frame.index[row]}",
+            column=names[col],
+            expected="a finite number",
+            found=str(values[row, col]),
+        )
+    return values
+
+
+def signals(model: RCModel, exogenous: pd.DataFrame, controls: pd.DataFrame | None = None):
+    """``(U, D)`` arrays on ``exogenous.index``: controls from ``controls`` (reindexed with a
+    zero-order hold) or, if None, from ``exogenous``; disturbances from ``exogenous``."""
+    index = exogenous.index
+    if controls is None:
+        cframe = exogenous
+    else:
+        cframe = controls.reindex(index, method="ffill") if not controls.index.equals(index) else controls
+    U = _columns(cframe, model.controls, "controls")
+    D = _columns(exogenous, model.disturbances, "exogenous data")
+    return U, D
+
+
+def initial_state(model: RCModel, x0) -> np.ndarray:
+    """``x0`` as an array: a mapping ``{state: K}``, a sequence in state order, or one float."""
+    n = len(model.states)
+    if isinstance(x0, Mapping):
+        missing = [s for s in model.states if s not in x0]
+        if missing:
+            raise ModelError(f"initial state lacks {missing}; the model's states are {model.states}")
+        return np.array([float(x0[s]) for s in model.states])
+    arr = np.asarray(x0, dtype=float).ravel()
+    if arr.size == 1:
+        return np.full(n, float(arr[0]))
+    if arr.size != n:
+        raise ModelError(f"initial state has {arr.size} values; expected {n} ({model.states})")
+    return arr
+
+
+def _step_seconds(index: pd.DatetimeIndex) -> np.ndarray:
+    if not isinstance(index, pd.DatetimeIndex):
+        raise DataError(
+            "time series must have a DatetimeIndex",
+            expected="DatetimeIndex",
+            found=type(index).__name__,
+        )
+    if not index.is_monotonic_increasing or index.has_duplicates:
+        raise DataError("time index must be strictly increasing", found="unsorted or duplicates")
+    return np.diff(index.asi8) / 1e9 if len(index) > 1 else np.zeros(0)
+
+
+def simulate_arrays(model: RCModel, dts: np.ndarray, U, D, x0, p=None):
+    """Exact-ZOH simulation over steps ``dts`` [s]: states ``X`` (N+1, nx) and outputs ``Y``."""
+    pv = model._p(p)
+    A, B, E, C, Dm, F = model.linear(pv)
+    nx = A.shape[0]
+    X = np.empty((len(dts) + 1, nx))
+    X[0] = x0
+    cache: dict[float, tuple] = {}
+    BE = np.hstack([B, E])
+    for k, dt in enumerate(dts):
+        key = round(float(dt), 6)
+        if key not in cache:
+            cache[key] = _zoh(A, BE, float(dt), B.shape[1])
+        Ad, Bd, Ed = cache[key]
+        X[k + 1] = Ad @ X[k] + Bd @ U[k] + Ed @ D[k]
+    Y = X @ C.T + U @ Dm.T + D @ F.T
+    return X, Y
+
+
+def simulate(
+    model: RCModel,
+    exogenous: pd.DataFrame,
+    controls: pd.DataFrame | None,
+    x0,
+    p=None,
+) -> pd.DataFrame:
+    """Simulate ``model`` on the index of ``exogenous`` (exact zero-order-hold discretisation).
+
+    exogenous: disturbances (glossary names, base units) on a UTC DatetimeIndex; controls: the
+    control signals (reindexed onto that index with a zero-order hold), or None to take them from
+    ``exogenous``; x0: initial state at the first time [K] (mapping, array or one float);
+    p: parameter values (None: the table's, a mapping, or an array in table order).
+    Returns a DataFrame with the states then the outputs at each time of the index (the outputs
+    at ``t_k`` use ``x(t_k)`` and the inputs held from ``t_k``). Exact for piecewise constant
+    inputs: no discretisation error beyond floating point.
+    """
+    dts = _step_seconds(exogenous.index)
+    U, D = signals(model, exogenous, controls)
+    X, Y = simulate_arrays(model, dts, U, D, initial_state(model, x0), p)
+    out = pd.DataFrame(X, index=exogenous.index, columns=list(model.states))
+    for i, name in enumerate(model.outputs):
+        if name not in out.columns:
+            out[name] = Y[:, i]
+    return out
