@@ -91,7 +91,8 @@ def _on_index(values, index: pd.DatetimeIndex, name: str) -> np.ndarray:
 
 
 def electric_power(frame: pd.DataFrame) -> pd.Series:
-    """Total electric power [W]: ``PTot`` if recorded, else the sum of the ``PHea_<z>`` columns."""
+    """Total electric power [W]: ``PTot`` if recorded, else the sum of the ``PHea_<z>`` columns
+    (NaN where a sample has no power)."""
     if "PTot" in frame.columns:
         return frame["PTot"].astype(float)
     cols = [c for c in frame.columns if c.startswith("PHea_")]
@@ -101,7 +102,7 @@ def electric_power(frame: pd.DataFrame) -> pd.Series:
             expected="a column PTot or PHea_<zone>",
             found=f"columns {list(frame.columns)}",
         )
-    return frame[cols].astype(float).sum(axis=1)
+    return frame[cols].astype(float).sum(axis=1, min_count=len(cols))
 
 
 def thermal_discomfort(
@@ -115,7 +116,6 @@ def thermal_discomfort(
     _check_frame(frame)
     if zones is None:
         zones = [m.group(1) for c in frame.columns if (m := _ZONE_TEMP.match(c))]
-    t = _seconds(frame.index)
     out = {}
     for z in zones:
         col = f"TZon_{z}"
@@ -123,15 +123,16 @@ def thermal_discomfort(
             raise DataError(
                 f"no temperature for zone '{z}'", column=col, expected=col, found="no such column"
             )
-        T = frame[col].to_numpy(dtype=float)
+        temp = frame[col].dropna()
+        T = temp.to_numpy(dtype=float)
         dev = np.zeros_like(T)
         if f"TZonMin_{z}" in comfort_band.columns:
-            lo = _on_index(comfort_band[f"TZonMin_{z}"], frame.index, f"TZonMin_{z}")
+            lo = _on_index(comfort_band[f"TZonMin_{z}"], temp.index, f"TZonMin_{z}")
             dev += np.clip(lo - T, 0.0, None)
         if f"TZonMax_{z}" in comfort_band.columns:
-            hi = _on_index(comfort_band[f"TZonMax_{z}"], frame.index, f"TZonMax_{z}")
+            hi = _on_index(comfort_band[f"TZonMax_{z}"], temp.index, f"TZonMax_{z}")
             dev += np.clip(T - hi, 0.0, None)
-        out[z] = float(np.trapezoid(dev, t) / 3600.0)
+        out[z] = float(np.trapezoid(dev, _seconds(temp.index)) / 3600.0)
     return out
 
 
@@ -163,21 +164,23 @@ def kpis(
     _check_frame(frame)
     if not area > 0:
         raise DataError("floor area must be positive", expected="area > 0 [m2]", found=str(area))
-    t = _seconds(frame.index)
     out: dict[str, float | None] = dict.fromkeys(KPI_UNITS)
     zones = [m.group(1) for c in frame.columns if (m := _ZONE_TEMP.match(c))]
     if comfort_band is not None and zones:
         per_zone = thermal_discomfort(frame, comfort_band, zones)
         out["tdis_tot"] = sum(per_zone.values()) / len(zones)
-    power = electric_power(frame).to_numpy(dtype=float)
+    power_series = electric_power(frame).dropna()  # samples where power was recorded
+    index = power_series.index
+    t = _seconds(index)
+    power = power_series.to_numpy(dtype=float)
     out["ener_tot"] = float(np.trapezoid(power, t) / _J_PER_KWH / area)
     if prices is not None:
-        price = _on_index(prices, frame.index, "price")
+        price = _on_index(prices, index, "price")
         out["cost_tot"] = float(np.trapezoid(price * power, t) / area)
     if emission_factor is not None:
-        factor = _on_index(emission_factor, frame.index, "emiFac")
+        factor = _on_index(emission_factor, index, "emiFac")
         out["emis_tot"] = float(np.trapezoid(factor * power, t) / area)
-    out["pele_tot"] = peak_15min(pd.Series(power, index=frame.index)) / 1000.0 / area
+    out["pele_tot"] = peak_15min(power_series) / 1000.0 / area
     if control_times is None and "timCon" in frame.columns:
         control_times = frame["timCon"].dropna().to_numpy(dtype=float)
     if control_times is not None and step:

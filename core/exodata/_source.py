@@ -7,6 +7,7 @@ for error messages. Encodings tried in order: UTF-8 (a byte-order mark is remove
 
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 from pathlib import Path
@@ -37,10 +38,8 @@ def read_bytes(path_or_buffer: PathOrBuffer) -> tuple[bytes | str, str]:
         return path.read_bytes(), name
     if hasattr(path_or_buffer, "read"):
         if hasattr(path_or_buffer, "seek"):
-            try:
+            with contextlib.suppress(OSError, io.UnsupportedOperation):
                 path_or_buffer.seek(0)
-            except (OSError, io.UnsupportedOperation):
-                pass
         return path_or_buffer.read(), name
     raise DataError(
         "cannot read this input",

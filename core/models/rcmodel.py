@@ -278,7 +278,11 @@ def signals(model: RCModel, exogenous: pd.DataFrame, controls: pd.DataFrame | No
     if controls is None:
         cframe = exogenous
     else:
-        cframe = controls.reindex(index, method="ffill") if not controls.index.equals(index) else controls
+        cframe = (
+            controls.reindex(index, method="ffill")
+            if not controls.index.equals(index)
+            else controls
+        )
     U = _columns(cframe, model.controls, "controls")
     D = _columns(exogenous, model.disturbances, "exogenous data")
     return U, D
@@ -290,7 +294,9 @@ def initial_state(model: RCModel, x0) -> np.ndarray:
     if isinstance(x0, Mapping):
         missing = [s for s in model.states if s not in x0]
         if missing:
-            raise ModelError(f"initial state lacks {missing}; the model's states are {model.states}")
+            raise ModelError(
+                f"initial state lacks {missing}; the model's states are {model.states}"
+            )
         return np.array([float(x0[s]) for s in model.states])
     arr = np.asarray(x0, dtype=float).ravel()
     if arr.size == 1:
@@ -309,11 +315,12 @@ def _step_seconds(index: pd.DatetimeIndex) -> np.ndarray:
         )
     if not index.is_monotonic_increasing or index.has_duplicates:
         raise DataError("time index must be strictly increasing", found="unsorted or duplicates")
-    return np.diff(index.asi8) / 1e9 if len(index) > 1 else np.zeros(0)
+    return np.asarray((index[1:] - index[:-1]).total_seconds(), dtype=float)
 
 
 def simulate_arrays(model: RCModel, dts: np.ndarray, U, D, x0, p=None):
-    """Exact-ZOH simulation over steps ``dts`` [s]: states ``X`` (N+1, nx) and outputs ``Y``."""
+    """Exact-ZOH simulation over steps ``dts`` [s] (N of them) with inputs ``U``, ``D`` at the
+    N+1 times: states ``X`` (N+1, nx) and outputs ``Y`` (N+1, ny)."""
     pv = model._p(p)
     A, B, E, C, Dm, F = model.linear(pv)
     nx = A.shape[0]

@@ -1,0 +1,185 @@
+"""The column-mapping table for an uploaded CSV: variable and unit per column, time settings.
+
+Pre-filled by :func:`core.exodata.suggest_mapping`; the user edits it in dropdowns. What it
+returns goes as is to :func:`core.exodata.read_csv`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from zoneinfo import available_timezones
+
+import pandas as pd
+import streamlit as st
+
+from app import cached, state
+from core.variables import names
+
+IGNORE = "(ignore)"
+FROM_SITE = "from the site's coordinates"
+
+# Units a user may pick for a column (the readers parse any of them; see core.units).
+UNIT_CHOICES = (
+    "K", "degC", "degF", "W", "kW", "Btuh", "kBtuh", "W/m2", "Btu/(h.sf)", "1", "percent",
+    "Pa", "kPa", "hPa", "inHg", "m/s", "mph", "km/h", "rad", "deg", "J", "kWh", "$/J",
+    "$/kWh", "cents/kWh", "$/W", "$/kW", "W/sf", "m", "ft", "kg/kWh",
+)  # fmt: skip
+
+_TIME_FORMATS = (
+    "(detect)",
+    "%Y-%m-%d %H:%M",
+    "%Y-%m-%d %H:%M:%S",
+    "%m/%d/%Y %H:%M",
+    "%d/%m/%Y %H:%M",
+    "%m/%d/%Y %I:%M %p",
+    "epoch_s",
+    "epoch_ms",
+)
+
+
+@dataclass(frozen=True)
+class Mapping:
+    """What the user chose for one CSV."""
+
+    column_map: tuple[tuple[str, str, str], ...]
+    """``(column, variable, unit)`` per mapped column."""
+    time_column: str | None
+    time_format: str | None
+    tz: str | None
+    """Zone of naive time stamps: an IANA name, ``"UTC"`` or ``"from_geography"``."""
+    latitude: float | None = None
+    """[deg] site, used with ``tz="from_geography"``."""
+    longitude: float | None = None
+    """[deg] site, used with ``tz="from_geography"``."""
+
+    def reader_args(self) -> tuple:
+        """Positional arguments of :func:`app.cached.read_csv` after ``sha, name``."""
+        return (
+            self.column_map, self.time_column, self.time_format, self.tz, self.latitude,
+            self.longitude,
+        )  # fmt: skip
+
+
+@st.cache_data(show_spinner=False)
+def _zones() -> list[str]:
+    return sorted(available_timezones())
+
+
+def variable_choices(zones: tuple[str, ...], kinds: tuple[str, ...] | None = None) -> list[str]:
+    """Glossary names offered in the variable dropdown (per-zone names over ``zones``)."""
+    if kinds is None:
+        found = names(zones=zones)
+    else:
+        found = [n for kind in kinds for n in names(kind, zones=zones)]
+    return [IGNORE, *dict.fromkeys(found)]
+
+
+def mapping_ui(
+    page: str,
+    sha: str,
+    name: str,
+    *,
+    zones: tuple[str, ...],
+    site: dict,
+    kinds: tuple[str, ...] | None = None,
+) -> Mapping | None:
+    """Show the mapping table for a stored CSV; return the user's :class:`Mapping`.
+
+    Returns ``None`` (with a sentence on the page) while nothing is mapped.
+    """
+    columns, sample = cached.peek_csv(sha, name)
+    suggested = cached.suggest_mapping(tuple(columns), sample)
+    time_guess = next((c for c, (v, _u) in suggested.items() if v == "time"), None)
+    choices = variable_choices(zones, kinds)
+    units = list(UNIT_CHOICES)
+    rows = []
+    for col in columns:
+        var, unit = suggested.get(col, (None, None))
+        if var == "time":
+            continue
+        var = var if var in choices else IGNORE
+        if unit and unit not in units:
+            units.append(unit)
+        example = sample[col].iloc[0] if col in sample and len(sample) else ""
+        rows.append({"column": col, "example": str(example), "variable": var, "unit": unit or ""})
+    table = pd.DataFrame(rows, columns=["column", "example", "variable", "unit"])
+    st.caption(
+        "Pre-filled from the column names and values. Pick the variable and unit of each "
+        f"column, or '{IGNORE}'."
+    )
+    edited = st.data_editor(
+        table,
+        key=state.widget_key(page, f"map.{sha[:12]}"),
+        hide_index=True,
+        width="stretch",
+        disabled=["column", "example"],
+        column_config={
+            "column": st.column_config.TextColumn("CSV column"),
+            "example": st.column_config.TextColumn("first value"),
+            "variable": st.column_config.SelectboxColumn("variable", options=choices, required=True),
+            "unit": st.column_config.SelectboxColumn("unit", options=units),
+        },
+    )
+    c1, c2, c3 = st.columns(3)
+    time_options = list(columns)
+    time_column = c1.selectbox(
+        "Time column",
+        time_options,
+        index=time_options.index(time_guess) if time_guess in time_options else 0,
+        key=state.widget_key(page, f"timecol.{sha[:12]}"),
+    )
+    time_format = c2.selectbox(
+        "Time format",
+        _TIME_FORMATS,
+        key=state.widget_key(page, f"timefmt.{sha[:12]}"),
+        help="'(detect)' recognises ISO 8601 and other common layouts; epoch_s and epoch_ms "
+        "are seconds or milliseconds since 1970-01-01 UTC.",
+    )
+    zone_options = [FROM_SITE, "UTC", *_zones()]
+    tz_pick = c3.selectbox(
+        "Time zone of the time stamps",
+        zone_options,
+        key=state.widget_key(page, f"tz.{sha[:12]}"),
+        help="Local clock time with daylight saving is handled; the data is kept in UTC.",
+    )
+    lat, lon = site.get("latitude"), site.get("longitude")
+    if tz_pick == FROM_SITE:
+        if lat is None or lon is None:
+            st.warning(
+                "The site has no coordinates yet: load its weather on **Site and weather**, "
+                "enter them, or pick a time zone here."
+            )
+            return None
+        tz = "from_geography"
+    else:
+        tz = tz_pick
+    mapped = tuple(
+        (str(r["column"]), str(r["variable"]), str(r["unit"] or ""))
+        for r in edited.to_dict("records")
+        if r["variable"] and r["variable"] != IGNORE and r["column"] != time_column
+    )
+    if not mapped:
+        st.warning("No column is mapped to a variable yet: pick one in the table above.")
+        return None
+    missing_unit = [c for c, _v, u in mapped if not u]
+    if missing_unit:
+        st.warning(f"Pick a unit for {', '.join(missing_unit)}.")
+        return None
+    return Mapping(
+        column_map=mapped,
+        time_column=time_column,
+        time_format=None if time_format == "(detect)" else time_format,
+        tz=tz,
+        latitude=lat,
+        longitude=lon,
+    )
+
+
+def issues_ui(meta: dict, what: str) -> None:
+    """List the data issues a reader found, in its own words."""
+    issues = list(meta.get("issues") or [])
+    if not issues:
+        st.success(f"No gaps, outliers, duplicates or clock problems found in the {what}.")
+        return
+    st.markdown(f"**What was found in the {what} and what was done about it**")
+    st.markdown("\n".join(f"- {text}" for text in issues))

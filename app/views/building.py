@@ -1,0 +1,201 @@
+"""Building data: internal loads, measured data, prices, comfort; each with a preview plot."""
+
+from __future__ import annotations
+
+import pandas as pd
+import streamlit as st
+
+from app import cached, charts, mapping, state, ui
+from app import study as studies
+
+PAGE = "building"
+
+st.title("Building data")
+if not ui.need_study():
+    st.stop()
+
+sc = studies.scenario()
+zones = studies.zones()
+tz = studies.site_tz()
+t_unit, p_unit = ui.unit_pickers(PAGE)
+week = studies.preview_index(days=7)
+
+loads_tab, measured_tab, prices_tab, comfort_tab = st.tabs(
+    ["Internal loads", "Measured data", "Prices", "Comfort"]
+)
+
+with loads_tab:
+    st.caption(
+        "Heat from people, lights and plugs in each zone. Build it from a weekday office "
+        "schedule, or upload a CSV of gains per zone."
+    )
+    how = st.radio(
+        "Internal loads",
+        ["Office schedule", "Upload a CSV"],
+        horizontal=True,
+        key=state.widget_key(PAGE, "loads_how"),
+    )
+    if how == "Office schedule":
+        areas = pd.DataFrame(
+            {"zone": list(zones), "area [m2]": [sc.loads.zone_areas.get(z, 20.0) for z in zones]}
+        )
+        with st.form(key=state.widget_key(PAGE, "loads_form"), border=False):
+            edited = st.data_editor(
+                areas, hide_index=True, disabled=["zone"], key=state.widget_key(PAGE, "areas")
+            )
+            c1, c2, c3, c4 = st.columns(4)
+            peak = c1.number_input("Peak gain [W/m2]", 0.0, 200.0, float(sc.loads.peak_w_m2))
+            conv = c2.number_input("Convective share [1]", 0.0, 1.0, float(sc.loads.split[0]))
+            rad = c3.number_input("Radiative share [1]", 0.0, 1.0, float(sc.loads.split[1]))
+            lat = c4.number_input("Latent share [1]", 0.0, 1.0, float(sc.loads.split[2]))
+            if st.form_submit_button("Apply the office schedule"):
+                with ui.guard("setting the internal loads"):
+                    studies.set_office_loads(
+                        dict(zip(edited["zone"], edited["area [m2]"], strict=True)),
+                        peak, (conv, rad, lat),
+                    )  # fmt: skip
+                    st.rerun()
+        with ui.guard("building the internal loads"):
+            gains = cached.office_loads(week, studies.scenario().loads.model_dump_json(), tz)
+            st.plotly_chart(
+                charts.timeseries(gains, tz=tz, temp_unit=t_unit, power_unit=p_unit,
+                                  title="Internal gains, first week", step_columns=gains.columns),
+                width="stretch", key=state.widget_key(PAGE, "loads_plot"),
+            )  # fmt: skip
+    else:
+        upload = st.file_uploader(
+            "Upload internal gains (CSV)", type=["csv", "txt"],
+            key=state.widget_key(PAGE, "loads_csv"), help=ui.upload_note("CSV"),
+        )  # fmt: skip
+        st.caption(ui.upload_note("CSV with a time column and gains per zone"))
+        if upload is not None:
+            with ui.guard(f"reading {upload.name}"):
+                sha, name = cached.put_upload(upload, "csv")
+                chosen = mapping.mapping_ui(
+                    PAGE + ".loads", sha, name, zones=zones, site=studies.site(),
+                    kinds=("gains",),
+                )  # fmt: skip
+                if chosen is not None:
+                    frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
+                    mapping.issues_ui(meta, "loads CSV")
+                    st.plotly_chart(
+                        charts.timeseries(frame, tz=tz, temp_unit=t_unit, power_unit=p_unit),
+                        width="stretch", key=state.widget_key(PAGE, "loads_csv_plot"),
+                    )  # fmt: skip
+                    if st.button("Use these loads", key=state.widget_key(PAGE, "use_loads")):
+                        studies.set_source_loads(sha, name, chosen)
+                        st.rerun()
+
+with measured_tab:
+    st.caption(
+        "Recorded zone temperatures, heater powers or meter data of the building. Map each "
+        "column to a variable and its unit; the issues found are listed below the table."
+    )
+    upload = st.file_uploader(
+        "Upload measured data (CSV)", type=["csv", "txt"],
+        key=state.widget_key(PAGE, "measured_csv"), help=ui.upload_note("CSV"),
+    )  # fmt: skip
+    st.caption(ui.upload_note("CSV with a time column"))
+    if upload is not None:
+        with ui.guard(f"reading {upload.name}"):
+            sha, name = cached.put_upload(upload, "csv")
+            chosen = mapping.mapping_ui(
+                PAGE + ".measured", sha, name, zones=zones, site=studies.site(),
+                kinds=("zone", "system", "control", "weather"),
+            )  # fmt: skip
+            if chosen is not None:
+                frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
+                st.metric("Rows read", f"{len(frame):,}")
+                mapping.issues_ui(meta, "measured data")
+                st.plotly_chart(
+                    charts.timeseries(frame, tz=tz, temp_unit=t_unit, power_unit=p_unit,
+                                      title="Measured data"),
+                    width="stretch", key=state.widget_key(PAGE, "measured_plot"),
+                )  # fmt: skip
+                if st.button("Keep as the study's measured data",
+                             key=state.widget_key(PAGE, "use_measured")):  # fmt: skip
+                    studies.set_measured(sha, name, chosen)
+                    st.toast("Measured data kept with the study.")
+    kept = studies.measured_label()
+    if kept:
+        st.caption(f"Kept with the study: {kept}")
+
+with prices_tab:
+    prices = sc.control.prices
+    st.caption(
+        "A time-of-use tariff: a base price, windows (local clock hours) where it is "
+        "multiplied, and optional demand charges on the peak power in a daily window."
+    )
+    with st.form(key=state.widget_key(PAGE, "prices_form"), border=False):
+        c1, c2, c3 = st.columns(3)
+        base = c1.number_input("Base price", 0.0, 10.0, float(prices.base), format="%.4f")
+        unit = c2.selectbox("Unit", ["$/kWh", "cents/kWh"], index=0 if prices.unit == "$/kWh" else 1)
+        weekdays = c3.checkbox("Windows on weekdays only", prices.weekdays_only)
+        windows = st.data_editor(
+            pd.DataFrame(prices.windows or [], columns=["start [h]", "end [h]", "factor [1]"]),
+            num_rows="dynamic", hide_index=True, key=state.widget_key(PAGE, "windows"),
+        )  # fmt: skip
+        st.markdown("Demand charges")
+        demand = st.data_editor(
+            pd.DataFrame(
+                [(d.price, d.start_hour, d.end_hour) for d in prices.demand_charges],
+                columns=["price [$/kW]", "start [h]", "end [h]"],
+            ),
+            num_rows="dynamic", hide_index=True, key=state.widget_key(PAGE, "demand"),
+        )  # fmt: skip
+        if st.form_submit_button("Apply the tariff"):
+            with ui.guard("setting the tariff"):
+                studies.set_prices(base, unit, weekdays, windows.dropna(), demand.dropna())
+                st.rerun()
+    with ui.guard("building the price series"):
+        price = cached.tariff(week, studies.scenario().control.prices.model_dump_json(), tz)
+        st.plotly_chart(
+            charts.timeseries(price, tz=tz, title="Energy price, first week",
+                              step_columns=["price"]),
+            width="stretch", key=state.widget_key(PAGE, "price_plot"),
+        )  # fmt: skip
+        if studies.scenario().control.prices.demand_charges:
+            st.caption(
+                "Demand charges: "
+                + "; ".join(
+                    f"{d.price:g} {d.unit} on the peak between {d.start_hour:g} h and "
+                    f"{d.end_hour:g} h"
+                    for d in studies.scenario().control.prices.demand_charges
+                )
+            )
+
+with comfort_tab:
+    comfort = sc.control.comfort
+    st.caption(
+        "The band each zone's air temperature must stay in: one band when occupied (weekdays "
+        "in the schedule hours, local time), a wider one when not."
+    )
+    with st.form(key=state.widget_key(PAGE, "comfort_form"), border=False):
+        unit = st.segmented_control("Unit", ["degC", "degF"], default=comfort.unit)
+        c1, c2, c3, c4 = st.columns(4)
+        occ_lo = c1.number_input("Occupied, lowest", value=float(comfort.occupied[0]))
+        occ_hi = c2.number_input("Occupied, highest", value=float(comfort.occupied[1]))
+        un_lo = c3.number_input("Unoccupied, lowest", value=float(comfort.unoccupied[0]))
+        un_hi = c4.number_input("Unoccupied, highest", value=float(comfort.unoccupied[1]))
+        c5, c6, c7 = st.columns(3)
+        h0 = c5.number_input("Occupied from [h]", 0.0, 24.0, float(comfort.schedule[0]))
+        h1 = c6.number_input("Occupied until [h]", 0.0, 24.0, float(comfort.schedule[1]))
+        soft = c7.number_input(
+            "Soft-band weight (0 = hard bounds)", 0.0, value=float(comfort.soft_weight or 0.0)
+        )
+        if st.form_submit_button("Apply the comfort band"):
+            with ui.guard("setting the comfort band"):
+                studies.set_comfort(unit or comfort.unit, (occ_lo, occ_hi), (un_lo, un_hi),
+                                    (h0, h1), soft or None)  # fmt: skip
+                st.rerun()
+    with ui.guard("building the comfort band"):
+        band = cached.comfort(
+            week, studies.scenario().control.comfort.model_dump_json(), zones, tz
+        )
+        first = zones[0]
+        st.plotly_chart(
+            charts.timeseries(band, [], band=[(f"TZonMin_{first}", f"TZonMax_{first}")], tz=tz,
+                              temp_unit=t_unit, title=f"Comfort band of zone {first}"),
+            width="stretch", key=state.widget_key(PAGE, "comfort_plot"),
+        )  # fmt: skip
+        st.caption(f"The same band applies to every zone ({', '.join(zones)}).")

@@ -1,0 +1,303 @@
+"""``mpc-studio``: run a scenario or a sweep headless, list/compare/export runs, serve the app.
+
+Every command takes ``--db FILE`` (default ``$MPC_STUDIO_DB`` or ``~/.mpc_studio/store.duckdb``).
+A failure prints one sentence on stderr (``error: ...``) and exits non-zero, without a
+traceback (``--debug`` shows it): 1 for a study or data error, 2 for bad usage, 3 for an
+unexpected error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from core.errors import MPCStudioError
+
+APP_MAIN = Path(__file__).resolve().parents[1] / "app" / "main.py"
+
+log = logging.getLogger("mpc_studio.cli")
+
+
+def _store(args, read_only: bool = False):
+    from core.store import Store
+
+    return Store(args.db, read_only=read_only)
+
+
+def _print_json(data) -> None:
+    print(json.dumps(data, indent=2, default=str, allow_nan=True))
+
+
+def _frame_text(frame: pd.DataFrame) -> str:
+    if frame.empty:
+        return "  (none)"
+    with pd.option_context("display.width", 120, "display.max_columns", 20):
+        return "\n".join("  " + line for line in frame.to_string(index=False).splitlines())
+
+
+def _progress(quiet: bool):
+    def report(fraction: float, message: str) -> None:
+        if not quiet:
+            print(f"[{fraction:4.0%}] {message}", file=sys.stderr, flush=True)
+
+    return report
+
+
+def _run_summary(store, run_id: int) -> dict:
+    info = store.run_info(run_id)
+    return {
+        "run_id": run_id,
+        "name": info["name"],
+        "status": info["status"],
+        "error": info["error"],
+        "kpis": store.kpis(run_id).to_dict(orient="records"),
+        "metrics": store.metrics(run_id).to_dict(orient="records"),
+    }
+
+
+def cmd_run(args) -> int:
+    from core.scenario import Scenario, run
+
+    scenario = Scenario.load(args.scenario)
+    with _store(args) as store:
+        run_id = run(
+            scenario,
+            store,
+            progress=_progress(args.quiet or args.json),
+            project=args.project,
+            name=args.name,
+            raise_on_failure=False,
+        )
+        summary = _run_summary(store, run_id)
+        summary["db"] = str(store.path)
+    if args.json:
+        _print_json(summary)
+    else:
+        print(f"run {run_id} {summary['status']}: {summary['name']}")
+        if summary["error"]:
+            print(f"error: {summary['error']}", file=sys.stderr)
+        print("KPIs:\n" + _frame_text(pd.DataFrame(summary["kpis"])))
+        print("Metrics:\n" + _frame_text(pd.DataFrame(summary["metrics"])))
+    return 0 if summary["status"] == "succeeded" else 1
+
+
+def cmd_runs(args) -> int:
+    with _store(args) as store:
+        runs = store.runs(project=args.project)
+    runs = runs.drop(columns=["variant", "error"])
+    if args.json:
+        _print_json(runs.to_dict(orient="records"))
+    else:
+        print(_frame_text(runs))
+    return 0
+
+
+def cmd_compare(args) -> int:
+    with _store(args) as store:
+        comparison = store.compare(args.run_ids)
+    table = (
+        comparison.table
+        if args.all
+        else comparison.table[
+            comparison.table["differs"] | comparison.table["section"].isin(["kpi", "metric"])
+        ]
+    )
+    if args.json:
+        out = table.copy()
+        out.columns = [str(c) for c in out.columns]
+        _print_json(out.to_dict(orient="records"))
+    else:
+        out = table.copy()
+        out["differs"] = out["differs"].map({True: "*", False: ""})
+        print(_frame_text(out))
+    return 0
+
+
+def cmd_export(args) -> int:
+    with _store(args) as store:
+        out = store.export_run(args.run_id, args.directory)
+    print(f"exported run {args.run_id} to {out}")
+    return 0
+
+
+def cmd_import(args) -> int:
+    with _store(args) as store:
+        run_id = store.import_run(args.directory, project=args.project)
+    print(f"imported run {run_id} from {args.directory}")
+    return 0
+
+
+def cmd_sweep(args) -> int:
+    from core.scenario import Scenario
+    from core.sweep import parse_vary, run_sweep
+
+    scenario = Scenario.load(args.scenario)
+    vary = parse_vary(args.vary)
+    with _store(args) as store:
+        result = run_sweep(
+            scenario,
+            vary,
+            store,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            project=args.project,
+            progress=_progress(args.quiet or args.json),
+        )
+        runs = store.runs(sweep_id=result.sweep_id)
+        kpis = {rid: store.kpis(rid) for rid in runs["run_id"]}
+    rows = []
+    for rec in runs.to_dict(orient="records"):
+        row = {"run_id": rec["run_id"], "status": rec["status"]}
+        row.update(json.loads(rec["variant"]) if rec["variant"] else {})
+        k = kpis[rec["run_id"]]
+        for c, name, value in k[["controller", "kpi", "value"]].itertuples(index=False):
+            if name in ("cost_tot", "tdis_tot", "ener_tot"):
+                row[f"{c}/{name}"] = value
+        if rec["error"]:
+            row["error"] = rec["error"]
+        rows.append(row)
+    if args.json:
+        _print_json({"sweep_id": result.sweep_id, "elapsed_s": result.elapsed_s, "runs": rows})
+    else:
+        print(
+            f"sweep {result.sweep_id}: {len(result.run_ids)} runs, {len(result.failed)} failed, "
+            f"{result.elapsed_s:.1f} s"
+        )
+        print(_frame_text(pd.DataFrame(rows)))
+    return 0 if not result.failed else 1
+
+
+def cmd_app(args) -> int:
+    from core.store import default_store_path
+
+    if not APP_MAIN.exists():
+        raise MPCStudioError(f"the web app is not installed: {APP_MAIN} does not exist")
+    db = Path(args.db).expanduser().resolve() if args.db else default_store_path().resolve()
+    env = dict(os.environ, MPC_STUDIO_DB=str(db))
+    command = [
+        sys.executable,
+        "-m",
+        "streamlit",
+        "run",
+        str(APP_MAIN),
+        "--server.headless",
+        "true" if args.headless else "false",
+        "--server.port",
+        str(args.port),
+        "--browser.gatherUsageStats",
+        "false",
+        *args.streamlit_args,
+    ]
+    print(f"MPC Studio on http://localhost:{args.port} (store {db})", file=sys.stderr)
+    try:
+        return subprocess.call(command, env=env)
+    except KeyboardInterrupt:
+        return 130
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``mpc-studio``."""
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument(
+        "--db",
+        default=argparse.SUPPRESS,
+        help="store file (default $MPC_STUDIO_DB or ~/.mpc_studio/store.duckdb)",
+    )
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS)
+    parser = argparse.ArgumentParser(
+        prog="mpc-studio",
+        description="Model predictive control for buildings: run studies, sweeps and the app.",
+        parents=[common],
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("run", parents=[common], help="run a scenario and store the run")
+    p.add_argument("scenario", help="scenario JSON file")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--project", default=None, help="project to file the run under")
+    p.add_argument("--name", default=None, help="label of the run (default: the scenario name)")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("runs", parents=[common], help="list stored runs")
+    p.add_argument("--project", default=None)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_runs)
+
+    p = sub.add_parser("compare", parents=[common], help="compare runs side by side")
+    p.add_argument("run_ids", nargs="+", type=int, metavar="ID")
+    p.add_argument(
+        "--all", action="store_true", help="show every key setting, not only differences"
+    )
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("export", parents=[common], help="export a run to a folder")
+    p.add_argument("run_id", type=int, metavar="ID")
+    p.add_argument("directory", metavar="DIR")
+    p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("import", parents=[common], help="import an exported run")
+    p.add_argument("directory", metavar="DIR")
+    p.add_argument("--project", default=None)
+    p.set_defaults(func=cmd_import)
+
+    p = sub.add_parser("sweep", parents=[common], help="run variants of a scenario on Dask")
+    p.add_argument("scenario", help="scenario JSON file")
+    p.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="FIELD=V1,V2",
+        help="dotted Scenario field and its values (repeat for a grid); a JSON list also works",
+    )
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address (default: local)")
+    p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    p.add_argument("--project", default=None)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("app", parents=[common], help="launch the web app (streamlit)")
+    p.add_argument("--port", type=int, default=8501)
+    p.add_argument("--headless", action="store_true", help="do not open a browser")
+    p.add_argument("streamlit_args", nargs=argparse.REMAINDER, help="extra streamlit options")
+    p.set_defaults(func=cmd_app)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``mpc-studio`` console script; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    args.db = getattr(args, "db", None)
+    args.debug = getattr(args, "debug", False)
+    logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING)
+    try:
+        return args.func(args)
+    except MPCStudioError as err:
+        if args.debug:
+            raise
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    except Exception as err:
+        if args.debug:
+            raise
+        print(
+            f"error: unexpected {type(err).__name__}: {err} (run with --debug for the traceback)",
+            file=sys.stderr,
+        )
+        return 3
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,326 @@
+"""The receding-horizon loop: estimate, forecast, solve, apply the first step, record.
+
+:func:`run_closed_loop` runs MPC; :func:`run_baseline` runs a baseline controller
+(:mod:`core.control.baselines`) through the same loop, system and period. Both return a
+:class:`ClosedLoopResult` whose ``.to_frame()`` feeds :func:`core.control.kpis`.
+
+The system has the stepping interface of :class:`core.systems.FMUSystem`: ``reset(start,
+x_init=None)``, ``advance(until, exogenous, controls) -> measurements`` (UTC, glossary names,
+base units) and ``close()``; :class:`core.control.ModelSystem` is the RC model as a plant.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from core.control.forecast import forecast, noise_spec
+from core.control.kpis import kpis as _kpis
+from core.errors import DataError, MPCStudioError, OptimizationError
+from core.optimization.series import utc_timestamp
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Adaptive:
+    """Re-estimate the model every ``every_days`` on the last ``window_days`` of measurements.
+
+    outputs: measured outputs to fit (default: the model's ``TZon_<z>``); max_iter: IPOPT
+    iterations per re-estimation.
+    """
+
+    every_days: float = 1.0
+    window_days: float = 2.0
+    outputs: tuple = ()
+    max_iter: int = 100
+
+
+@dataclass
+class ClosedLoopResult:
+    """Everything a closed-loop run recorded.
+
+    measurements: what the system reported (UTC, glossary names, base units); controls: the
+    control applied over each step (index = step start); steps: per step ``status``,
+    ``iterations``, ``t_solver`` [s], ``t_wall`` [s] (solve), ``timCon`` [s] (whole controller
+    time: estimate + forecast + solve), ``objective`` and, for MPC, ``softened``; predictions:
+    the predicted outputs at the end of each step (to compare with the next measurement);
+    estimates: the state estimate at each step [K]; parameters: the parameter values after each
+    re-estimation (adaptive runs) with the prediction RMSE before it; step: control step [s].
+    """
+
+    measurements: pd.DataFrame
+    controls: pd.DataFrame
+    steps: pd.DataFrame
+    predictions: pd.DataFrame
+    estimates: pd.DataFrame
+    parameters: pd.DataFrame
+    step: float
+    controller: str
+    warnings: list = field(default_factory=list)
+
+    def to_frame(self) -> pd.DataFrame:
+        """Measurements with the held controls and per-step statistics on one UTC index."""
+        index = self.measurements.index.union(self.controls.index)
+        frame = self.measurements.reindex(index)
+        ctrl = self.controls.reindex(index, method="ffill").add_prefix("")
+        for c in ctrl.columns:
+            if c not in frame.columns:
+                frame[c] = ctrl[c]
+        for c in ("timCon", "t_solver", "iterations", "objective"):
+            if c in self.steps.columns:
+                frame[c] = self.steps[c].reindex(index)
+        pred = self.predictions.add_prefix("pred:")
+        return frame.join(pred, how="left")
+
+    def kpis(self, comfort_band=None, prices=None, area: float = 1.0, emission_factor=None):
+        """BOPTEST KPIs of this run (:func:`core.control.kpis`); measurements only."""
+        frame = self.measurements.copy()
+        frame["timCon"] = self.steps["timCon"].reindex(frame.index)
+        return _kpis(frame, comfort_band, prices, area, emission_factor, step=self.step,
+                     control_times=self.steps["timCon"].to_numpy())  # fmt: skip
+
+
+def _steps(start, end, step: float) -> pd.DatetimeIndex:
+    t0, t1 = utc_timestamp(start, "start"), utc_timestamp(end, "end")
+    n = (t1 - t0).total_seconds() / float(step)
+    if n < 1 or abs(n - round(n)) > 1e-9:
+        raise OptimizationError(f"the period {t0} to {t1} is not a whole number of {step} s steps")
+    return pd.DatetimeIndex([t0 + pd.Timedelta(seconds=k * step) for k in range(round(n))])
+
+
+def _first_measurement(init, x_init, system) -> pd.Series:
+    if isinstance(init, pd.DataFrame) and len(init):
+        return init.iloc[-1]
+    if x_init is not None:
+        return pd.Series(dict(x_init), dtype=float)
+    if hasattr(system, "state"):
+        return pd.Series(system.state, dtype=float)
+    raise DataError("no measurement at the start of the loop", expected="x_init={'TZon_<z>': K}")
+
+
+class _Record:
+    """What the loop has seen so far (for adaptive re-estimation)."""
+
+    def __init__(self) -> None:
+        self.frames: list = []
+        self.controls: list = []
+        self.errors: list = []
+
+    def measurements(self) -> pd.DataFrame:
+        out = pd.concat(self.frames)
+        return out[~out.index.duplicated(keep="last")].sort_index()
+
+    def control_frame(self) -> pd.DataFrame:
+        return pd.DataFrame(self.controls)
+
+
+def _run(system, controller, exogenous, start, end, step, progress, x_init, name) -> ClosedLoopResult:  # fmt: skip
+    report = progress or (lambda f, m: None)
+    times = _steps(start, end, step)
+    init = system.reset(times[0], x_init=x_init)
+    meas = _first_measurement(init, x_init, system)
+    rec = _Record()
+    rec.frames.append(pd.DataFrame([meas.to_numpy()], index=[times[0]], columns=meas.index))
+    stats, preds, ests = [], [], []
+    for k, t in enumerate(times):
+        t0 = time.perf_counter()
+        u, info = controller(t, meas, float(step), rec)
+        info["timCon"] = time.perf_counter() - t0
+        until = t + pd.Timedelta(seconds=step)
+        out = system.advance(until, exogenous, pd.DataFrame([u], index=[t]))
+        if out is None or len(out) == 0:
+            raise DataError(f"the system returned no measurement for {t} to {until}")
+        rec.frames.append(out)
+        meas = out.iloc[-1]
+        rec.controls.append(pd.Series(u, name=t))
+        pred = info.pop("pred", None)
+        x_hat = info.pop("x_hat", None)
+        if pred is not None:
+            preds.append(pd.Series(pred, name=until))
+            for c, v in pred.items():
+                if c in meas.index:
+                    info[f"err:{c}"] = float(meas[c]) - v
+        if x_hat is not None:
+            ests.append(pd.Series(x_hat, name=t))
+        stats.append(pd.Series(info, name=t))
+        report((k + 1) / len(times), f"{name}: step {k + 1} of {len(times)} ({t:%Y-%m-%d %H:%M})")
+    return ClosedLoopResult(
+        measurements=rec.measurements(),
+        controls=rec.control_frame(),
+        steps=pd.DataFrame(stats),
+        predictions=pd.DataFrame(preds),
+        estimates=pd.DataFrame(ests),
+        parameters=getattr(controller, "history", pd.DataFrame()),
+        step=float(step),
+        controller=name,
+        warnings=list(getattr(controller, "warnings", [])),
+    )
+
+
+class _MPC:
+    """The MPC controller: estimate the state, forecast, solve, keep the first control."""
+
+    def __init__(self, system, model, problem, exogenous, estimator, noise, seed, adaptive,
+                 prices, x_init):  # fmt: skip
+        self.system, self.model, self.problem = system, model, problem
+        self.exogenous = exogenous
+        self.estimator = estimator
+        self.noise = noise_spec(noise)
+        self.rng = np.random.default_rng(seed)
+        self.adaptive = adaptive
+        self.prices = prices
+        self.x_hat = None if x_init is None else dict(x_init)
+        self.last_u: dict | None = None
+        self.last_t: pd.Timestamp | None = None
+        self.last_pred: dict = {}
+        self.peaks: dict = {}
+        self.history = pd.DataFrame()
+        self.warnings: list = []
+        self.start: pd.Timestamp | None = None
+        self.next_fit: pd.Timestamp | None = None
+        self.errors: list = []
+
+    def _estimate(self, t, meas: pd.Series) -> dict:
+        if self.estimator == "plant":
+            return dict(self.system.state)
+        if self.estimator is None:
+            if self.x_hat is None:
+                raise OptimizationError("no state estimate: give x_init or an estimator")
+            return self.x_hat
+        if self.last_u is None:
+            return self.x_hat if self.x_hat is not None else _guess_state(self.model, meas)
+        d = forecast(self.exogenous, self.last_t, self.problem.dt, 1, self.model.disturbances)
+        x = self.estimator.update(meas, pd.Series(self.last_u), d.iloc[0])
+        return dict(zip(self.model.states, np.asarray(x, dtype=float).ravel(), strict=True))
+
+    def __call__(self, t, meas: pd.Series, dt: float, rec: _Record):
+        if self.start is None:
+            self.start = t
+        if self.adaptive is not None:
+            self._maybe_refit(t, rec)
+        if self.last_pred:
+            self.errors += [(t, float(meas[c]) - v) for c, v in self.last_pred.items()
+                            if c in meas.index]  # fmt: skip
+        x = self._estimate(t, meas)
+        fc = forecast(self.exogenous, t, self.problem.dt, self.problem.N,
+                      self.model.disturbances, self.noise, self.rng)  # fmt: skip
+        prices = self.prices
+        if prices is None and "price" in self.exogenous.columns:
+            prices = {"price": self.exogenous["price"]}
+        try:
+            sol = self.problem.solve(x, fc, prices=prices, start=t, peaks=self.peaks)
+        except MPCStudioError:
+            log.error("MPC solve failed at %s", t)
+            raise
+        u = {c: float(v) for c, v in sol.controls.iloc[0].items()}
+        self.last_u, self.last_t, self.x_hat = u, t, x
+        for ch in self.problem.demand_charges:
+            if bool(np.asarray(ch.active(pd.DatetimeIndex([t])))[0]):
+                p0 = float(sol.outputs["PTot"].iloc[0])
+                self.peaks[ch.name] = max(self.peaks.get(ch.name, 0.0), p0)
+        if sol.softened:
+            self.warnings.extend(sol.warnings)
+        pred = {f"{c}": float(sol.outputs[c].iloc[1]) for c in sol.outputs.columns
+                if c.startswith("TZon_")}  # fmt: skip
+        self.last_pred = pred
+        info = dict(sol.stats)
+        info.update(objective=sol.objective, softened=sol.softened, pred=pred, x_hat=x)
+        return u, info
+
+    def _maybe_refit(self, t: pd.Timestamp, rec: _Record) -> None:
+        from core.models import estimate
+
+        ad = self.adaptive
+        if self.next_fit is None:
+            self.next_fit = self.start + pd.Timedelta(days=ad.every_days)
+        if t < self.next_fit:
+            return
+        self.next_fit = t + pd.Timedelta(days=ad.every_days)
+        meas = rec.measurements()
+        meas = meas[meas.index >= max(self.start, t - pd.Timedelta(days=ad.window_days))]
+        outputs = list(ad.outputs) or [o for o in self.model.outputs if o.startswith("TZon_")]
+        ctrl = rec.control_frame().reindex(meas.index, method="ffill").bfill()
+        errs = [e for (te, e) in self.errors if te >= meas.index[0]]
+        rmse_before = float(np.sqrt(np.mean(np.square(errs)))) if errs else float("nan")
+        try:
+            fit = estimate(self.model, meas[outputs], self.exogenous,
+                           (meas.index[0], meas.index[-1]), outputs, controls=ctrl,
+                           max_iter=ad.max_iter)  # fmt: skip
+        except MPCStudioError as err:
+            self.warnings.append(f"re-estimation at {t} failed, model kept: {err}")
+            return
+        self.model = fit.model
+        self.problem = self.problem.with_model(fit.model)
+        if self.estimator not in (None, "plant") and hasattr(self.estimator, "with_model"):
+            self.estimator = self.estimator.with_model(fit.model)
+        row = fit.model.parameters["Value"].copy()
+        row["rmse_before"] = rmse_before
+        row["rmse_fit"] = float(np.mean(list(fit.rmse.values())))
+        row["time_s"] = float(fit.time_s)
+        row.name = t
+        self.history = pd.concat([self.history, row.to_frame().T])
+
+
+def _guess_state(model, meas: pd.Series) -> dict:
+    """A first state guess: measured zone temperatures; other nodes at their zone's value."""
+    temps = {s: float(meas[s]) for s in model.states if s in meas.index}
+    if not temps:
+        raise OptimizationError("no measured state to start the estimator from")
+    mean = float(np.mean(list(temps.values())))
+    out = {}
+    for s in model.states:
+        zone = s.split("_", 1)[1] if "_" in s else ""
+        out[s] = temps.get(s, temps.get(f"TZon_{zone}", mean))
+    return out
+
+
+def run_closed_loop(
+    system,
+    model,
+    problem,
+    exogenous: pd.DataFrame,
+    start,
+    end,
+    step: float | None = None,
+    estimator=None,
+    forecast_noise=0.0,
+    adaptive: Adaptive | None = None,
+    progress: Callable[[float, str], None] | None = None,
+    seed: int = 0,
+    prices=None,
+    x_init=None,
+) -> ClosedLoopResult:
+    """Run MPC on ``system`` from ``start`` to ``end`` every ``step`` [s] (default: problem.dt).
+
+    model: the controller's RC model; problem: a :class:`core.optimization.Problem` built for
+    it; exogenous: disturbances (and ``price``) covering the period plus one horizon;
+    estimator: an object with ``update(y, u, d) -> x_hat`` (e.g. the models engineer's
+    ``KalmanFilter``), ``"plant"`` to read the true state of a :class:`ModelSystem`, or None to
+    trust ``x_init`` and the model; forecast_noise: std [K] of the outdoor temperature forecast
+    at 24 h lead, or ``{variable: std}``, drawn from ``seed``; adaptive: re-estimation settings;
+    progress: ``progress(fraction, message)``; x_init: initial state for the system and the
+    estimator ``{state: K}``.
+    """
+    step = float(problem.dt if step is None else step)
+    ctrl = _MPC(system, model, problem, exogenous, estimator, forecast_noise, seed, adaptive,
+                prices, x_init)  # fmt: skip
+    return _run(system, ctrl, exogenous, start, end, step, progress, x_init, "mpc")
+
+
+def run_baseline(system, controller, exogenous: pd.DataFrame, start, end, step: float,
+                 progress=None, x_init=None) -> ClosedLoopResult:  # fmt: skip
+    """Run a baseline controller (``decide(t, measurement, dt)``) through the same loop."""
+    controller.reset()
+
+    def decide(t, meas, dt, rec):
+        return controller.decide(t, meas, dt), {"status": "baseline", "iterations": 0,
+                                                "t_solver": 0.0, "t_wall": 0.0}  # fmt: skip
+
+    name = type(controller).__name__.lower()
+    return _run(system, decide, exogenous, start, end, step, progress, x_init, name)

@@ -1,0 +1,110 @@
+"""The RC model itself as the controlled system (a plant with the FMUSystem stepping interface).
+
+Useful when no emulator is at hand, and in tests where the true state is known. Measurements are
+reported every ``output_step`` [s]; at a sample time ``t`` the states are ``x(t)`` and the powers
+are those of the control held just before ``t`` (left limit), the convention of an FMU output
+read after a communication step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from core.errors import DataError
+from core.optimization.series import interpolate, utc_timestamp
+
+
+class ModelSystem:
+    """An :class:`core.models.RCModel` simulated exactly (zero-order hold) as a plant.
+
+    model: the plant model; x0: initial state ``{state: K}`` or array (set again by
+    :meth:`reset`); output_step: measurement interval [s]; measured: names reported (default:
+    the model's outputs).
+    """
+
+    def __init__(self, model, x0=None, output_step: float = 300.0, measured=None) -> None:
+        self.model = model
+        self.output_step = float(output_step)
+        self.measured = tuple(measured) if measured is not None else tuple(model.outputs)
+        self._x0 = x0
+        self._t: pd.Timestamp | None = None
+        self._x: np.ndarray | None = None
+        self._cache: dict = {}
+        _, _, _, self._C, self._D, self._F = model.linear()
+
+    @property
+    def state(self) -> dict[str, float]:
+        """The true current state ``{state: K}`` (a plant model can tell it)."""
+        if self._x is None:
+            raise DataError("the system has not been reset", expected="reset(start) first")
+        return dict(zip(self.model.states, map(float, self._x), strict=True))
+
+    def reset(self, start, x_init=None) -> pd.DataFrame:
+        """Start at ``start`` from ``x_init`` (or the constructor's ``x0``); returns the states."""
+        x = x_init if x_init is not None else self._x0
+        if x is None:
+            raise DataError("no initial state for the plant model", expected="x_init or x0")
+        if isinstance(x, dict):
+            x = [float(x[s]) for s in self.model.states]
+        self._x = np.asarray(x, dtype=float).ravel().copy()
+        self._t = utc_timestamp(start, "start")
+        return pd.DataFrame([self._x], index=[self._t], columns=list(self.model.states))
+
+    def _zoh(self, dt: float):
+        key = round(dt, 6)
+        if key not in self._cache:
+            self._cache[key] = self.model.discretize(dt)
+        return self._cache[key]
+
+    def advance(self, until, exogenous: pd.DataFrame, controls: pd.DataFrame) -> pd.DataFrame:
+        """Simulate to ``until`` with ``controls`` held (their last row at or before each time).
+
+        Returns measurements at the sample times in ``(t, until]`` (every ``output_step`` and
+        at ``until``): the measured outputs and states on a UTC index.
+        """
+        if self._t is None:
+            raise DataError("the system has not been reset", expected="reset(start) first")
+        until = utc_timestamp(until, "until")
+        if until <= self._t:
+            raise DataError(
+                "advance must move forward", expected=f"after {self._t}", found=str(until)
+            )
+        times = list(pd.date_range(self._t, until, freq=pd.Timedelta(seconds=self.output_step)))
+        if times[-1] != until:
+            times.append(until)
+        times = pd.DatetimeIndex(times)
+        d = interpolate(exogenous, times, self.model.disturbances, "exogenous data")
+        missing = [c for c in self.model.controls if c not in controls.columns]
+        if missing:
+            raise DataError("controls lack a column", column=missing[0],
+                            expected=f"columns {list(self.model.controls)}",
+                            found=f"columns {list(controls.columns)}")  # fmt: skip
+        cpos = controls.index.searchsorted(times[:-1], side="right") - 1
+        if (cpos < 0).any():
+            raise DataError("controls start after the current time", expected=f"<= {self._t}",
+                            found=str(controls.index[0]))  # fmt: skip
+        U = controls.loc[:, list(self.model.controls)].to_numpy(dtype=float)[cpos]
+        rows = []
+        x = self._x
+        for k in range(len(times) - 1):
+            dt = (times[k + 1] - times[k]).total_seconds()
+            Ad, Bd, Ed = self._zoh(dt)
+            x = Ad @ x + Bd @ U[k] + Ed @ d[k]
+            y = self._C @ x + self._D @ U[k] + self._F @ d[k + 1]
+            rows.append(np.concatenate([x, y]))
+        self._x, self._t = x, until
+        names = list(self.model.states) + list(self.model.outputs)
+        frame = pd.DataFrame(rows, index=times[1:], columns=names)
+        frame = frame.loc[:, ~frame.columns.duplicated()]
+        keep = list(dict.fromkeys([*self.measured, *self.model.states]))
+        return frame.loc[:, [c for c in keep if c in frame.columns]]
+
+    def close(self) -> None:
+        """Nothing to release (for symmetry with :class:`core.systems.FMUSystem`)."""
+
+    def __enter__(self) -> ModelSystem:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

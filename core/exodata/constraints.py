@@ -1,0 +1,170 @@
+"""Constraints on variables and the comfort-band builder."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from core.errors import DataError
+from core.exodata._time import check_utc_index, in_window, local_clock
+
+#: ``GTE``/``LTE`` hard bounds, ``sGTE``/``sLTE`` soft bounds (penalised with ``weight``),
+#: ``dGTE``/``dLTE`` bounds on the time derivative [unit/s], ``initial``/``final`` values, and
+#: ``cyclic`` (final value equals initial value; ``value`` is ignored).
+KINDS = ("GTE", "LTE", "sGTE", "sLTE", "dGTE", "dLTE", "initial", "final", "cyclic")
+
+
+@dataclass(frozen=True, eq=False)
+class Constraint:
+    """One constraint on a glossary variable, in base units."""
+
+    variable: str
+    """Glossary name, e.g. ``TZon_wes``."""
+    kind: str
+    """One of :data:`KINDS`."""
+    value: float | pd.Series | None = None
+    """Bound: a float or a Series on the UTC index (base units; rate bounds [unit/s])."""
+    weight: float | None = None
+    """Penalty weight of a soft bound per unit of violation (objective units per unit.s)."""
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise DataError(
+                f"unknown constraint kind for '{self.variable}'",
+                expected=", ".join(KINDS),
+                found=repr(self.kind),
+            )
+        if self.kind.startswith("s") and (self.weight is None or not self.weight > 0):
+            raise DataError(
+                f"soft constraint on '{self.variable}' needs a positive weight",
+                expected="weight > 0",
+                found=str(self.weight),
+            )
+        if self.kind != "cyclic":
+            if self.value is None:
+                raise DataError(
+                    f"constraint {self.kind} on '{self.variable}' needs a value",
+                    expected="a float or a Series",
+                    found="None",
+                )
+            if isinstance(self.value, pd.Series):
+                check_utc_index(self.value.index, f"bound of '{self.variable}'")
+            elif not isinstance(self.value, int | float | np.floating | np.integer):
+                raise DataError(
+                    f"constraint {self.kind} on '{self.variable}' has a bad value",
+                    expected="a float or a Series",
+                    found=type(self.value).__name__,
+                )
+
+    @property
+    def soft(self) -> bool:
+        return self.kind in ("sGTE", "sLTE")
+
+    def values_on(self, index: pd.DatetimeIndex) -> np.ndarray:
+        """The bound at each instant of ``index`` (a Series is aligned; gaps are an error)."""
+        if isinstance(self.value, pd.Series):
+            aligned = self.value.reindex(check_utc_index(index))
+            if aligned.isna().any():
+                first = aligned.index[aligned.isna().to_numpy()][0]
+                raise DataError(
+                    f"the bound of '{self.variable}' does not cover the horizon",
+                    expected="a value at every step",
+                    found=f"no value at {first}",
+                )
+            return aligned.to_numpy(float)
+        return np.full(len(index), float(self.value))
+
+
+Schedule = tuple[float, float] | pd.Series | Callable[[pd.DatetimeIndex], np.ndarray]
+
+
+def occupied_mask(index: pd.DatetimeIndex, schedule: Schedule, tz: str | None) -> np.ndarray:
+    """Boolean occupancy at each instant.
+
+    ``schedule`` is ``(start_h, end_h)`` local hours on weekdays, a boolean Series on the index,
+    or a callable taking the index and returning booleans.
+    """
+    index = check_utc_index(index)
+    if isinstance(schedule, pd.Series):
+        return schedule.reindex(index).fillna(False).to_numpy(bool)
+    if callable(schedule):
+        return np.asarray(schedule(index), bool)
+    if len(schedule) != 2:
+        raise DataError(
+            "an occupancy schedule is malformed",
+            expected="(start_hour, end_hour), a boolean Series or a function",
+            found=str(schedule),
+        )
+    hours, days = local_clock(index, tz)
+    return in_window(hours, schedule[0], schedule[1]) & (days < 5)
+
+
+def comfort_band(
+    index: pd.DatetimeIndex,
+    zones: list[str] | tuple[str, ...],
+    occupied: tuple[float, float] = (294.15, 297.15),
+    unoccupied: tuple[float, float] = (288.15, 303.15),
+    schedule: Schedule = (8.0, 18.0),
+    tz: str | None = None,
+) -> pd.DataFrame:
+    """Comfort band per zone from occupied and unoccupied set points.
+
+    Parameters
+    ----------
+    index : DatetimeIndex
+        UTC instants.
+    zones : list of str
+        Zone names (``wes``...).
+    occupied, unoccupied : (float, float)
+        [K] lower and upper bound when occupied and when not (defaults 21-24 degC, 15-30 degC).
+    schedule : (start_h, end_h), Series or callable
+        Occupancy (see :func:`occupied_mask`); default 08:00-18:00 local time on weekdays.
+    tz : str, optional
+        IANA zone of the building clock (default UTC).
+
+    Returns
+    -------
+    DataFrame
+        ``TZonMin_<z> TZonMax_<z>`` [K].
+    """
+    index = check_utc_index(index)
+    for label, (lo, hi) in (("occupied", occupied), ("unoccupied", unoccupied)):
+        if not lo < hi or lo < 150:
+            raise DataError(
+                f"the {label} comfort band is invalid",
+                expected="lower < upper, in kelvin",
+                found=f"{lo} to {hi}",
+            )
+    occ = occupied_mask(index, schedule, tz)
+    lo = np.where(occ, occupied[0], unoccupied[0])
+    hi = np.where(occ, occupied[1], unoccupied[1])
+    out = {}
+    for z in zones:
+        out[f"TZonMin_{z}"] = lo
+        out[f"TZonMax_{z}"] = hi
+    return pd.DataFrame(out, index=index)
+
+
+def comfort_constraints(band: pd.DataFrame, soft_weight: float | None = None) -> list[Constraint]:
+    """Constraints ``TZon_<z> >= TZonMin_<z>`` and ``<= TZonMax_<z>`` from a comfort band.
+
+    Hard bounds (``GTE``/``LTE``) when ``soft_weight`` is None, else soft (``sGTE``/``sLTE``)
+    with that weight.
+    """
+    out: list[Constraint] = []
+    lower, upper = ("GTE", "LTE") if soft_weight is None else ("sGTE", "sLTE")
+    for col in band.columns:
+        stem, _, zone = col.partition("_")
+        if stem not in ("TZonMin", "TZonMax") or not zone:
+            raise DataError(
+                "a comfort band column is not a band",
+                column=col,
+                expected="TZonMin_<zone> or TZonMax_<zone>",
+                found=col,
+            )
+        kind = lower if stem == "TZonMin" else upper
+        out.append(Constraint(f"TZon_{zone}", kind, band[col], soft_weight))
+    return out

@@ -1,0 +1,122 @@
+"""Put measurements, exogenous data and controls on one uniform grid for estimation/validation."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from core.errors import DataError
+from core.models.rcmodel import RCModel, _columns, _step_seconds
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Signals on the measurement grid ``t_0 .. t_N`` (uniform step ``dt`` [s]).
+
+    U: controls (N+1, nu); D: disturbances (N+1, nd); Y: measured outputs (N+1, ny) with NaN
+    replaced by 0; mask: 1 where a measurement exists, else 0.
+    """
+
+    index: pd.DatetimeIndex
+    dt: float
+    U: np.ndarray
+    D: np.ndarray
+    Y: np.ndarray
+    mask: np.ndarray
+    outputs: tuple[str, ...]
+
+
+def to_utc(t) -> pd.Timestamp:
+    ts = pd.Timestamp(t)
+    return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
+
+
+def _onto(frame: pd.DataFrame, names, index, what: str, how: str) -> np.ndarray:
+    """Columns ``names`` of ``frame`` on ``index``: as is, held (``zoh``) or time-interpolated."""
+    if not names:
+        return np.zeros((len(index), 0))
+    if frame.index.equals(index):
+        return _columns(frame, tuple(names), what)
+    missing = [n for n in names if n not in frame.columns]
+    if missing:
+        _columns(frame, tuple(names), what)  # raises a DataError naming the column
+    if len(frame.index) == 0 or frame.index[0] > index[0] or frame.index[-1] < index[-1]:
+        found = f"{frame.index[0]} .. {frame.index[-1]}" if len(frame.index) else "no rows"
+        raise DataError(
+            f"{what} do not cover the period",
+            expected=f"{index[0]} .. {index[-1]}",
+            found=found,
+        )
+    sub = frame.loc[:, list(names)].astype(float)
+    if how == "zoh":
+        out = sub.reindex(index, method="ffill")
+    else:
+        union = sub.index.union(index)
+        out = sub.reindex(union).interpolate(method="time", limit_area="inside").reindex(index)
+    return _columns(out, tuple(names), what)
+
+
+def grid_for(
+    model: RCModel,
+    measurements: pd.DataFrame,
+    exogenous: pd.DataFrame,
+    period,
+    outputs,
+    controls: pd.DataFrame | None = None,
+) -> Grid:
+    """Signals on the measurement times inside ``period = (start, end)`` (both included).
+
+    Disturbances are interpolated linearly in time onto that grid when ``exogenous`` has another
+    index (e.g. hourly weather, 10-minute measurements); controls are held (zero-order hold).
+    Controls are taken from ``controls``, else from ``measurements``, else from ``exogenous``.
+    """
+    outputs = tuple(outputs)
+    unknown = [o for o in outputs if o not in model.outputs]
+    if unknown:
+        raise DataError(
+            "outputs are not outputs of the model",
+            column=unknown[0],
+            expected=f"one of {list(model.outputs)}",
+            found=str(unknown),
+        )
+    start, end = to_utc(period[0]), to_utc(period[1])
+    if not start < end:
+        raise DataError("period must have start < end", found=f"{start} .. {end}")
+    meas = measurements.loc[(measurements.index >= start) & (measurements.index <= end)]
+    if len(meas) < 3:
+        raise DataError(
+            "too few measurements in the period",
+            expected="at least 3 rows between " + f"{start} and {end}",
+            found=f"{len(meas)} rows",
+        )
+    dts = _step_seconds(meas.index)
+    if np.ptp(dts) > 1e-6 * dts[0]:
+        k = int(np.argmax(np.abs(dts - dts[0]) > 1e-6 * dts[0]))
+        raise DataError(
+            "measurements must be on a uniform time grid",
+            expected=f"a step of {dts[0]:g} s",
+            found=f"a step of {dts[k]:g} s at {meas.index[k]}",
+        )
+    missing = [o for o in outputs if o not in meas.columns]
+    if missing:
+        raise DataError(
+            "measurements lack an output to fit",
+            column=missing[0],
+            expected=f"columns {list(outputs)}",
+            found=f"columns {list(meas.columns)}",
+        )
+    Y = meas.loc[:, list(outputs)].to_numpy(dtype=float)
+    mask = np.isfinite(Y).astype(float)
+    if mask.sum() < 3:
+        raise DataError("the measured outputs are almost all missing", found=f"{int(mask.sum())}")
+    Y = np.where(mask > 0, Y, 0.0)
+    index = meas.index
+    csrc = controls
+    if csrc is None:
+        have = set(meas.columns)
+        csrc = measurements if all(c in have for c in model.controls) else exogenous
+    U = _onto(csrc, model.controls, index, "controls", "zoh")
+    D = _onto(exogenous, model.disturbances, index, "exogenous data", "linear")
+    return Grid(index, float(dts[0]), U, D, Y, mask, outputs)

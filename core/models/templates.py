@@ -1,0 +1,317 @@
+"""RC templates a non-expert can pick, and the ``TEMPLATES`` registry the wizard lists.
+
+Every template builds an :class:`~core.models.rcmodel.RCModel` with glossary names: zone air
+``TZon_<z>``, interior mass ``TMas_<z>``, exterior wall ``TWal_<z>`` [K]. The heater is either a
+0..1 signal ``conHea_<z>`` with a fixed capacity ``QHeaMax_<z>`` [W] and efficiency ``etaHea_<z>``
+[1] (``heater="signal"``, electric power ``PHea_<z> = QHeaMax_<z> * conHea_<z>``), or a heat input
+``QHea_<z>`` [W] >= 0 (``heater="heat"``, ``PHea_<z> = QHea_<z>``). ``PTot`` sums the heaters.
+Default values scale with the zone floor area ``area`` [m2]; bounds span a factor 20 each way.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+from core.errors import ModelError
+from core.models.network import Gain, Link, Network, Node, PowerOutput
+from core.models.rcmodel import RCModel, parameter_table
+
+ORIENTATIONS = ("Wes", "Eas", "Sou", "Nor")
+_SPAN = 20.0  # bounds: default / 20 .. default * 20
+
+
+class _Builder:
+    """Collects nodes, links, gains and parameter rows for one template."""
+
+    def __init__(self) -> None:
+        self.nodes: list[Node] = []
+        self.links: list[Link] = []
+        self.gains: list[Gain] = []
+        self.powers: list[PowerOutput] = []
+        self.controls: list[tuple[str, tuple[float, float]]] = []
+        self.rows: list[tuple] = []
+        self.desc: dict[str, str] = {}
+
+    def param(self, name, value, unit, desc, free=True, lo=None, hi=None) -> str:
+        lo = value / _SPAN if lo is None else lo
+        hi = value * _SPAN if hi is None else hi
+        self.rows.append((name, free, value, lo, hi, unit))
+        self.desc[name] = desc
+        return name
+
+    def node(self, state: str, cap: str, value: float, desc: str) -> None:
+        self.param(cap, value, "J/K", desc)
+        self.nodes.append(Node(state, cap))
+
+    def link(self, a: str, b: str, res: str, value: float, desc: str) -> None:
+        self.param(res, value, "K/W", desc)
+        self.links.append(Link(a, b, res))
+
+    def heater(self, zone: str, kind: str, area: float, q_max: float | None) -> None:
+        air = f"TZon_{zone}"
+        if kind == "signal":
+            qmax = self.param(
+                f"QHeaMax_{zone}",
+                q_max if q_max is not None else 100.0 * area,
+                "W",
+                f"heater capacity of zone {zone} (known, not estimated)",
+                free=False,
+            )
+            eta = self.param(
+                f"etaHea_{zone}", 1.0, "1", f"heater efficiency of zone {zone}", False, 0.1, 1.0
+            )
+            sig = f"conHea_{zone}"
+            self.controls.append((sig, (0.0, 1.0)))
+            self.gains.append(Gain(air, sig, (qmax, eta)))
+            self.powers.append(PowerOutput(f"PHea_{zone}", sig, (qmax,)))
+        elif kind == "heat":
+            sig = f"QHea_{zone}"
+            self.controls.append((sig, (0.0, float("inf") if q_max is None else float(q_max))))
+            self.gains.append(Gain(air, sig))
+            self.powers.append(PowerOutput(f"PHea_{zone}", sig))
+        else:
+            raise ModelError(f"heater must be 'signal' or 'heat', found '{kind}'")
+
+    def model(self, name: str) -> RCModel:
+        net = Network(
+            nodes=tuple(self.nodes),
+            links=tuple(self.links),
+            gains=tuple(self.gains),
+            controls=tuple(self.controls),
+            powers=tuple(self.powers),
+            name=name,
+        )
+        return RCModel(net, parameter_table(self.rows), dict(self.desc), template=name)
+
+
+def _orientation(value: str, what: str) -> str:
+    if value not in ORIENTATIONS:
+        raise ModelError(f"{what}: orientation must be one of {ORIENTATIONS}, found '{value}'")
+    return value
+
+
+def one_r_one_c(
+    zone: str = "zon",
+    area: float = 40.0,
+    heater: str = "heat",
+    q_max: float | None = None,
+    internal_gains: bool = False,
+) -> RCModel:
+    """One capacitance ``C_<z>`` [J/K] and one resistance ``R_<z>`` [K/W] to outdoor air.
+
+    ``C dT/dt = (weaTDryBul - T)/R + Q`` with ``Q`` the heater (``QHea_<z>`` [W] by default) and,
+    if ``internal_gains``, ``intConGai_<z> + intRadGai_<z>`` [W]. Time constant ``R*C`` [s].
+    """
+    b = _Builder()
+    air = f"TZon_{zone}"
+    b.node(air, f"C_{zone}", 2.0e5 * area, f"heat capacity of zone {zone} (air and contents)")
+    b.link(air, "weaTDryBul", f"R_{zone}", 1.0 / (1.5 * area), f"zone {zone} to outdoor air")
+    b.heater(zone, heater, area, q_max)
+    if internal_gains:
+        b.gains += [Gain(air, f"intConGai_{zone}"), Gain(air, f"intRadGai_{zone}")]
+    return b.model("1R1C")
+
+
+def _zone_air_mass(b: _Builder, zone: str, area: float, rad_to_mass: bool = True) -> None:
+    air, mas = f"TZon_{zone}", f"TMas_{zone}"
+    b.node(air, f"CAir_{zone}", 2.0e4 * area, f"heat capacity of zone {zone} air and furniture")
+    b.node(mas, f"CMas_{zone}", 2.0e5 * area, f"heat capacity of zone {zone} interior mass")
+    b.link(air, mas, f"RMas_{zone}", 1.0 / (6.0 * area), f"zone {zone} air to interior mass")
+    b.gains.append(Gain(air, f"intConGai_{zone}"))
+    b.gains.append(Gain(mas if rad_to_mass else air, f"intRadGai_{zone}"))
+
+
+def _solar(b: _Builder, zone: str, facade: str, area: float) -> None:
+    a = b.param(
+        f"aSol_{zone}",
+        0.15 * area,
+        "m2",
+        f"solar aperture of zone {zone}'s {facade} windows (area times transmittance)",
+        lo=0.002 * area,
+        hi=1.0 * area,
+    )
+    b.gains.append(Gain(f"TMas_{zone}", f"weaHGlo{facade}", (a,)))
+
+
+def two_r_two_c(
+    zone: str = "zon",
+    area: float = 40.0,
+    heater: str = "signal",
+    q_max: float | None = None,
+    solar: str | None = None,
+) -> RCModel:
+    """Zone air ``TZon_<z>`` and interior mass ``TMas_<z>``; air to outdoor ``RExt_<z>``, air to
+    mass ``RMas_<z>``. Convective gains and the heater heat the air, radiative gains (and solar
+    through windows on the ``solar`` facade, if given) heat the mass."""
+    b = _Builder()
+    _zone_air_mass(b, zone, area)
+    b.link(f"TZon_{zone}", "weaTDryBul", f"RExt_{zone}", 1.0 / (1.5 * area), "zone to outdoor air")
+    if solar:
+        _solar(b, zone, _orientation(solar, "solar"), area)
+    b.heater(zone, heater, area, q_max)
+    return b.model("2R2C")
+
+
+def _exterior_wall(b: _Builder, zone: str, area: float) -> None:
+    air, wal = f"TZon_{zone}", f"TWal_{zone}"
+    b.node(wal, f"CWal_{zone}", 1.0e5 * area, f"heat capacity of zone {zone}'s exterior wall")
+    b.link(wal, "weaTDryBul", f"RExt_{zone}", 1.0 / (1.0 * area), "wall node to outdoor air")
+    b.link(air, wal, f"RWal_{zone}", 1.0 / (2.0 * area), "zone air to wall node")
+    b.link(air, "weaTDryBul", f"RInf_{zone}", 1.0 / (1.0 * area), "windows and infiltration")
+
+
+def envelope(
+    zone: str = "zon",
+    area: float = 40.0,
+    facade: str = "Sou",
+    heater: str = "signal",
+    q_max: float | None = None,
+) -> RCModel:
+    """One zone with air, interior mass, an exterior wall node (3R between outdoor, wall and air),
+    a window/infiltration path to outdoor air and solar gains through ``facade`` windows."""
+    b = _Builder()
+    _zone_air_mass(b, zone, area)
+    _exterior_wall(b, zone, area)
+    _solar(b, zone, _orientation(facade, "facade"), area)
+    b.heater(zone, heater, area, q_max)
+    return b.model("envelope")
+
+
+def multizone(
+    zones: Sequence[str] = ("wes", "eas"),
+    exterior: Mapping[str, str | None] | Sequence[str] = (("wes", "Wes"), ("eas", "Eas")),
+    windows: Mapping[str, str] | None = None,
+    adjacency: Sequence[tuple[str, str]] = (("wes", "eas"),),
+    area: float | Mapping[str, float] = 40.0,
+    heater: str = "signal",
+    q_max: float | Mapping[str, float] | None = None,
+    name: str = "multizone",
+) -> RCModel:
+    """Several zones, each with air and interior mass, joined by partitions ``RPar_<a>_<b>``.
+
+    exterior: zones with an exterior wall node and a window/infiltration path (a mapping
+    zone -> facade orientation or None, pairs of those, or a list of zones); windows: zone -> facade orientation of its
+    windows (solar aperture ``aSol_<z>``; defaults to ``exterior`` when that is a mapping);
+    adjacency: pairs of zones sharing a partition; area: floor area per zone [m2] (scales the
+    default guesses); q_max: heater capacity per zone [W] (default 100 W/m2).
+    """
+    zones = tuple(zones)
+    if not zones or len(set(zones)) != len(zones):
+        raise ModelError(f"zones must be distinct names, found {list(zones)}")
+    if isinstance(exterior, Mapping):
+        ext = dict(exterior)
+    else:
+        ext = {e[0]: e[1] for e in exterior if not isinstance(e, str)}
+        ext.update(dict.fromkeys([e for e in exterior if isinstance(e, str)]))
+    win = dict(windows) if windows is not None else {z: o for z, o in ext.items() if o}
+    for z in list(ext) + list(win) + [z for pair in adjacency for z in pair]:
+        if z not in zones:
+            raise ModelError(f"'{z}' is not one of the zones {list(zones)}")
+    areas = area if isinstance(area, Mapping) else dict.fromkeys(zones, float(area))
+    qmax = q_max if isinstance(q_max, Mapping) else dict.fromkeys(zones, q_max)
+    b = _Builder()
+    for z in zones:
+        _zone_air_mass(b, z, areas[z])
+        if z in ext:
+            _exterior_wall(b, z, areas[z])
+        if z in win:
+            _solar(b, z, _orientation(win[z], f"windows of {z}"), areas[z])
+    for a, c in adjacency:
+        pa = min(areas[a], areas[c])
+        b.link(f"TZon_{a}", f"TZon_{c}", f"RPar_{a}_{c}", 1.0 / (1.0 * pa), f"partition {a}-{c}")
+    for z in zones:
+        b.heater(z, heater, areas[z], qmax.get(z))
+    if not ext and not any("weaTDryBul" in (lk.a, lk.b) for lk in b.links):
+        raise ModelError("multizone: no zone touches outdoor air; give at least one exterior zone")
+    return b.model(name)
+
+
+def lbnl71t(heater: str = "signal", q_max: float | Mapping[str, float] | None = None) -> RCModel:
+    """The three-zone LBNL71T-like configuration: west ``wes``, core hall ``hal``, east ``eas``.
+
+    All three have an exterior wall node and an infiltration path to outdoor air; west and east
+    have windows on their facades (solar ``weaHGloWes`` / ``weaHGloEas``); the hall shares a
+    partition with each."""
+    return multizone(
+        ("wes", "hal", "eas"),
+        exterior={"wes": "Wes", "hal": None, "eas": "Eas"},
+        windows={"wes": "Wes", "eas": "Eas"},
+        adjacency=(("wes", "hal"), ("hal", "eas")),
+        heater=heater,
+        q_max=q_max,
+        name="lbnl71t",
+    )
+
+
+@dataclass(frozen=True)
+class Template:
+    """A template the wizard can list: what it looks like, when to use it, and how to build it."""
+
+    name: str
+    title: str
+    diagram: str
+    when_to_use: str
+    build: Callable[..., RCModel]
+    options: str
+
+    def parameters(self):
+        """The default model's parameters with units, bounds, default guesses and descriptions."""
+        return self.build().describe()
+
+
+TEMPLATES: dict[str, Template] = {
+    t.name: t
+    for t in (
+        Template(
+            "1R1C",
+            "One resistance, one capacitance",
+            "Outdoor air --R-- zone (C) <- heater, internal gains",
+            "A first look, or a light building where one time constant is enough; also the "
+            "analytic test case.",
+            one_r_one_c,
+            "zone, area [m2], heater ('heat' or 'signal'), q_max [W], internal_gains",
+        ),
+        Template(
+            "2R2C",
+            "Air and mass",
+            "Outdoor air --RExt-- zone air (CAir) --RMas-- interior mass (CMas); heater and "
+            "convective gains into the air, radiative gains and solar into the mass",
+            "One zone where the air reacts fast and the structure slowly (most offices); the "
+            "usual choice for MPC of a single zone.",
+            two_r_two_c,
+            "zone, area [m2], heater, q_max [W], solar (facade 'Wes'/'Eas'/'Sou'/'Nor' or None)",
+        ),
+        Template(
+            "envelope",
+            "Envelope with windows and solar gains",
+            "Outdoor air --RExt-- wall (CWal) --RWal-- zone air (CAir) --RMas-- mass (CMas); "
+            "outdoor air --RInf-- zone air (windows, infiltration); solar on the facade times an "
+            "aperture aSol into the mass",
+            "One zone with a heavy exterior wall and large windows, when solar gains matter.",
+            envelope,
+            "zone, area [m2], facade, heater, q_max [W]",
+        ),
+        Template(
+            "multizone",
+            "Several zones with partitions",
+            "Each zone: air and mass; exterior zones add a wall node and a window path to "
+            "outdoor air; windowed zones get solar on their facade; neighbours share a partition "
+            "resistance RPar",
+            "Buildings whose zones differ (orientation, use) and exchange heat; pick the zones, "
+            "which have exterior walls and windows, and which are neighbours.",
+            multizone,
+            "zones, exterior {zone: facade}, windows {zone: facade}, adjacency [(a, b)], area, "
+            "heater, q_max",
+        ),
+        Template(
+            "lbnl71t",
+            "Three zones west / hall / east (LBNL71T-like)",
+            "wes (air, mass, wall, west windows) --RPar-- hal (air, mass) --RPar-- eas (air, "
+            "mass, wall, east windows)",
+            "The sample three-zone building, or any row of three rooms with two exterior ends.",
+            lbnl71t,
+            "heater, q_max [W]",
+        ),
+    )
+}

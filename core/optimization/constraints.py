@@ -1,0 +1,194 @@
+"""Constraint rows of the optimal control problem, from the exodata constraint table.
+
+A :class:`core.exodata.Constraint` ``(variable, kind, value, weight)`` becomes a
+:class:`RowGroup`: one row per node (or interval) of the horizon with per-solve bounds.
+
+- ``GTE`` / ``LTE``: hard bounds ``v >= value`` / ``v <= value``;
+- ``sGTE`` / ``sLTE``: soft bounds with a slack ``s >= 0`` [unit of v] and the penalty
+  ``weight * sum_k s_k * dt`` (weight [objective unit / (unit of v . s)], objective units in
+  base units: J for energy, $ for cost problems, W for peak);
+- ``dGTE`` / ``dLTE``: bounds on the rate of change ``(v_k+1 - v_k) / dt >= value`` [unit/s];
+- ``final``: ``v_N = value``; ``cyclic``: ``v_N = v_0``; ``initial`` fixes the initial state
+  (handled by the problem, not here).
+
+States and outputs that depend only on the state are bounded on nodes ``1..N`` (the initial
+state is measured, not chosen); controls and outputs with direct feedthrough (electric powers)
+on intervals ``0..N-1``. ``value`` is a float or a Series on a UTC index (held at the node
+times); ``SolveContext.bounds[label]`` overrides it for one solve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from core.errors import OptimizationError
+from core.optimization.series import hold
+from core.optimization.terms import BoundFn, Horizon, SolveContext
+
+KINDS = ("GTE", "LTE", "sGTE", "sLTE", "dGTE", "dLTE", "initial", "final", "cyclic")
+_SYMBOL = {"GTE": ">=", "LTE": "<=", "sGTE": ">=", "sLTE": "<=", "dGTE": ">=", "dLTE": "<="}
+
+
+@dataclass
+class RowGroup:
+    """Rows ``lb(ctx) <= expr <= ub(ctx)``, one per entry of ``nodes``.
+
+    label: unique name used in reports and errors; variable, kind: what the rows bound;
+    nodes: node index (or interval index for controls/feedthrough outputs) of each row;
+    relaxable: may be softened to diagnose infeasibility; per_hour: the slack penalty is
+    integrated over time (``* dt``) rather than counted once; weight: soft-bound weight.
+    """
+
+    label: str
+    variable: str
+    kind: str
+    expr: ca.SX
+    nodes: list
+    lb: BoundFn
+    ub: BoundFn
+    relaxable: bool = True
+    per_hour: bool = True
+    weight: float | None = None
+    on_intervals: bool = False
+
+    @property
+    def description(self) -> str:
+        """Plain words for messages, e.g. ``TZon_wes >= lower bound``."""
+        if self.kind in ("GTE", "sGTE"):
+            return f"{self.variable} >= its lower bound"
+        if self.kind in ("LTE", "sLTE"):
+            return f"{self.variable} <= its upper bound"
+        if self.kind == "dGTE":
+            return f"rate of change of {self.variable} >= its bound"
+        if self.kind == "dLTE":
+            return f"rate of change of {self.variable} <= its bound"
+        if self.kind == "final":
+            return f"final value of {self.variable}"
+        if self.kind == "cyclic":
+            return f"{self.variable} at the end = at the start (cyclic)"
+        if self.kind == "dynamics":
+            return "the model dynamics"
+        return self.label
+
+
+@dataclass(frozen=True)
+class Signals:
+    """Where each name lives in the horizon: states, controls, outputs (with feedthrough)."""
+
+    states: tuple
+    controls: tuple
+    outputs: tuple
+    feedthrough: frozenset
+
+    def known(self) -> list:
+        return list(dict.fromkeys(self.states + self.controls + self.outputs))
+
+
+def trajectory(h: Horizon, sig: Signals, variable: str) -> tuple[list, bool]:
+    """Symbolic values of ``variable`` on nodes ``0..N`` (or intervals ``0..N-1``).
+
+    Returns (expressions, on_intervals): on_intervals is True for controls and outputs with
+    direct feedthrough of the controls.
+    """
+    if variable in sig.states:
+        i = sig.states.index(variable)
+        return [h.X[i, k] for k in range(h.N + 1)], False
+    if variable in sig.controls:
+        j = sig.controls.index(variable)
+        return [h.U[j, k] for k in range(h.N)], True
+    if variable in sig.outputs:
+        j = sig.outputs.index(variable)
+        if variable in sig.feedthrough:
+            return [h.node_output(k)[j] for k in range(h.N)], True
+        return [h.node_output(k)[j] for k in range(h.N + 1)], False
+    raise OptimizationError(
+        f"constraint on '{variable}', which the model does not have; expected one of {sig.known()}"
+    )
+
+
+def _value_fn(constraint, label: str, times_of, scale: float = 1.0) -> BoundFn:
+    """``ctx -> values`` of the constraint at the rows' times (override, float or Series)."""
+    own = constraint.value
+
+    def values(ctx: SolveContext) -> np.ndarray:
+        value = ctx.bounds.get(label, own)
+        if value is None:
+            raise OptimizationError(f"constraint '{label}' has no value")
+        return hold(value, times_of(ctx), f"bound of constraint '{label}'") * scale
+
+    return values
+
+
+def _inf(n: int, sign: float) -> BoundFn:
+    return lambda ctx: np.full(n, sign * np.inf)
+
+
+def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | None:
+    """The row group of one constraint (None for ``initial``, which fixes the initial state)."""
+    kind = str(constraint.kind)
+    variable = str(constraint.variable)
+    if kind not in KINDS:
+        raise OptimizationError(
+            f"constraint on '{variable}' has kind '{kind}'; expected one of {list(KINDS)}"
+        )
+    if kind == "initial":
+        if variable not in sig.states:
+            raise OptimizationError(
+                f"an initial value can only fix a state; '{variable}' is not one of {sig.states}"
+            )
+        return None
+    values, on_intervals = trajectory(h, sig, variable)
+    if kind in ("GTE", "LTE", "sGTE", "sLTE"):
+        idx = list(range(h.N)) if on_intervals else list(range(1, h.N + 1))
+        expr = ca.vertcat(*[values[k] for k in idx])
+
+        def times(ctx: SolveContext, idx=idx):
+            return ctx.nodes[idx]
+
+        val = _value_fn(constraint, label, times)
+        n = len(idx)
+        lb, ub = (val, _inf(n, 1)) if kind.endswith("GTE") else (_inf(n, -1), val)
+        soft = kind.startswith("s")
+        weight = None
+        if soft:
+            weight = float(constraint.weight) if constraint.weight is not None else None
+            if weight is None or not weight >= 0:
+                raise OptimizationError(
+                    f"soft constraint '{label}' needs a weight >= 0, found {constraint.weight!r}"
+                )
+        return RowGroup(label, variable, kind, expr, idx, lb, ub, weight=weight,
+                        on_intervals=on_intervals)  # fmt: skip
+    if kind in ("dGTE", "dLTE"):
+        idx = list(range(len(values) - 1))
+        expr = ca.vertcat(*[values[k + 1] - values[k] for k in idx])
+
+        def times(ctx: SolveContext, idx=idx):
+            return ctx.nodes[idx]
+
+        val = _value_fn(constraint, label, times, scale=h.dt)  # [unit/s] -> [unit/step]
+        n = len(idx)
+        lb, ub = (val, _inf(n, 1)) if kind == "dGTE" else (_inf(n, -1), val)
+        return RowGroup(label, variable, kind, expr, [k + 1 for k in idx], lb, ub,
+                        on_intervals=on_intervals)  # fmt: skip
+    last = len(values) - 1
+    if kind == "final":
+        val = _value_fn(constraint, label, lambda ctx: ctx.nodes[[last]])
+        return RowGroup(label, variable, kind, values[last], [last], val, val, per_hour=False,
+                        on_intervals=on_intervals)  # fmt: skip
+    # cyclic
+    zero = lambda ctx: np.zeros(1)  # noqa: E731
+    return RowGroup(label, variable, kind, values[last] - values[0], [last], zero, zero,
+                    per_hour=False, on_intervals=on_intervals)  # fmt: skip
+
+
+def labels(constraints) -> list[str]:
+    """Unique labels ``<variable> <kind>`` (``#2`` ... appended to repeats)."""
+    out, seen = [], {}
+    for c in constraints:
+        base = f"{c.variable} {c.kind}"
+        seen[base] = seen.get(base, 0) + 1
+        out.append(base if seen[base] == 1 else f"{base} #{seen[base]}")
+    return out

@@ -1,0 +1,486 @@
+"""The optimal control problem: built once, re-solved at every control step.
+
+The RC model is linear in (x, u, d) for fixed parameters, so the problem is a linear program:
+exact zero-order-hold dynamics ``x_k+1 = Ad x_k + Bd u_k + Ed d_k`` (one equality row group),
+bounds and rate limits as rows, objective terms from :mod:`core.optimization.terms`. It is built
+once as a casadi ``qpsol`` over HiGHS whose parameters are the disturbance forecasts and prices;
+the initial state, time-varying bounds and running peaks are bounds of each call. IPOPT (through
+``nlpsol``, the same problem) is the fallback for nonlinear variants and a second method to check
+against. Power is scaled in kW and time in hours inside the problem; results are in base units.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import pandas as pd
+
+from core.errors import InfeasibleError, OptimizationError
+from core.optimization import constraints as cons
+from core.optimization.series import horizon_nodes, interpolate
+from core.optimization.terms import W_PER_KW, Horizon, SolveContext, objective_terms
+from core.variables import base_unit_of
+
+log = logging.getLogger(__name__)
+
+SOLVERS = ("highs", "ipopt")
+_RAISES = ("GTE", "sGTE", "dGTE", "final", "cyclic")  # rows whose slack adds to the expression
+_LOWERS = ("LTE", "sLTE", "dLTE", "final", "cyclic")  # rows whose slack subtracts
+
+
+@dataclass(frozen=True)
+class Solution:
+    """One solve of a :class:`Problem`.
+
+    controls: (N intervals) control trajectory [base units], held over each interval;
+    states: (N + 1 nodes) predicted states [K]; outputs: (N + 1 nodes) predicted outputs (the last
+    node uses the last control); objective: value in base units (J for energy, $ for cost, W for
+    peak) without penalties; terms: each objective term [base units] and ``penalty`` (soft-bound
+    penalty, objective base units); slack: (N + 1 nodes) slack of each soft (or softened)
+    constraint [unit of its variable], NaN where the constraint has no row;
+    stats: ``status, success, solver, iterations, t_solver`` [s], ``t_wall`` [s];
+    softened: True if the hard problem was infeasible and these are the softened optimum.
+    """
+
+    controls: pd.DataFrame
+    states: pd.DataFrame
+    outputs: pd.DataFrame
+    objective: float
+    terms: dict
+    slack: pd.DataFrame
+    stats: dict
+    softened: bool = False
+    warnings: tuple = ()
+
+    def to_frame(self) -> pd.DataFrame:
+        """States, outputs, controls (held, last repeated) and slacks on the node index."""
+        ctrl = self.controls.reindex(self.states.index, method="ffill")
+        out = [self.states, self.outputs.drop(columns=self.states.columns, errors="ignore"), ctrl]
+        if not self.slack.empty:
+            out.append(self.slack.add_prefix("slack:"))
+        return pd.concat(out, axis=1)
+
+
+@dataclass
+class _Compiled:
+    solver: ca.Function
+    groups: list
+    variables: list
+    parameters: list
+    slacks: list
+    nw: int
+    ng: int
+    term_functions: ca.Function
+    penalty_function: ca.Function
+    relaxed: bool
+
+
+def _signals(model) -> cons.Signals:
+    _, _, _, _, Dm, _ = model.linear()
+    feed = frozenset(name for i, name in enumerate(model.outputs) if np.any(Dm[i] != 0.0))
+    return cons.Signals(tuple(model.states), tuple(model.controls), tuple(model.outputs), feed)
+
+
+def _control_scale(model) -> np.ndarray:
+    """Decision variables of W-valued controls are in kW; others (signals 0..1) as they are."""
+    scale = []
+    for c in model.controls:
+        try:
+            unit = base_unit_of(c)
+        except Exception:  # unknown name: keep unscaled
+            unit = ""
+        scale.append(W_PER_KW if unit == "W" else 1.0)
+    return np.array(scale, dtype=float)
+
+
+def _power_row(model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rows of (C, D, F) giving the total electric power [W] (``PTot`` or the sum of powers)."""
+    _, _, _, C, Dm, F = model.linear()
+    outputs = list(model.outputs)
+    if "PTot" in outputs:
+        idx = [outputs.index("PTot")]
+    else:
+        idx = [outputs.index(p) for p in model.power_outputs if p in outputs]
+    if not idx:
+        raise OptimizationError(
+            f"the model has no electric power output to minimise; outputs are {outputs}"
+        )
+    return C[idx].sum(axis=0), Dm[idx].sum(axis=0), F[idx].sum(axis=0)
+
+
+class Problem:
+    """An MPC problem over ``horizon_steps`` steps of ``dt`` [s], built once and re-solved.
+
+    model: the :class:`core.models.RCModel` (parameters fixed at build time; rebuild with
+    :meth:`with_model` after re-estimation); kind: ``energy``, ``cost``, ``cost_demand`` or
+    ``peak``; constraints: :class:`core.exodata.Constraint` list; demand_charges:
+    :class:`core.exodata.DemandCharge` list (for ``cost_demand``); solver: ``highs`` (LP) or
+    ``ipopt``; on_infeasible: ``raise`` (an :class:`InfeasibleError` naming the constraint and
+    when) or ``soften`` (return the optimum with every hard bound softened by ``soften_weight``
+    [objective base unit / (unit . s)], flagged ``softened``).
+    """
+
+    def __init__(
+        self,
+        model,
+        kind: str = "energy",
+        horizon_steps: int = 96,
+        dt: float = 900.0,
+        constraints=(),
+        demand_charges=(),
+        solver: str = "highs",
+        on_infeasible: str = "raise",
+        soften_weight: float | None = None,
+    ) -> None:
+        if int(horizon_steps) < 1 or not float(dt) > 0:
+            raise OptimizationError(
+                f"a horizon needs >= 1 step of dt > 0 s, found {horizon_steps} steps of {dt} s"
+            )
+        if solver not in SOLVERS:
+            raise OptimizationError(f"unknown solver '{solver}'; expected one of {SOLVERS}")
+        if on_infeasible not in ("raise", "soften"):
+            raise OptimizationError(
+                f"on_infeasible must be 'raise' or 'soften', found '{on_infeasible}'"
+            )
+        self.model = model
+        self.kind = kind
+        self.N = int(horizon_steps)
+        self.dt = float(dt)
+        self.constraints = list(constraints)
+        self.demand_charges = list(demand_charges)
+        self.solver_name = solver
+        self.on_infeasible = on_infeasible
+        self.terms = objective_terms(kind, self.demand_charges)
+        self.labels = cons.labels(self.constraints)
+        self._to_base = self.terms[0].to_base
+        self.soften_weight = soften_weight
+        self._initial = self._initial_values()
+        self._lin = model.linear()
+        self._scale = _control_scale(model)
+        self._u_lo = np.array([model.control_bounds[c][0] for c in model.controls], dtype=float)
+        self._u_hi = np.array([model.control_bounds[c][1] for c in model.controls], dtype=float)
+        t0 = time.perf_counter()
+        self._hard = self._compile(relaxed=False)
+        self.build_time = time.perf_counter() - t0
+        self._relaxed: _Compiled | None = None
+        self._last_w: np.ndarray | None = None
+
+    # building ----------------------------------------------------------------------------------
+    def with_model(self, model) -> Problem:
+        """The same problem for another parameterisation of the model (rebuilt)."""
+        return Problem(model, self.kind, self.N, self.dt, self.constraints, self.demand_charges,
+                       self.solver_name, self.on_infeasible, self.soften_weight)  # fmt: skip
+
+    def _initial_values(self) -> dict:
+        out = {}
+        for c in self.constraints:
+            if c.kind == "initial":
+                if c.variable not in self.model.states:
+                    raise OptimizationError(
+                        f"an initial value can only fix a state; '{c.variable}' is not one of "
+                        f"{list(self.model.states)}"
+                    )
+                out[c.variable] = float(c.value)
+        return out
+
+    def _compile(self, relaxed: bool) -> _Compiled:
+        model, N, dt = self.model, self.N, self.dt
+        sig = _signals(model)
+        _, _, _, C, Dm, F = model.linear()
+        Ad, Bd, Ed = model.discretize(dt)
+        nx, nu, nd = len(model.states), len(model.controls), len(model.disturbances)
+        scale = _control_scale(model)
+        X = ca.SX.sym("X", nx, N + 1)
+        V = ca.SX.sym("V", nu, N)
+        U = ca.diag(ca.DM(scale)) @ V if nu else V
+        D = ca.SX.sym("D", nd, N + 1)
+        cP, dP, fP = _power_row(model)
+        power = ca.vertcat(
+            *[(ca.dot(cP, X[:, k]) + ca.dot(dP, U[:, k]) + ca.dot(fP, D[:, k])) / W_PER_KW
+              for k in range(N)]
+        )  # fmt: skip
+        Cd, Dd, Fd = ca.DM(C), ca.DM(Dm), ca.DM(F)
+
+        def node_output(k: int) -> ca.SX:
+            return Cd @ X[:, k] + Dd @ U[:, min(k, N - 1)] + Fd @ D[:, k]
+
+        h = Horizon(N=N, dt=dt, X=X, U=U, D=D, power=power, node_output=node_output)
+        dyn = ca.vertcat(
+            *[X[:, k + 1] - (ca.DM(Ad) @ X[:, k] + ca.DM(Bd) @ U[:, k] + ca.DM(Ed) @ D[:, k])
+              for k in range(N)]
+        )  # fmt: skip
+        zeros = np.zeros(nx * N)
+        h.row(cons.RowGroup("dynamics", "", "dynamics", dyn, list(range(N)),
+                            lambda ctx: zeros, lambda ctx: zeros, relaxable=False))  # fmt: skip
+        for c, label in zip(self.constraints, self.labels, strict=True):
+            group = cons.rows_for(h, sig, c, label)
+            if group is not None:
+                h.row(group)
+        term_exprs = [t.build(h) for t in self.terms]
+        # slacks: soft bounds always; every relaxable hard row in the relaxed problem
+        penalty = ca.SX(0.0)
+        slacks = []
+        soften = float(self.soften_weight) if self.soften_weight is not None else None
+        for g in h.rows:
+            soft = g.weight is not None
+            if not soft and not (relaxed and g.relaxable):
+                continue
+            weight = g.weight if soft else (soften if soften is not None else 1.0)
+            unit_w = weight * (dt if g.per_hour else 1.0) / self._to_base  # -> problem units
+            up = down = None
+            if g.kind in _RAISES:  # expr + s >= lb
+                up = self._slack(h, f"s+{g.label}", g.expr.numel())
+            if g.kind in _LOWERS:  # expr - s <= ub
+                down = self._slack(h, f"s-{g.label}", g.expr.numel())
+            for s in (up, down):
+                if s is not None:
+                    penalty = penalty + unit_w * ca.sum1(s)
+            g.expr = g.expr + (up if up is not None else 0) - (down if down is not None else 0)
+            slacks.append((g, up, down))
+        obj_scale = ca.SX.sym("obj_scale") if relaxed else ca.SX(1.0)
+        f = obj_scale * sum(term_exprs) + penalty
+        w = ca.vertcat(ca.vec(X), ca.vec(V), *[v[1] for v in h.variables])
+        g_all = ca.vertcat(*[g.expr for g in h.rows])
+        pars = [ca.vec(D)] + [p[1] for p in h.parameters]
+        if relaxed:
+            pars.append(obj_scale)
+        p_all = ca.vertcat(*pars)
+        problem = {"x": w, "p": p_all, "f": f, "g": g_all}
+        solver = self._make_solver(problem)
+        terms_fn = ca.Function("terms", [w, p_all], [ca.vertcat(*term_exprs)])
+        penalty_fn = ca.Function("penalty", [w, p_all], [penalty])
+        return _Compiled(solver, h.rows, h.variables, h.parameters, slacks, w.numel(),
+                         g_all.numel(), terms_fn, penalty_fn, relaxed)  # fmt: skip
+
+    @staticmethod
+    def _slack(h: Horizon, name: str, n: int) -> ca.SX:
+        zero, inf = np.zeros(n), np.full(n, np.inf)
+        return h.variable(name, n, lambda ctx: zero, lambda ctx: inf)
+
+    def _make_solver(self, problem: dict) -> ca.Function:
+        if self.solver_name == "highs":
+            opts = {"highs": {"output_flag": False}, "error_on_fail": False}
+            return ca.qpsol("ocp", "highs", problem, opts)
+        opts = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
+                "error_on_fail": False, "ipopt.tol": 1e-9}  # fmt: skip
+        return ca.nlpsol("ocp", "ipopt", problem, opts)
+
+    # solving -----------------------------------------------------------------------------------
+    def context(self, start, x0, forecasts: pd.DataFrame, prices=None, peaks=None, bounds=None):
+        """The :class:`SolveContext` of a solve from ``start`` (disturbances interpolated)."""
+        nodes = horizon_nodes(start, self.dt, self.N)
+        D = interpolate(forecasts, nodes, self.model.disturbances, "forecast")
+        x = self._x0_array(x0)
+        if isinstance(prices, pd.DataFrame):
+            prices = {c: prices[c] for c in prices.columns}
+        elif isinstance(prices, pd.Series):
+            prices = {"price": prices}
+        if prices is None and "price" in forecasts.columns:
+            prices = {"price": forecasts["price"]}
+        return SolveContext(nodes, x, D, dict(prices or {}), dict(peaks or {}), dict(bounds or {}))
+
+    def _x0_array(self, x0) -> np.ndarray:
+        states = self.model.states
+        x = np.full(len(states), np.nan)
+        if x0 is None:
+            pass
+        elif isinstance(x0, dict | pd.Series):
+            unknown = [k for k in x0 if k not in states]
+            if unknown:
+                raise OptimizationError(f"initial state names {unknown} are not states {states}")
+            for i, s in enumerate(states):
+                if s in x0 and x0[s] is not None:
+                    x[i] = float(x0[s])
+        else:
+            arr = np.asarray(x0, dtype=float).ravel()
+            if arr.size != len(states):
+                raise OptimizationError(
+                    f"initial state has {arr.size} values; expected {len(states)} ({states})"
+                )
+            x = arr.copy()
+        for i, s in enumerate(states):
+            if np.isnan(x[i]) and s in self._initial:
+                x[i] = self._initial[s]
+        cyclic = {c.variable for c in self.constraints if c.kind == "cyclic"}
+        free = [s for i, s in enumerate(states) if np.isnan(x[i]) and s not in cyclic]
+        if free:
+            raise OptimizationError(
+                f"the initial state of {free} is not determined: give x0, an 'initial' "
+                "constraint or a 'cyclic' constraint for it"
+            )
+        return x
+
+    def solve(self, x0, forecasts: pd.DataFrame, prices=None, start=None, peaks=None,
+              bounds=None, warm: bool = True) -> Solution:  # fmt: skip
+        """Solve from initial state ``x0`` over the horizon starting at ``start``.
+
+        x0: ``{state: K}``, an array in state order (NaN = free, allowed for cyclic states) or
+        None; forecasts: disturbances on a UTC index covering the horizon (interpolated at the
+        nodes; a ``price`` column is used if ``prices`` is None); prices: ``{'price': Series
+        [$/J]}`` or a DataFrame; start: first node (default: the forecast's first time);
+        peaks: ``{charge name: peak so far [W]}``; bounds: ``{constraint label: value}``
+        overrides for this solve. Raises :class:`InfeasibleError` (or softens, see
+        ``on_infeasible``).
+        """
+        start = forecasts.index[0] if start is None else start
+        ctx = self.context(start, x0, forecasts, prices, peaks, bounds)
+        sol = self._run(self._hard, ctx, warm=warm)
+        status = sol.stats["status"]
+        if sol.stats["success"]:
+            return sol
+        if not _is_infeasible(status):
+            raise OptimizationError(
+                f"the {self.solver_name} solve failed with status '{status}' at "
+                f"{ctx.nodes[0]}; the controls would not be trustworthy"
+            )
+        diag = self._run(self._relaxed_problem(), ctx, obj_scale=0.0, warm=False)
+        message, where = self._explain(diag, ctx)
+        if self.on_infeasible == "soften":
+            soft = self._run(self._relaxed_problem(), ctx, obj_scale=1.0, warm=False)
+            if not soft.stats["success"]:
+                raise InfeasibleError(message)
+            log.warning("softened an infeasible problem: %s", message)
+            return Solution(soft.controls, soft.states, soft.outputs, soft.objective, soft.terms,
+                            soft.slack, soft.stats, softened=True, warnings=(message,))  # fmt: skip
+        err = InfeasibleError(message)
+        err.violations = where
+        raise err
+
+    def _relaxed_problem(self) -> _Compiled:
+        if self._relaxed is None:
+            self._relaxed = self._compile(relaxed=True)
+        return self._relaxed
+
+    def _run(self, comp: _Compiled, ctx: SolveContext, obj_scale: float = 1.0,
+             warm: bool = True) -> Solution:  # fmt: skip
+        model, N = self.model, self.N
+        nx = len(model.states)
+        scale, lo_u, hi_u = self._scale, self._u_lo, self._u_hi
+        lbx = [np.full(nx * (N + 1), -np.inf)]
+        ubx = [np.full(nx * (N + 1), np.inf)]
+        fixed = ~np.isnan(ctx.x0)
+        lbx[0][:nx][fixed] = ctx.x0[fixed]
+        ubx[0][:nx][fixed] = ctx.x0[fixed]
+        lbx.append(np.tile(lo_u / scale, N))
+        ubx.append(np.tile(hi_u / scale, N))
+        for _, _, lb, ub in comp.variables:
+            lbx.append(np.asarray(lb(ctx), dtype=float))
+            ubx.append(np.asarray(ub(ctx), dtype=float))
+        lbg = np.concatenate([np.asarray(g.lb(ctx), dtype=float) for g in comp.groups])
+        ubg = np.concatenate([np.asarray(g.ub(ctx), dtype=float) for g in comp.groups])
+        pars = [ctx.disturbances.ravel()]  # = vec(D) of the (nd, N+1) symbol, column-major
+        pars += [np.asarray(v(ctx), dtype=float) for _, _, v in comp.parameters]
+        if comp.relaxed:
+            pars.append(np.array([obj_scale]))
+        p = np.concatenate(pars) if pars else np.zeros(0)
+        args = {"lbx": np.concatenate(lbx), "ubx": np.concatenate(ubx), "lbg": lbg, "ubg": ubg,
+                "p": p}  # fmt: skip
+        if warm and self._last_w is not None and not comp.relaxed:
+            args["x0"] = self._shifted(self._last_w)
+        t0 = time.perf_counter()
+        res = comp.solver(**args)
+        t_wall = time.perf_counter() - t0
+        st = comp.solver.stats()
+        status = str(st.get("return_status", ""))
+        success = bool(st.get("success", False))
+        iters = st.get("simplex_iteration_count", st.get("iter_count", -1))
+        if self.solver_name == "highs":
+            iters = int(st.get("simplex_iteration_count", 0)) + int(
+                st.get("ipm_iteration_count", 0)
+            )
+        stats = {"status": status, "success": success, "solver": self.solver_name,
+                 "iterations": int(iters), "t_solver": float(st.get("t_wall_solver", t_wall)),
+                 "t_wall": t_wall}  # fmt: skip
+        w = np.asarray(res["x"]).ravel()
+        if success and not comp.relaxed:
+            self._last_w = w
+        return self._solution(comp, ctx, w, p, stats)
+
+    def _shifted(self, w: np.ndarray) -> np.ndarray:
+        """Previous primal solution moved one step ahead (last step repeated): the warm start."""
+        nx, nu, N = len(self.model.states), len(self.model.controls), self.N
+        out = w.copy()
+        X = w[: nx * (N + 1)].reshape(N + 1, nx)
+        V = w[nx * (N + 1) : nx * (N + 1) + nu * N].reshape(N, nu)
+        out[: nx * (N + 1)] = np.vstack([X[1:], X[-1:]]).ravel()
+        out[nx * (N + 1) : nx * (N + 1) + nu * N] = np.vstack([V[1:], V[-1:]]).ravel()
+        return out
+
+    def _solution(self, comp, ctx, w, p, stats) -> Solution:
+        model, N = self.model, self.N
+        nx, nu = len(model.states), len(model.controls)
+        X = w[: nx * (N + 1)].reshape(N + 1, nx)
+        U = w[nx * (N + 1) : nx * (N + 1) + nu * N].reshape(N, nu) * self._scale
+        _, _, _, C, Dm, F = self._lin
+        Dn = ctx.disturbances
+        Uh = np.vstack([U, U[-1:]]) if N else U
+        Y = X @ C.T + Uh @ Dm.T + Dn @ F.T
+        states = pd.DataFrame(X, index=ctx.nodes, columns=list(model.states))
+        outputs = pd.DataFrame(Y, index=ctx.nodes, columns=list(model.outputs))
+        controls = pd.DataFrame(U, index=ctx.intervals, columns=list(model.controls))
+        term_vals = np.asarray(comp.term_functions(w, p)).ravel()
+        terms = {t.name: float(v * t.to_base) for t, v in zip(self.terms, term_vals, strict=True)}
+        if self.kind == "peak":
+            terms["peak"] = float(w[self._offset(comp, "peak")] * W_PER_KW)
+        penalty = float(comp.penalty_function(w, p)) * self._to_base
+        terms["penalty"] = penalty
+        objective = sum(v for k, v in terms.items() if k != "penalty")
+        slack = pd.DataFrame(index=ctx.nodes)
+        for g, up, down in comp.slacks:
+            values = np.zeros(len(g.nodes))
+            if up is not None:
+                values += w[self._offset(comp, f"s+{g.label}", len(g.nodes))]
+            if down is not None:
+                values += w[self._offset(comp, f"s-{g.label}", len(g.nodes))]
+            col = np.full(N + 1, np.nan)
+            col[g.nodes] = values
+            slack[g.label] = col
+        return Solution(controls, states, outputs, float(objective), terms, slack, stats)
+
+    def _offset(self, comp: _Compiled, name: str, n: int = 1):
+        nx, nu, N = len(self.model.states), len(self.model.controls), self.N
+        pos = nx * (N + 1) + nu * N
+        for vname, sym, _, _ in comp.variables:
+            if vname == name:
+                return slice(pos, pos + n) if n > 1 else pos
+            pos += sym.numel()
+        raise OptimizationError(f"internal: no variable '{name}'")
+
+    def _explain(self, diag: Solution, ctx: SolveContext) -> tuple[str, list]:
+        """Plain sentences on which constraints need slack, and when, from the relaxed solve."""
+        if not diag.stats["success"]:
+            return (
+                f"the problem at {ctx.nodes[0]} has no solution even with every bound softened: "
+                "the control bounds or the model cannot reach any admissible state "
+                f"(solver status '{diag.stats['status']}')",
+                [],
+            )
+        tol = 1e-6
+        where = []
+        for label in diag.slack.columns:
+            col = diag.slack[label].dropna()
+            bad = col[col > tol]
+            if bad.empty:
+                continue
+            group = next(g for g, _, _ in self._relaxed.slacks if g.label == label)
+            where.append({"constraint": label, "description": group.description,
+                          "first": bad.index[0], "last": bad.index[-1],
+                          "max_violation": float(bad.max()), "steps": int(bad.size)})  # fmt: skip
+        if not where:
+            return (f"the solver reported the problem at {ctx.nodes[0]} infeasible, but relaxing "
+                    "the bounds found no violation; it may be badly scaled", [])  # fmt: skip
+        parts = [
+            f"'{v['constraint']}' ({v['description']}) cannot hold from {v['first']} to "
+            f"{v['last']} ({v['steps']} steps, short by up to {v['max_violation']:.3g})"
+            for v in where
+        ]
+        hint = "; soften it (kind sGTE/sLTE with a weight) or pass on_infeasible='soften'"
+        return "the problem is infeasible: " + "; ".join(parts) + hint, where
+
+
+def _is_infeasible(status: str) -> bool:
+    return "infeasib" in status.lower()

@@ -1,0 +1,520 @@
+"""The Scenario: one declarative, serialisable description of a whole study.
+
+A Scenario is JSON on disk and in the store. Durations are seconds or strings pandas
+understands (``"15min"``, ``"24h"``) and are kept as seconds [s]. Times are ISO 8601 strings; a
+time without a UTC offset is the site's local clock (``site.tz``). Values carry their unit next
+to them (``unit`` fields); :func:`core.scenario.run` converts them to base units.
+
+Data sources are named in ``sources``; each is a stored file (``sha256``, kept in the store) or
+a ``path`` relative to the scenario file (or, for a scenario without a file, to
+``sample_data/``). ``"builtin:sample_fmu"`` as an FMU source means the project's sample
+three-zone emulator (:func:`core.systems.sample_fmu_path`).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import pandas as pd
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from core.errors import ScenarioError
+
+SCHEMA_VERSION = 1
+"""The Scenario schema version this code writes."""
+
+SAMPLE_DATA = Path(__file__).resolve().parents[2] / "sample_data"
+BUILTIN_SAMPLE_FMU = "builtin:sample_fmu"
+
+
+def _seconds(value: Any) -> float:
+    if isinstance(value, bool):
+        raise ValueError("expected a duration: seconds or a string like '15min'")
+    if isinstance(value, int | float):
+        seconds = float(value)
+    elif isinstance(value, str):
+        try:
+            seconds = pd.Timedelta(value).total_seconds()
+        except ValueError:
+            raise ValueError(
+                f"expected a duration: seconds or a string like '15min', found {value!r}"
+            ) from None
+    else:
+        raise ValueError(f"expected a duration, found {type(value).__name__}")
+    if not seconds > 0:
+        raise ValueError(f"a duration must be positive, found {value!r}")
+    return seconds
+
+
+def _timestamp(value: Any) -> str:
+    if not isinstance(value, str):
+        value = str(value)
+    try:
+        pd.Timestamp(value)
+    except ValueError:
+        raise ValueError(
+            f"expected an ISO 8601 time like '2026-01-05T00:00', found {value!r}"
+        ) from None
+    return value
+
+
+Duration = Annotated[float, BeforeValidator(_seconds)]
+"""A positive duration [s]; JSON accepts a number of seconds or a string like ``"24h"``."""
+Time = Annotated[str, BeforeValidator(_timestamp)]
+"""An ISO 8601 time; without an offset it is the site's local time."""
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class Period(_Model):
+    """A time span ``[start, end)``."""
+
+    start: Time
+    """Start, ISO 8601 (local site time when it has no offset)."""
+    end: Time
+    """End (exclusive)."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Period:
+        if not pd.Timestamp(self.start) < pd.Timestamp(self.end):
+            raise ValueError(f"end ({self.end}) must be after start ({self.start})")
+        return self
+
+    def bounds(self, tz: str | None) -> tuple[pd.Timestamp, pd.Timestamp]:
+        """``(start, end)`` as UTC timestamps; naive times are taken in ``tz`` (default UTC)."""
+        out = []
+        for text in (self.start, self.end):
+            ts = pd.Timestamp(text)
+            ts = ts.tz_localize(tz or "UTC") if ts.tz is None else ts
+            out.append(ts.tz_convert("UTC"))
+        return out[0], out[1]
+
+
+class Site(_Model):
+    """Where the building is. Fields left empty come from the weather file's header."""
+
+    latitude: float | None = Field(None, ge=-90, le=90)
+    """[deg] north positive."""
+    longitude: float | None = Field(None, ge=-180, le=180)
+    """[deg] east positive."""
+    elevation: float | None = None
+    """[m] above sea level."""
+    tz: str | None = None
+    """IANA time zone of the building clock (e.g. ``America/Chicago``)."""
+
+    @field_validator("tz")
+    @classmethod
+    def _known_zone(cls, value: str | None) -> str | None:
+        if value is None:
+            return value
+        import zoneinfo
+
+        try:
+            zoneinfo.ZoneInfo(value)
+        except (zoneinfo.ZoneInfoNotFoundError, ValueError):
+            raise ValueError(f"unknown IANA time zone {value!r}") from None
+        return value
+
+
+class ColumnSpec(_Model):
+    """Where a CSV column goes: a glossary variable and the column's unit."""
+
+    variable: str
+    unit: str
+
+
+class DataSource(_Model):
+    """One input file: stored (``sha256``) or on disk (``path``)."""
+
+    kind: Literal["epw", "csv", "fmu", "parameters"]
+    """What the file is."""
+    path: str | None = None
+    """Relative to the scenario file (or ``sample_data/``), or ``builtin:sample_fmu``."""
+    sha256: str | None = None
+    """SHA-256 of a file kept in the store."""
+    original_name: str | None = None
+    """The file's name when it was uploaded (for display)."""
+    column_map: dict[str, ColumnSpec] | None = None
+    """CSV only: column -> (variable, unit)."""
+    time_column: str | None = None
+    """CSV only: the time column (default: the first)."""
+    time_format: str | None = None
+    """CSV only: strptime format of the time column (default: ISO 8601 / inferred)."""
+    tz: str | None = None
+    """CSV only: time zone of naive times (default: the site's)."""
+    year: int | None = None
+    """EPW only: the study year that replaces the years of the rows."""
+
+    @model_validator(mode="after")
+    def _one_location(self) -> DataSource:
+        if (self.path is None) == (self.sha256 is None):
+            raise ValueError("give exactly one of 'path' and 'sha256'")
+        if self.sha256 is not None and (
+            len(self.sha256) != 64 or any(c not in "0123456789abcdef" for c in self.sha256)
+        ):
+            raise ValueError(f"sha256 must be 64 lowercase hex digits, found {self.sha256!r}")
+        if self.kind == "csv" and not self.column_map:
+            raise ValueError("a CSV source needs a column_map")
+        if self.path == BUILTIN_SAMPLE_FMU and self.kind != "fmu":
+            raise ValueError(f"'{BUILTIN_SAMPLE_FMU}' is an FMU, but kind is {self.kind!r}")
+        return self
+
+
+class Loads(_Model):
+    """Internal gains: the office profile, or a CSV source."""
+
+    kind: Literal["office", "source", "none"] = "office"
+    zone_areas: dict[str, float] = Field(default_factory=dict)
+    """[m2] floor area per zone (office profile; also the KPI area)."""
+    peak_w_m2: float = Field(20.0, ge=0)
+    """[W/m2] peak total internal gain (office profile)."""
+    split: tuple[float, float, float] = (0.4, 0.4, 0.2)
+    """[1] convective, radiative, latent fractions (office profile)."""
+    source: str | None = None
+    """Name of a CSV source with ``intConGai_<z>``... (kind ``source``)."""
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Loads:
+        if self.kind == "source" and not self.source:
+            raise ValueError("loads of kind 'source' need 'source'")
+        if any(a <= 0 for a in self.zone_areas.values()):
+            raise ValueError("zone areas must be positive [m2]")
+        return self
+
+
+class System(_Model):
+    """What is controlled: an FMU emulator, or recorded measurements."""
+
+    kind: Literal["fmu", "measured"] = "fmu"
+    source: str
+    """Name of the FMU source (``kind='fmu'``) or the measurements CSV (``'measured'``)."""
+    zones: list[str] = Field(min_length=1)
+    """Zone names, e.g. ``["wes", "hal", "eas"]``."""
+    step: Duration = 600.0
+    """[s] measurement sample interval."""
+    inputs_map: dict[str, str] | None = None
+    """FMU input name -> glossary name, when they differ."""
+    outputs: list[str] | None = None
+    """FMU outputs to record (default: all the FMU declares)."""
+    parameters: dict[str, float] = Field(default_factory=dict)
+    """FMU parameter overrides (base units)."""
+
+
+class ParameterSpec(_Model):
+    """One row of a model parameter table (overrides the template's)."""
+
+    name: str
+    value: float | None = None
+    free: bool | None = None
+    minimum: float | None = None
+    maximum: float | None = None
+    unit: str | None = None
+    """Unit of value/minimum/maximum (default: the parameter's base unit)."""
+
+
+class ModelSpec(_Model):
+    """The RC model: a template, its options and parameter overrides."""
+
+    template: str
+    """Name in :data:`core.models.TEMPLATES` (``1R1C``, ``2R2C``, ``envelope``, ``multizone``,
+    ``lbnl71t``)."""
+    options: dict[str, Any] = Field(default_factory=dict)
+    """Keyword arguments of the template's builder."""
+    parameters: list[ParameterSpec] = Field(default_factory=list)
+    """Overrides of the template's parameter table."""
+    parameters_source: str | None = None
+    """Name of a ``parameters`` source (MPCPy CSV) applied before ``parameters``."""
+
+
+class Excitation(_Model):
+    """Heater signals for the training experiment."""
+
+    kind: Literal["prbs", "steps", "random"] = "prbs"
+    seed: int = 0
+    options: dict[str, Any] = Field(default_factory=dict)
+    """Extra keyword arguments of :func:`core.systems.excitation`."""
+
+
+class Estimation(_Model):
+    """Training: the period, measured outputs and the excitation."""
+
+    period: Period
+    outputs: list[str] = Field(min_length=1)
+    """Measured outputs fitted, e.g. ``["TZon_wes", "TZon_hal", "TZon_eas"]``."""
+    excitation: Excitation = Field(default_factory=Excitation)
+    options: dict[str, Any] = Field(default_factory=dict)
+    """Extra keyword arguments of :func:`core.models.estimate`."""
+
+
+class Validation(_Model):
+    """Validation on held-out data."""
+
+    period: Period
+    seed: int = 1
+    """Seed of the validation excitation (differs from training)."""
+
+
+class Comfort(_Model):
+    """Comfort band: occupied and unoccupied bounds on zone air temperature."""
+
+    occupied: tuple[float, float] = (22.0, 25.0)
+    unoccupied: tuple[float, float] = (16.0, 30.0)
+    unit: str = "degC"
+    """Unit of the bounds above."""
+    schedule: tuple[float, float] = (8.0, 18.0)
+    """[h] occupied hours (local clock, weekdays)."""
+    soft_weight: float | None = Field(None, gt=0)
+    """Penalty per K.s of violation; None means hard bounds."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Comfort:
+        for label, (lo, hi) in (("occupied", self.occupied), ("unoccupied", self.unoccupied)):
+            if not lo < hi:
+                raise ValueError(f"{label} band: lower bound {lo} must be below upper {hi}")
+        return self
+
+
+class DemandChargeSpec(_Model):
+    """A demand charge on the peak power in a daily window."""
+
+    price: float = Field(ge=0)
+    unit: str = "$/kW"
+    start_hour: float = Field(0.0, ge=0, le=24)
+    end_hour: float = Field(24.0, ge=0, le=24)
+    name: str = "demand"
+
+
+class Prices(_Model):
+    """Energy tariff: a base price and time-of-use windows, optional demand charges."""
+
+    base: float = Field(ge=0)
+    unit: str = "$/kWh"
+    """Unit of ``base``."""
+    windows: list[tuple[float, float, float]] = Field(default_factory=list)
+    """``(start_h, end_h, factor)`` local clock hours and multiplier."""
+    weekdays_only: bool = False
+    demand_charges: list[DemandChargeSpec] = Field(default_factory=list)
+
+
+class ConstraintSpec(_Model):
+    """An extra constraint (beyond the comfort band) on a glossary variable."""
+
+    variable: str
+    kind: Literal["GTE", "LTE", "sGTE", "sLTE", "dGTE", "dLTE", "initial", "final", "cyclic"]
+    value: float | None = None
+    unit: str | None = None
+    """Unit of ``value`` (default: the variable's base unit; per second for rate bounds)."""
+    weight: float | None = None
+
+
+class Baseline(_Model):
+    """The controller the MPC is compared with."""
+
+    kind: Literal["thermostat", "none"] = "thermostat"
+    options: dict[str, Any] = Field(default_factory=dict)
+    """Keyword arguments of :class:`core.control.Thermostat`."""
+
+
+class Control(_Model):
+    """The control problem and the closed loop."""
+
+    problem: Literal["energy", "cost", "cost_demand", "peak"] = "cost"
+    horizon: Duration = 86400.0
+    """[s] prediction horizon."""
+    step: Duration = 900.0
+    """[s] control step."""
+    period: Period
+    """The closed-loop period."""
+    comfort: Comfort = Field(default_factory=Comfort)
+    prices: Prices
+    constraints: list[ConstraintSpec] = Field(default_factory=list)
+    baseline: Baseline = Field(default_factory=Baseline)
+    forecast_noise: float = Field(0.0, ge=0)
+    """[K] standard deviation of the weather forecast error."""
+    estimator: Literal["kalman", "perfect"] = "kalman"
+    """State estimate each step: a Kalman filter, or the emulator's true zone temperatures."""
+    options: dict[str, Any] = Field(default_factory=dict)
+    """Extra keyword arguments of :class:`core.optimization.Problem`."""
+
+    @model_validator(mode="after")
+    def _horizon(self) -> Control:
+        if self.horizon < self.step:
+            raise ValueError(
+                f"horizon ({self.horizon} s) must be at least one step ({self.step} s)"
+            )
+        return self
+
+
+class Weather(_Model):
+    """The weather source."""
+
+    source: str
+    """Name of an ``epw`` (or weather ``csv``) source."""
+
+
+class Scenario(_Model):
+    """A whole study: site, data, system, model, estimation, validation and control."""
+
+    schema_version: int = SCHEMA_VERSION
+    """Version of this schema the JSON was written with."""
+    name: str = Field(min_length=1)
+    description: str = ""
+    site: Site = Field(default_factory=Site)
+    sources: dict[str, DataSource]
+    """Input files by name."""
+    weather: Weather
+    loads: Loads = Field(default_factory=Loads)
+    system: System
+    model: ModelSpec
+    estimation: Estimation
+    validation: Validation
+    control: Control
+
+    _base_dir: Path | None = PrivateAttr(default=None)
+
+    @field_validator("schema_version")
+    @classmethod
+    def _supported(cls, value: int) -> int:
+        if value > SCHEMA_VERSION:
+            raise ValueError(
+                f"written by a newer MPC Studio (schema_version {value}; this one reads up to "
+                f"{SCHEMA_VERSION})"
+            )
+        if value < 1:
+            raise ValueError(f"schema_version must be 1 or more, found {value}")
+        return value
+
+    @model_validator(mode="after")
+    def _references(self) -> Scenario:
+        def need(name: str | None, kinds: tuple[str, ...], where: str) -> None:
+            if name is None:
+                return
+            if name not in self.sources:
+                raise ValueError(
+                    f"{where} names source {name!r}, which is not in sources "
+                    f"({', '.join(self.sources) or 'none'})"
+                )
+            if self.sources[name].kind not in kinds:
+                raise ValueError(
+                    f"{where} source {name!r} must be of kind {' or '.join(kinds)}, "
+                    f"found {self.sources[name].kind!r}"
+                )
+
+        need(self.weather.source, ("epw", "csv"), "weather")
+        need(self.loads.source, ("csv",), "loads")
+        need(self.system.source, ("fmu",) if self.system.kind == "fmu" else ("csv",), "system")
+        need(self.model.parameters_source, ("parameters",), "model")
+        return self
+
+    # -- JSON ---------------------------------------------------------------------------------
+
+    @classmethod
+    def from_json(cls, data: str | bytes | dict, *, source: str = "scenario") -> Scenario:
+        """Parse and validate a Scenario from JSON text or a dict; raises :class:`ScenarioError`."""
+        if isinstance(data, bytes | str):
+            try:
+                data = json.loads(data)
+            except json.JSONDecodeError as err:
+                raise ScenarioError(
+                    f"{source}, line {err.lineno}, column {err.colno}: invalid JSON ({err.msg})"
+                ) from None
+        if not isinstance(data, dict):
+            raise ScenarioError(f"{source}: expected a JSON object, found {type(data).__name__}")
+        try:
+            return cls.model_validate(data)
+        except ValidationError as err:
+            raise scenario_error(err, source) from None
+
+    @classmethod
+    def load(cls, path: str | Path) -> Scenario:
+        """Read a Scenario file; relative source paths are then taken from its folder."""
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as err:
+            raise ScenarioError(f"cannot read scenario file {path}: {err.strerror}") from None
+        scenario = cls.from_json(text, source=str(path))
+        scenario._base_dir = path.resolve().parent
+        return scenario
+
+    def to_json(self, indent: int | None = 2) -> str:
+        """The Scenario as JSON text."""
+        return self.model_dump_json(indent=indent)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the Scenario as JSON to ``path``."""
+        path = Path(path)
+        path.write_text(self.to_json() + "\n")
+        return path
+
+    @property
+    def base_dir(self) -> Path:
+        """Folder relative source paths are taken from (the file's folder, else sample_data)."""
+        return self._base_dir or SAMPLE_DATA
+
+    def with_base_dir(self, base_dir: str | Path | None) -> Scenario:
+        """This Scenario with relative paths taken from ``base_dir``."""
+        self._base_dir = None if base_dir is None else Path(base_dir)
+        return self
+
+    def with_changes(self, changes: dict[str, Any]) -> Scenario:
+        """A validated copy with ``{dotted.field.path: value}`` changed (for sweeps).
+
+        ``control.horizon``, ``control.prices.windows``, ``sources.weather.path``... A path that
+        does not exist in the schema raises :class:`ScenarioError`.
+        """
+        data = self.model_dump(mode="json")
+        for path, value in changes.items():
+            node = data
+            parts = path.split(".")
+            for i, part in enumerate(parts):
+                if not isinstance(node, dict) or (part not in node and i < len(parts) - 1):
+                    raise ScenarioError(
+                        f"{path}: no such field in the Scenario (stopped at "
+                        f"{'.'.join(parts[: i + 1])!r})"
+                    )
+                if i == len(parts) - 1:
+                    node[part] = value
+                else:
+                    node = node[part]
+        out = Scenario.from_json(data, source=f"scenario with {', '.join(changes)}")
+        out._base_dir = self._base_dir
+        return out
+
+    def zones(self) -> list[str]:
+        """The zone names of the system."""
+        return list(self.system.zones)
+
+
+def scenario_error(err: ValidationError, source: str = "scenario") -> ScenarioError:
+    """A :class:`ScenarioError` naming each wrong field by its dotted path and why."""
+    lines = []
+    fields = []
+    for item in err.errors():
+        path = ".".join(str(p) for p in item["loc"]) or "(top level)"
+        message = item["msg"]
+        if item["type"] == "extra_forbidden":
+            message = "unknown field"
+        elif message.startswith("Value error, "):
+            message = message[len("Value error, ") :]
+        found = item.get("input")
+        if item["type"] not in ("missing", "extra_forbidden") and not isinstance(found, dict):
+            message += f" (found {found!r})"
+        lines.append(f"{path}: {message}")
+        fields.append(path)
+    error = ScenarioError(f"{source}: invalid Scenario: " + "; ".join(lines))
+    error.fields = fields
+    return error

@@ -1,0 +1,309 @@
+"""Message framing between the calling process and the FMU sandbox worker.
+
+The worker runs native code from whoever uploaded the FMU, so the caller never unpickles what it
+sends. A message is ``MAGIC``, a 4-byte header length, a JSON header, then the raw float64
+arrays it declares (``header["arrays"]``: a list of ``[rows, cols]``). The reader caps the
+header and array sizes, so a hostile worker cannot make the caller allocate without bound.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import struct
+import sys
+
+import numpy as np
+
+MAGIC = b"MPCS"
+MAX_HEADER_BYTES = 1 << 20
+
+
+class ProtocolError(Exception):
+    """The peer sent something that is not a well-formed message (internal; mapped by callers)."""
+
+
+def send_message(sock: socket.socket, header: dict, arrays: tuple[np.ndarray, ...] = ()) -> None:
+    """Send a JSON header and float64 arrays (each 2-D) over ``sock``."""
+    mats = [np.ascontiguousarray(np.atleast_2d(a), dtype="<f8") for a in arrays]
+    head = dict(header)
+    head["arrays"] = [list(m.shape) for m in mats]
+    raw = json.dumps(head).encode("utf-8")
+    sock.sendall(MAGIC + struct.pack("<I", len(raw)) + raw)
+    for m in mats:
+        sock.sendall(memoryview(m).cast("B"))
+
+
+def _recv_exact(sock: socket.socket, n: int) -> bytes:
+    buf = bytearray(n)
+    view = memoryview(buf)
+    got = 0
+    while got < n:
+        k = sock.recv_into(view[got:], n - got)
+        if k == 0:
+            raise EOFError("connection closed")
+        got += k
+    return bytes(buf)
+
+
+def recv_message(sock: socket.socket, max_array_bytes: int) -> tuple[dict, list[np.ndarray]]:
+    """Receive one message; raise :class:`ProtocolError` on malformed or oversized input.
+
+    Raises ``EOFError`` when the peer closed the connection and ``TimeoutError`` (``socket``'s)
+    when the socket's timeout expires.
+    """
+    start = _recv_exact(sock, 8)
+    if start[:4] != MAGIC:
+        raise ProtocolError("bad message start")
+    (n,) = struct.unpack("<I", start[4:])
+    if n > MAX_HEADER_BYTES:
+        raise ProtocolError(f"header of {n} bytes exceeds {MAX_HEADER_BYTES}")
+    try:
+        header = json.loads(_recv_exact(sock, n).decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise ProtocolError(f"header is not JSON: {err}") from err
+    shapes = header.get("arrays", []) if isinstance(header, dict) else None
+    if not isinstance(shapes, list):
+        raise ProtocolError("header is not a JSON object with an 'arrays' list")
+    total = 0
+    for shape in shapes:
+        if (
+            not (
+                isinstance(shape, list)
+                and len(shape) == 2
+                and all(isinstance(k, int) for k in shape)
+            )
+            or min(shape) < 0
+        ):
+            raise ProtocolError(f"bad array shape {shape!r}")
+        total += shape[0] * shape[1] * 8
+    if total > max_array_bytes:
+        raise ProtocolError(f"arrays of {total} bytes exceed the expected {max_array_bytes}")
+    arrays = []
+    for rows, cols in shapes:
+        data = _recv_exact(sock, rows * cols * 8)
+        arrays.append(np.frombuffer(data, dtype="<f8").reshape(rows, cols).copy())
+    return header, arrays
+
+
+# ---------------------------------------------------------------------------- worker side
+# Everything below runs in the sandbox process (``python -I _worker.py ARGS``). It imports only
+# the standard library, numpy and fmpy, so starting it does not import the rest of MPC Studio.
+
+
+def _vm_kib(field: str) -> int:
+    """A ``Vm*`` field of ``/proc/self/status`` [KiB] (0 where unavailable)."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith(field + ":"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return 0
+
+
+def _die_with_parent() -> None:
+    """Ask Linux to SIGKILL this process when the parent dies (no orphans)."""
+    try:
+        import ctypes
+        import signal
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def _apply_limits(memory_bytes: int, file_bytes: int) -> dict:
+    import resource
+
+    base = _vm_kib("VmSize") * 1024
+    limit = base + memory_bytes
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+    resource.setrlimit(resource.RLIMIT_FSIZE, (file_bytes, file_bytes))
+    return {"vm_base": base, "as_limit": limit}
+
+
+class _NoInput:
+    """CVodeSolver wants an input object for its root function; the loop sets inputs itself."""
+
+    def apply(self, time, continuous=True, discrete=True, after_event=False):
+        return None
+
+
+class _Session:
+    """One FMU instance inside the worker."""
+
+    def __init__(self, cmd: dict) -> None:
+        from fmpy.fmi2 import FMU2Model, FMU2Slave
+
+        self.me = cmd["interface"] == "me"
+        cls = FMU2Model if self.me else FMU2Slave
+        self.fmu = cls(
+            guid=cmd["guid"],
+            unzipDirectory=cmd["unzipdir"],
+            modelIdentifier=cmd["model_identifier"],
+            instanceName=cmd.get("instance_name", "instance"),
+        )
+        self.fmu.instantiate(loggingOn=False)
+        self.nx = int(cmd.get("nx", 0))
+        self.nz = int(cmd.get("nz", 0))
+        self.rtol = float(cmd.get("rtol", 1e-6))
+        self.solver = None
+        self.time = 0.0
+
+    def _set(self, typed: list) -> None:
+        setters = {
+            "Real": self.fmu.setReal,
+            "Integer": self.fmu.setInteger,
+            "Boolean": self.fmu.setBoolean,
+            "String": self.fmu.setString,
+        }
+        for kind, vr, value in typed:
+            if kind == "Boolean":
+                value = bool(value)
+            elif kind == "Integer":
+                value = int(value)
+            setters[kind]([vr], [value])
+
+    def _get(self, out: dict):
+        import numpy as np
+
+        row = np.empty(len(out["Real"]) + len(out["Integer"]) + len(out["Boolean"]))
+        k = 0
+        for kind, getter in (
+            ("Real", self.fmu.getReal),
+            ("Integer", self.fmu.getInteger),
+            ("Boolean", self.fmu.getBoolean),
+        ):
+            vrs = out[kind]
+            if vrs:
+                row[k : k + len(vrs)] = getter(vrs)
+                k += len(vrs)
+        return row
+
+    def init(self, cmd: dict, u0) -> object:
+        fmu = self.fmu
+        self.time = float(cmd["t0"])
+        fmu.setupExperiment(startTime=self.time)
+        self._set(cmd["parameters"])
+        fmu.enterInitializationMode()
+        if cmd["input_vrs"]:
+            fmu.setReal(cmd["input_vrs"], list(u0[0]))
+        fmu.exitInitializationMode()
+        if self.me:
+            more = True
+            while more:
+                more, terminate, *_ = fmu.newDiscreteStates()
+                if terminate:
+                    raise RuntimeError("the FMU requested termination during initialization")
+            fmu.enterContinuousTimeMode()
+            from fmpy.sundials import CVodeSolver
+
+            self.solver = CVodeSolver(
+                nx=self.nx,
+                nz=self.nz,
+                get_x=fmu.getContinuousStates,
+                set_x=fmu.setContinuousStates,
+                get_dx=fmu.getDerivatives,
+                get_z=fmu.getEventIndicators,
+                get_nominals=fmu.getNominalsOfContinuousStates,
+                set_time=fmu.setTime,
+                input=_NoInput(),
+                startTime=self.time,
+                relativeTolerance=self.rtol,
+                maxNumSteps=100000,
+            )
+        return self._get(cmd["outputs"])
+
+    def run(self, cmd: dict, U):
+        import numpy as np
+
+        t0, h, n = float(cmd["t0"]), float(cmd["h"]), int(cmd["n"])
+        in_vrs, out = cmd["input_vrs"], cmd["outputs"]
+        Y = np.empty((n, len(out["Real"]) + len(out["Integer"]) + len(out["Boolean"])))
+        fmu = self.fmu
+        for k in range(n):
+            t = t0 + k * h
+            if in_vrs:
+                fmu.setReal(in_vrs, list(U[k]))
+            if self.me:
+                self.solver.reset(t)
+                self.solver.step(t, t + h)
+                fmu.setTime(t + h)
+                _, terminate = fmu.completedIntegratorStep()
+                if terminate:
+                    raise RuntimeError(f"the FMU requested termination at t = {t + h} s")
+            else:
+                fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            Y[k] = self._get(out)
+        self.time = t0 + n * h
+        return Y
+
+    def close(self) -> None:
+        try:
+            self.fmu.terminate()
+        finally:
+            self.fmu.freeInstance()
+
+
+def _error_kind(err: BaseException, as_limit: int) -> str:
+    if isinstance(err, MemoryError):
+        return "memory"
+    peak = _vm_kib("VmPeak") * 1024
+    if as_limit and peak > 0.97 * as_limit:
+        return "memory"
+    return "fmu"
+
+
+def worker_main(argv: list[str]) -> int:
+    """Entry point of the sandbox process: ``_worker.py FD MEMORY_BYTES FILE_BYTES``."""
+    import faulthandler
+    import traceback
+
+    faulthandler.enable()
+    # load fmpy and CVode before the address-space limit
+    import fmpy.fmi2
+    import fmpy.sundials  # noqa: F401
+
+    fd, memory_bytes, file_bytes = (int(a) for a in argv[:3])
+    sock = socket.socket(fileno=fd)
+    _die_with_parent()
+    info = _apply_limits(memory_bytes, file_bytes)
+    send_message(sock, {"ok": True, "pid": os.getpid(), **info})
+    session = None
+    while True:
+        try:
+            cmd, arrays = recv_message(sock, max_array_bytes=1 << 34)
+        except (EOFError, ConnectionError):
+            return 0
+        op = cmd.get("op")
+        try:
+            if op == "load":
+                session = _Session(cmd)
+                send_message(sock, {"ok": True})
+            elif op == "init":
+                y0 = session.init(cmd, arrays[0] if arrays else None)
+                send_message(sock, {"ok": True}, (y0,))
+            elif op == "run":
+                Y = session.run(cmd, arrays[0] if arrays else None)
+                send_message(sock, {"ok": True, "time": session.time}, (Y,))
+            elif op == "close":
+                if session is not None:
+                    session.close()
+                send_message(sock, {"ok": True})
+                return 0
+            else:
+                send_message(sock, {"ok": False, "kind": "protocol", "message": f"unknown op {op}"})
+        except BaseException as err:
+            kind = _error_kind(err, info["as_limit"])
+            text = f"{type(err).__name__}: {err}"
+            print(traceback.format_exc(), file=sys.stderr, flush=True)
+            send_message(sock, {"ok": False, "kind": kind, "message": text})
+
+
+if __name__ == "__main__":
+    sys.exit(worker_main(sys.argv[1:]))
