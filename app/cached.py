@@ -49,12 +49,26 @@ def _file_bytes(db: str | None, sha: str) -> bytes:
     return _store(db).get_file(sha)
 
 
+def put_path(path: str, kind: str) -> str:
+    """Keep a file on disk (a Scenario ``path`` source) in the store; return its SHA-256."""
+    return _put_path(state.db_path(), path, kind, state.study_name() or "Default")
+
+
+@st.cache_data(show_spinner=False, max_entries=32)
+def _put_path(db: str | None, path: str, kind: str, project: str) -> str:
+    from core.errors import ScenarioError
+
+    if not Path(path).is_file():
+        raise ScenarioError(f"The study's file {path} does not exist.")
+    return _store(db).put_file(Path(path), Path(path).name, kind=kind, project=project)
+
+
 @st.cache_data(show_spinner="Reading the weather file...", max_entries=8)
-def read_epw(sha: str, name: str) -> tuple[pd.DataFrame, dict]:
+def read_epw(sha: str, name: str, year: int | None = None) -> tuple[pd.DataFrame, dict]:
     """``core.exodata.read_epw`` of a stored file (metadata without the per-row text fields)."""
     from core.exodata import read_epw as _read
 
-    frame, meta = _read(_buffer(file_bytes(sha), name))
+    frame, meta = _read(_buffer(file_bytes(sha), name), year=year)
     meta = {k: v for k, v in meta.items() if k != "text_fields"}
     return frame, meta
 
@@ -143,3 +157,137 @@ def reopen_last_study() -> None:
 def clear() -> None:
     """Forget cached data (after a store change outside the app, e.g. in tests)."""
     st.cache_data.clear()
+
+
+# -- previews of the study's exogenous inputs (core builders, cached by their settings) -------
+
+
+def span_index(span: tuple[str, str, float]) -> pd.DatetimeIndex:
+    """UTC instants ``[start, end)`` every ``step`` [s] from ``(start ISO, end ISO, step)``."""
+    start, end, step = span
+    return pd.date_range(
+        pd.Timestamp(start), pd.Timestamp(end), freq=pd.Timedelta(seconds=step), inclusive="left"
+    )
+
+
+@st.cache_data(show_spinner=False, max_entries=16)
+def office_loads(span: tuple[str, str, float], loads_json: str, tz: str | None) -> pd.DataFrame:
+    """``core.exodata.office_loads`` for the Scenario's ``loads`` settings (as JSON) [W]."""
+    import json
+
+    from core.exodata import office_loads as _loads
+
+    index = span_index(span)
+    spec = json.loads(loads_json)
+    return _loads(index, spec["zone_areas"], spec["peak_w_m2"], tuple(spec["split"]), tz=tz)
+
+
+@st.cache_data(show_spinner=False, max_entries=16)
+def tariff(span: tuple[str, str, float], prices_json: str, tz: str | None) -> pd.DataFrame:
+    """``core.exodata.time_of_use`` for the Scenario's ``control.prices`` (as JSON) [$/J]."""
+    import json
+
+    from core.exodata import time_of_use
+    from core.units import convert
+
+    index = span_index(span)
+    spec = json.loads(prices_json)
+    base = float(convert(spec["base"], spec["unit"], "$/J"))
+    windows = [tuple(w) for w in spec["windows"]]
+    return time_of_use(index, base, windows, tz=tz, weekdays_only=spec["weekdays_only"])
+
+
+@st.cache_data(show_spinner=False, max_entries=16)
+def comfort(
+    span: tuple[str, str, float], comfort_json: str, zones: tuple[str, ...], tz: str | None
+) -> pd.DataFrame:
+    """``core.exodata.comfort_band`` for the Scenario's ``control.comfort`` (as JSON) [K]."""
+    import json
+
+    from core.exodata import comfort_band
+    from core.units import convert
+
+    index = span_index(span)
+    spec = json.loads(comfort_json)
+    occupied = tuple(float(convert(v, spec["unit"], "K")) for v in spec["occupied"])
+    unoccupied = tuple(float(convert(v, spec["unit"], "K")) for v in spec["unoccupied"])
+    return comfort_band(index, list(zones), occupied, unoccupied, tuple(spec["schedule"]), tz)
+
+
+# -- results in the store -------------------------------------------------------------------------
+
+
+@st.cache_data(show_spinner=False, max_entries=16)
+def _dataset(db: str | None, dataset_id: int) -> pd.DataFrame:
+    return _store(db).load_dataset(dataset_id)
+
+
+def dataset(dataset_id: int) -> pd.DataFrame:
+    """A stored dataset (UTC, glossary names, base units)."""
+    return _dataset(state.db_path(), dataset_id)
+
+
+@st.cache_data(show_spinner=False, max_entries=32)
+def _series(db: str | None, run_id: int, series: str) -> pd.DataFrame:
+    return _store(db).timeseries(run_id, series)
+
+
+def series(run_id: int, name: str) -> pd.DataFrame:
+    """One time series of a stored run (runs never change once stored, so cached by id)."""
+    return _series(state.db_path(), run_id, name)
+
+
+def runs() -> pd.DataFrame:
+    """The store's runs (not cached: runs are added and deleted)."""
+    return store().runs()
+
+
+@st.cache_data(show_spinner=False, max_entries=32)
+def _metrics(db: str | None, run_id: int) -> pd.DataFrame:
+    return _store(db).metrics(run_id)
+
+
+def metrics(run_id: int) -> pd.DataFrame:
+    """Validation metrics of a run (``output metric value``)."""
+    return _metrics(state.db_path(), run_id)
+
+
+@st.cache_data(show_spinner=False, max_entries=32)
+def _parameters(db: str | None, run_id: int) -> pd.DataFrame:
+    return _store(db).parameters(run_id)
+
+
+def parameters(run_id: int) -> pd.DataFrame:
+    """Fitted parameter table of a run (index ``Name``, base units)."""
+    return _parameters(state.db_path(), run_id)
+
+
+@st.cache_data(show_spinner=False, max_entries=32)
+def _kpis(db: str | None, run_id: int) -> pd.DataFrame:
+    return _store(db).kpis(run_id)
+
+
+def kpis(run_id: int) -> pd.DataFrame:
+    """KPIs of a run (``controller kpi value unit``)."""
+    return _kpis(state.db_path(), run_id)
+
+
+@st.cache_data(show_spinner=False, max_entries=16)
+def parameter_table(scenario_json: str) -> pd.DataFrame:
+    """The parameter table of a Scenario's model (template + overrides), with descriptions."""
+    from core.scenario import Scenario, runner
+
+    scenario = Scenario.from_json(scenario_json)
+    table = runner._model(scenario, {}).describe()
+    cols = ["Value", "Minimum", "Maximum", "Free", "Unit", "Description"]
+    return table[[c for c in cols if c in table.columns]]
+
+
+@st.cache_data(show_spinner="Comparing the runs...", max_entries=8)
+def _comparison(db: str | None, run_ids: tuple[int, ...]):
+    return _store(db).compare(list(run_ids))
+
+
+def comparison(run_ids: tuple[int, ...]):
+    """:func:`core.store.compare` of the runs (stored runs never change, so cached by ids)."""
+    return _comparison(state.db_path(), run_ids)

@@ -93,25 +93,38 @@ def timeseries(
     wanted = [c for c in dict.fromkeys([*columns, *band_cols]) if c in frame.columns]
     shown, units = to_display(frame[wanted], tz, temp_unit, power_unit)
     rows = list(dict.fromkeys(units[c] for c in wanted))
-    fig = make_subplots(
-        rows=max(len(rows), 1), cols=1, shared_xaxes=True, vertical_spacing=0.06
-    )
+    fig = make_subplots(rows=max(len(rows), 1), cols=1, shared_xaxes=True, vertical_spacing=0.06)
     steps = set(step_columns)
     for lo, hi in band:
         if lo not in shown or hi not in shown:
             continue
         r = rows.index(units[lo]) + 1
         fig.add_trace(
-            go.Scatter(x=shown.index, y=shown[hi], name=hi, line={"width": 0}, showlegend=False,
-                       line_shape="hv", hoverinfo="skip"),
-            row=r, col=1,
-        )  # fmt: skip
+            go.Scatter(
+                x=shown.index,
+                y=shown[hi],
+                name=hi,
+                line={"width": 0},
+                showlegend=False,
+                line_shape="hv",
+                hoverinfo="skip",
+            ),
+            row=r,
+            col=1,
+        )
         fig.add_trace(
-            go.Scatter(x=shown.index, y=shown[lo], name=f"comfort band ({lo}..{hi})",
-                       fill="tonexty", fillcolor="rgba(46, 160, 67, 0.18)", line={"width": 0},
-                       line_shape="hv"),
-            row=r, col=1,
-        )  # fmt: skip
+            go.Scatter(
+                x=shown.index,
+                y=shown[lo],
+                name=f"comfort band ({lo}..{hi})",
+                fill="tonexty",
+                fillcolor="rgba(46, 160, 67, 0.18)",
+                line={"width": 0},
+                line_shape="hv",
+            ),
+            row=r,
+            col=1,
+        )
     for col in columns:
         if col not in shown or col in band_cols:
             continue
@@ -159,9 +172,7 @@ def measured_vs_predicted(
     fig = go.Figure()
     fig.add_trace(go.Scatter(x=shown.index, y=shown["measured"], name="measured", mode="lines"))
     fig.add_trace(
-        go.Scatter(
-            x=shown.index, y=shown["predicted"], name="predicted", line={"dash": "dash"}
-        )
+        go.Scatter(x=shown.index, y=shown["predicted"], name="predicted", line={"dash": "dash"})
     )
     fig.update_layout(
         title=title or None,
@@ -185,5 +196,43 @@ def bars(values: pd.DataFrame, unit: str, title: str = "") -> go.Figure:
         yaxis_title=f"[{unit}]",
         height=300,
         margin={"l": 60, "r": 20, "t": 40 if title else 20, "b": 40},
+    )
+    return fig
+
+
+def overlay(
+    frame: pd.DataFrame,
+    variable: str,
+    labels: dict,
+    *,
+    tz: str | None,
+    temp_unit: str = "degC",
+    power_unit: str = "kW",
+    title: str = "",
+) -> go.Figure:
+    """One variable of several runs (a column per run) on one axis.
+
+    ``frame``'s index is UTC time, or a ``Timedelta`` (time since each run's start) when the
+    runs cover different periods; ``labels`` maps a column to its legend text.
+    """
+    base = _base(variable)
+    unit = display_unit(base, temp_unit, power_unit)
+    fig = go.Figure()
+    elapsed = isinstance(frame.index, pd.TimedeltaIndex)
+    x = frame.index.total_seconds() / 3600 if elapsed else frame.index
+    if not elapsed and tz and isinstance(frame.index, pd.DatetimeIndex):
+        x = frame.index.tz_convert(tz)
+    for col in frame.columns:
+        values = pd.to_numeric(frame[col], errors="coerce")
+        y = convert(values, base, unit) if unit != base else values
+        fig.add_trace(go.Scatter(x=x, y=y, name=str(labels.get(col, col)), mode="lines"))
+    fig.update_layout(
+        title=title or None,
+        height=320,
+        margin={"l": 60, "r": 20, "t": 40 if title else 20, "b": 40},
+        yaxis_title=f"{variable} [{unit}]",
+        xaxis_title="time since the run's start [h]" if elapsed else f"local time ({tz or 'UTC'})",
+        legend={"orientation": "h"},
+        hovermode="x unified",
     )
     return fig

@@ -9,24 +9,52 @@ from __future__ import annotations
 from dataclasses import dataclass
 from zoneinfo import available_timezones
 
-import pandas as pd
 import streamlit as st
 
 from app import cached, state
 from core.variables import names
 
 IGNORE = "(ignore)"
+DETECT = "(detect)"
 FROM_SITE = "from the site's coordinates"
 
 # Units a user may pick for a column (the readers parse any of them; see core.units).
 UNIT_CHOICES = (
-    "K", "degC", "degF", "W", "kW", "Btuh", "kBtuh", "W/m2", "Btu/(h.sf)", "1", "percent",
-    "Pa", "kPa", "hPa", "inHg", "m/s", "mph", "km/h", "rad", "deg", "J", "kWh", "$/J",
-    "$/kWh", "cents/kWh", "$/W", "$/kW", "W/sf", "m", "ft", "kg/kWh",
-)  # fmt: skip
+    "K",
+    "degC",
+    "degF",
+    "W",
+    "kW",
+    "Btuh",
+    "kBtuh",
+    "W/m2",
+    "Btu/(h.sf)",
+    "1",
+    "percent",
+    "Pa",
+    "kPa",
+    "hPa",
+    "inHg",
+    "m/s",
+    "mph",
+    "km/h",
+    "rad",
+    "deg",
+    "J",
+    "kWh",
+    "$/J",
+    "$/kWh",
+    "cents/kWh",
+    "$/W",
+    "$/kW",
+    "W/sf",
+    "m",
+    "ft",
+    "kg/kWh",
+)
 
 _TIME_FORMATS = (
-    "(detect)",
+    DETECT,
     "%Y-%m-%d %H:%M",
     "%Y-%m-%d %H:%M:%S",
     "%m/%d/%Y %H:%M",
@@ -55,9 +83,13 @@ class Mapping:
     def reader_args(self) -> tuple:
         """Positional arguments of :func:`app.cached.read_csv` after ``sha, name``."""
         return (
-            self.column_map, self.time_column, self.time_format, self.tz, self.latitude,
+            self.column_map,
+            self.time_column,
+            self.time_format,
+            self.tz,
+            self.latitude,
             self.longitude,
-        )  # fmt: skip
+        )
 
 
 @st.cache_data(show_spinner=False)
@@ -89,45 +121,49 @@ def mapping_ui(
     """
     columns, sample = cached.peek_csv(sha, name)
     suggested = cached.suggest_mapping(tuple(columns), sample)
-    time_guess = next((c for c, (v, _u) in suggested.items() if v == "time"), None)
     choices = variable_choices(zones, kinds)
-    units = list(UNIT_CHOICES)
-    rows = []
-    for col in columns:
-        var, unit = suggested.get(col, (None, None))
-        if var == "time":
-            continue
-        var = var if var in choices else IGNORE
-        if unit and unit not in units:
-            units.append(unit)
-        example = sample[col].iloc[0] if col in sample and len(sample) else ""
-        rows.append({"column": col, "example": str(example), "variable": var, "unit": unit or ""})
-    table = pd.DataFrame(rows, columns=["column", "example", "variable", "unit"])
     st.caption(
-        "Pre-filled from the column names and values. Pick the variable and unit of each "
-        f"column, or '{IGNORE}'."
+        "Pre-filled from the column names and values. Pick the variable and the unit of each "
+        f"column, or '{IGNORE}' to leave it out."
     )
-    edited = st.data_editor(
-        table,
-        key=state.widget_key(page, f"map.{sha[:12]}"),
-        hide_index=True,
-        width="stretch",
-        disabled=["column", "example"],
-        column_config={
-            "column": st.column_config.TextColumn("CSV column"),
-            "example": st.column_config.TextColumn("first value"),
-            "variable": st.column_config.SelectboxColumn("variable", options=choices, required=True),
-            "unit": st.column_config.SelectboxColumn("unit", options=units),
-        },
-    )
+    head = st.columns([3, 2, 3, 2])
+    for col, title in zip(head, ["CSV column", "first value", "variable", "unit"], strict=True):
+        col.markdown(f"**{title}**")
+    edited = []
+    for i, col in enumerate(columns):
+        var, unit = suggested.get(col, (None, None))
+        var = var if var in choices else IGNORE
+        units = list(UNIT_CHOICES)
+        if unit and unit not in units:
+            units.insert(0, unit)
+        example = sample[col].iloc[0] if col in sample and len(sample) else ""
+        c1, c2, c3, c4 = st.columns([3, 2, 3, 2], vertical_alignment="center")
+        c1.markdown(f"`{col}`")
+        c2.caption(str(example))
+        picked_var = c3.selectbox(
+            f"variable of {col}",
+            choices,
+            index=choices.index(var),
+            key=state.widget_key(page, f"map.{sha[:12]}.{i}.var"),
+            label_visibility="collapsed",
+        )
+        picked_unit = c4.selectbox(
+            f"unit of {col}",
+            ["", *units],
+            index=(["", *units]).index(unit or ""),
+            key=state.widget_key(page, f"map.{sha[:12]}.{i}.unit"),
+            label_visibility="collapsed",
+        )
+        edited.append((str(col), picked_var, picked_unit))
     c1, c2, c3 = st.columns(3)
-    time_options = list(columns)
+    time_options = [DETECT, *columns]
     time_column = c1.selectbox(
         "Time column",
         time_options,
-        index=time_options.index(time_guess) if time_guess in time_options else 0,
         key=state.widget_key(page, f"timecol.{sha[:12]}"),
+        help=f"'{DETECT}' takes the first column named like Time, Timestamp or Date.",
     )
+    time_column = None if time_column == DETECT else time_column
     time_format = c2.selectbox(
         "Time format",
         _TIME_FORMATS,
@@ -154,9 +190,7 @@ def mapping_ui(
     else:
         tz = tz_pick
     mapped = tuple(
-        (str(r["column"]), str(r["variable"]), str(r["unit"] or ""))
-        for r in edited.to_dict("records")
-        if r["variable"] and r["variable"] != IGNORE and r["column"] != time_column
+        (col, var, unit or "") for col, var, unit in edited if var != IGNORE and col != time_column
     )
     if not mapped:
         st.warning("No column is mapped to a variable yet: pick one in the table above.")
@@ -168,7 +202,7 @@ def mapping_ui(
     return Mapping(
         column_map=mapped,
         time_column=time_column,
-        time_format=None if time_format == "(detect)" else time_format,
+        time_format=None if time_format == DETECT else time_format,
         tz=tz,
         latitude=lat,
         longitude=lon,

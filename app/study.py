@@ -8,6 +8,7 @@ so the Scenario is validated on every change and a wrong value is a sentence, no
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import pandas as pd
@@ -46,7 +47,9 @@ def start_new(name: str) -> None:
     if not name:
         raise ScenarioError("Give the new study a name (e.g. 'Office B, winter 2025').")
     if name in set(cached.store().projects()["name"]):
-        raise ScenarioError(f"A study called '{name}' exists already: reopen it or pick a new name.")
+        raise ScenarioError(
+            f"A study called '{name}' exists already: reopen it or pick a new name."
+        )
     scenario = _sample_template().with_changes({"name": name, "description": ""})
     cached.store().create_project(name)
     _open(scenario, name)
@@ -58,7 +61,9 @@ def saved_studies() -> pd.DataFrame:
     saved = cached.store().scenarios()
     if saved.empty:
         return pd.DataFrame(columns=["study", "versions", "last saved"])
-    table = saved.groupby("project").agg(versions=("scenario_id", "size"), last=("created_at", "max"))
+    table = saved.groupby("project").agg(
+        versions=("scenario_id", "size"), last=("created_at", "max")
+    )
     table = table.sort_values("last", ascending=False).reset_index()
     return table.rename(columns={"project": "study", "last": "last saved"})
 
@@ -185,20 +190,42 @@ def weather() -> tuple[pd.DataFrame, dict] | None:
     return source_frame(scenario().weather.source)
 
 
+def source_sha(name: str) -> tuple[str, str]:
+    """``(sha256, file name)`` of source ``name``; a file on disk is put in the store first."""
+    sc = scenario()
+    src = sc.sources[name]
+    if src.sha256 is not None:
+        return src.sha256, src.original_name or name
+    path = Path(src.path)
+    path = path if path.is_absolute() else sc.base_dir / path
+    return cached.put_path(str(path), src.kind), path.name
+
+
+def study_year() -> int:
+    """Year the EPW rows are put on: the source's ``year``, else the training start's year."""
+    sc = scenario()
+    src = sc.sources[sc.weather.source]
+    return src.year or pd.Timestamp(sc.estimation.period.start).year
+
+
 def source_frame(name: str) -> tuple[pd.DataFrame, dict]:
     """Read source ``name`` of the study with the reader its kind needs (cached)."""
-    src = scenario().sources[name]
-    if src.sha256 is not None:
-        file_name = src.original_name or name
-        if src.kind == "epw":
-            return cached.read_epw(src.sha256, file_name)
-        spec = tuple((c, s.variable, s.unit) for c, s in (src.column_map or {}).items())
-        sc = scenario()
-        return cached.read_csv(
-            src.sha256, file_name, spec, src.time_column, src.time_format,
-            src.tz or site_tz() or "UTC", sc.site.latitude, sc.site.longitude,
-        )  # fmt: skip
-    return cached.read_source_path(scenario().to_json(), str(scenario().base_dir), name)
+    sc = scenario()
+    src = sc.sources[name]
+    sha, file_name = source_sha(name)
+    if src.kind == "epw":
+        return cached.read_epw(sha, file_name, study_year())
+    spec = tuple((c, s.variable, s.unit) for c, s in (src.column_map or {}).items())
+    return cached.read_csv(
+        sha,
+        file_name,
+        spec,
+        src.time_column,
+        src.time_format,
+        src.tz or site_tz() or "UTC",
+        sc.site.latitude,
+        sc.site.longitude,
+    )
 
 
 def site_tz() -> str | None:
@@ -219,3 +246,401 @@ def preview_window(index: pd.DatetimeIndex, days: int, key: str) -> tuple[pd.Tim
     start = pd.Timestamp(picked[0]).tz_localize(tz).tz_convert("UTC")
     end = (pd.Timestamp(picked[1]) + pd.Timedelta(days=1)).tz_localize(tz).tz_convert("UTC")
     return start, end
+
+
+def preview_span(days: int = 7) -> tuple[str, str, float]:
+    """``(start, end, step)`` of the first ``days`` days of the control period (UTC ISO, [s])."""
+    sc = scenario()
+    start, end = sc.control.period.bounds(site_tz())
+    end = min(end, start + pd.Timedelta(days=days))
+    return start.isoformat(), end.isoformat(), float(sc.control.step)
+
+
+# -- building data -------------------------------------------------------------------------------
+
+
+def set_office_loads(areas: dict[str, float], peak: float, split: tuple[float, ...]) -> None:
+    change(
+        {
+            "loads": {
+                "kind": "office",
+                "zone_areas": {str(z): float(a) for z, a in areas.items()},
+                "peak_w_m2": float(peak),
+                "split": [float(s) for s in split],
+            }
+        }
+    )
+
+
+def set_source_loads(sha: str, name: str, chosen) -> None:
+    areas = scenario().loads.zone_areas
+    change(
+        {
+            "sources.loads": _csv_source(sha, name, chosen),
+            "loads": {"kind": "source", "source": "loads", "zone_areas": areas},
+        }
+    )
+
+
+MEASURED_SOURCE = "measured"
+
+
+def set_measured(sha: str, name: str, chosen) -> None:
+    """Keep a mapped measurements CSV with the study (source ``measured``)."""
+    change({f"sources.{MEASURED_SOURCE}": _csv_source(sha, name, chosen)})
+
+
+def measured_label() -> str | None:
+    src = scenario().sources.get(MEASURED_SOURCE)
+    if src is None:
+        return None
+    mapped = ", ".join(f"{c} -> {s.variable} [{s.unit}]" for c, s in (src.column_map or {}).items())
+    return f"{src.original_name} ({mapped})"
+
+
+def set_prices(base, unit, weekdays_only, windows: pd.DataFrame, demand: pd.DataFrame) -> None:
+    change(
+        {
+            "control.prices": {
+                "base": float(base),
+                "unit": unit,
+                "weekdays_only": bool(weekdays_only),
+                "windows": [[float(v) for v in row] for row in windows.itertuples(index=False)],
+                "demand_charges": [
+                    {
+                        "price": float(p),
+                        "unit": "$/kW",
+                        "start_hour": float(a),
+                        "end_hour": float(b),
+                        "name": f"demand {i + 1}",
+                    }
+                    for i, (p, a, b) in enumerate(demand.itertuples(index=False))
+                ],
+            }
+        }
+    )
+
+
+def set_comfort(unit, occupied, unoccupied, schedule, soft_weight) -> None:
+    change(
+        {
+            "control.comfort": {
+                "unit": unit,
+                "occupied": [float(v) for v in occupied],
+                "unoccupied": [float(v) for v in unoccupied],
+                "schedule": [float(v) for v in schedule],
+                "soft_weight": soft_weight,
+            }
+        }
+    )
+
+
+# -- emulator ------------------------------------------------------------------------------------
+
+
+def _fmu_source():
+    sc = scenario()
+    return sc.sources.get(sc.system.source) if sc.system.kind == "fmu" else None
+
+
+def fmu_is_sample() -> bool:
+    from core.scenario import BUILTIN_SAMPLE_FMU
+
+    src = _fmu_source()
+    return src is not None and src.path == BUILTIN_SAMPLE_FMU
+
+
+def fmu_sha() -> str | None:
+    src = _fmu_source()
+    return src.sha256 if src is not None else None
+
+
+def fmu_key() -> str:
+    """A short key of the FMU in use (for widget keys that must reset with the FMU)."""
+    return (fmu_sha() or "sample")[:12]
+
+
+def fmu_path() -> Path:
+    """The FMU of the study on disk (the sample is built on first use)."""
+    src = _fmu_source()
+    if src is None:
+        raise ScenarioError("The study's system is measured data, not an FMU: pick an FMU above.")
+    if fmu_is_sample():
+        return cached.sample_fmu_path()
+    if src.sha256 is not None:
+        return cached.fmu_on_disk(src.sha256, src.original_name or "system.fmu")
+    path = Path(src.path)
+    return path if path.is_absolute() else scenario().base_dir / path
+
+
+def set_fmu(sha: str, name: str) -> None:
+    """Make a stored FMU the study's emulator (its wiring starts over)."""
+    change(
+        {
+            "sources.emulator": {"kind": "fmu", "sha256": sha, "original_name": name},
+            "system.kind": "fmu",
+            "system.source": "emulator",
+            "system.inputs_map": None,
+            "system.outputs": None,
+        }
+    )
+
+
+def set_fmu_sample() -> None:
+    from core.scenario import BUILTIN_SAMPLE_FMU
+
+    change(
+        {
+            "sources.emulator": {"kind": "fmu", "path": BUILTIN_SAMPLE_FMU},
+            "system.kind": "fmu",
+            "system.source": "emulator",
+            "system.inputs_map": None,
+            "system.outputs": None,
+        }
+    )
+
+
+def data_columns() -> list[str]:
+    """Glossary names the study's data offers to an FMU's inputs (weather, gains, controls)."""
+    from core.variables import names
+
+    z = zones()
+    return [
+        *names("weather"),
+        *names("gains", zones=z),
+        *names("control", zones=z),
+        *names("price"),
+    ]
+
+
+def set_wiring(wiring: dict[str, str], outputs: list[str], step: float, unset: str) -> None:
+    """Store FMU input -> data column where the names differ, the outputs and the sample step."""
+    inputs_map = {k: v for k, v in wiring.items() if v != unset and v != k}
+    if not outputs:
+        raise ScenarioError("Pick at least one measured output of the FMU.")
+    change(
+        {
+            "system.inputs_map": inputs_map or None,
+            "system.outputs": list(outputs),
+            "system.step": float(step),
+        }
+    )
+
+
+# -- model ---------------------------------------------------------------------------------------
+
+_SINGLE_ZONE = ("1R1C", "2R2C", "envelope")
+
+
+def model_zones() -> list[str]:
+    """Zones the model covers (from its template options)."""
+    spec = scenario().model
+    if spec.template == "lbnl71t":
+        return ["wes", "hal", "eas"]
+    if spec.template == "multizone":
+        return list(spec.options.get("zones") or zones())
+    return [spec.options.get("zone") or zones()[0]]
+
+
+def set_template(name: str, model_zones_: list[str]) -> None:
+    """Use template ``name`` on ``model_zones_``; the fitted outputs follow the zones."""
+    if not model_zones_:
+        raise ScenarioError("Pick at least one zone for the model.")
+    heater = scenario().model.options.get("heater", "signal")
+    if name in _SINGLE_ZONE:
+        options = {"zone": model_zones_[0], "heater": heater}
+    elif name == "multizone":
+        options = {"zones": list(model_zones_), "heater": heater}
+    else:
+        options = {"heater": heater}
+        model_zones_ = ["wes", "hal", "eas"]
+    change(
+        {
+            "model": {"template": name, "options": options, "parameters": []},
+            "estimation.outputs": [f"TZon_{z}" for z in model_zones_],
+        }
+    )
+
+
+def parameter_table() -> pd.DataFrame:
+    """The template's parameter table with the study's overrides (base units)."""
+    return cached.parameter_table(scenario().to_json())
+
+
+def set_parameters(edited: pd.DataFrame, original: pd.DataFrame) -> None:
+    """Keep the rows the user changed as parameter overrides (base units)."""
+    cols = ["Value", "Minimum", "Maximum", "Free"]
+    rows = []
+    for name in edited.index:
+        new, old = edited.loc[name, cols], original.loc[name, cols]
+        if not new.equals(old):
+            rows.append(
+                {"name": str(name), "value": float(new["Value"]), "minimum": float(new["Minimum"]),
+                 "maximum": float(new["Maximum"]), "free": bool(new["Free"])}
+            )  # fmt: skip
+    if rows:
+        kept = {p.name: p.model_dump() for p in scenario().model.parameters}
+        kept.update({r["name"]: r for r in rows})
+        change({"model.parameters": list(kept.values())})
+
+
+def period_days(which: str) -> tuple:
+    """Local first day and length [days] of the ``estimation``/``validation``/``control`` period."""
+    sc = scenario()
+    period = sc.control.period if which == "control" else getattr(sc, which).period
+    start, end = period.bounds(site_tz())
+    tz = site_tz() or "UTC"
+    days = max(1, round((end - start).total_seconds() / 86400))
+    return start.tz_convert(tz).date(), days
+
+
+def _period(first_day, days) -> dict:
+    if first_day is None or not days or days < 1:
+        raise ScenarioError("Pick a first day and at least one day for each period.")
+    start = pd.Timestamp(first_day)
+    end = start + pd.Timedelta(days=int(days))
+    return {"start": start.strftime("%Y-%m-%dT%H:%M"), "end": end.strftime("%Y-%m-%dT%H:%M")}
+
+
+def set_periods(train: tuple, val: tuple) -> None:
+    """Training and validation periods from ``(local first day, days)`` pairs."""
+    change({"estimation.period": _period(*train), "validation.period": _period(*val)})
+
+
+def last_training_run() -> int | None:
+    """The study's newest successful training run, or ``None``."""
+    from app.steps import TRAINING
+
+    runs = cached.runs()
+    if runs.empty:
+        return None
+    mine = runs[
+        (runs["project"] == state.study_name())
+        & runs["name"].str.startswith(f"{TRAINING}:")
+        & (runs["status"] == "succeeded")
+    ]
+    return int(mine["run_id"].max()) if not mine.empty else None
+
+
+# -- control -------------------------------------------------------------------------------------
+
+KPI_LABELS = {
+    "tdis_tot": "thermal discomfort",
+    "ener_tot": "energy",
+    "cost_tot": "operational cost",
+    "emis_tot": "emissions",
+    "pele_tot": "peak electric power",
+    "time_rat_tot": "computation time ratio",
+}
+
+
+def heater_limit() -> float:
+    """The highest heater signal allowed by an ``LTE`` constraint on ``conHea_*`` [1]."""
+    limits = [
+        c.value for c in scenario().control.constraints
+        if c.kind == "LTE" and c.variable.startswith("conHea_") and c.value is not None
+    ]  # fmt: skip
+    return float(min(limits)) if limits else 1.0
+
+
+def set_control(problem, horizon_s, step_s, u_max, baseline, period) -> None:
+    """Problem kind, horizon [s], step [s], heater limit [1], baseline and closed-loop period."""
+    others = [
+        c.model_dump() for c in scenario().control.constraints
+        if not (c.kind == "LTE" and c.variable.startswith("conHea_"))
+    ]  # fmt: skip
+    if u_max < 1.0:
+        others += [
+            {"variable": f"conHea_{z}", "kind": "LTE", "value": float(u_max)} for z in zones()
+        ]
+    change(
+        {
+            "control.problem": problem,
+            "control.horizon": float(horizon_s),
+            "control.step": float(step_s),
+            "control.constraints": others,
+            "control.baseline.kind": baseline,
+            "control.period": _period(*period),
+        }
+    )
+
+
+def last_control_run() -> int | None:
+    """The study's newest successful run that is not a model training."""
+    from app.steps import TRAINING
+
+    runs = cached.runs()
+    if runs.empty:
+        return None
+    mine = runs[
+        (runs["project"] == state.study_name())
+        & ~runs["name"].str.startswith(f"{TRAINING}:")
+        & (runs["status"] == "succeeded")
+    ]
+    return int(mine["run_id"].max()) if not mine.empty else None
+
+
+def run_summary(run_id: int) -> dict:
+    info = cached.store().run_info(run_id)
+    return {
+        "name": info["name"],
+        "finished": str(info.get("finished_at") or "")[:16],
+        "series": cached.store().series_names(run_id),
+    }
+
+
+def kpi_table(run_id: int) -> pd.DataFrame | None:
+    """KPIs with MPC and baseline side by side and the saving of MPC [%]."""
+    long = cached.kpis(run_id)
+    if long.empty:
+        return None
+    wide = long.pivot_table(index=["kpi", "unit"], columns="controller", values="value")
+    wide = wide.reset_index()
+    wide.insert(0, "KPI", [KPI_LABELS.get(k, k) for k in wide["kpi"]])
+    if {"mpc", "baseline"} <= set(wide.columns):
+        base = wide["baseline"].where(wide["baseline"] != 0)
+        wide["MPC saving [%]"] = (1 - wide["mpc"] / base) * 100
+    return wide.set_index("KPI").rename(columns={"mpc": "MPC", "baseline": "baseline"})
+
+
+def savings(run_id: int) -> str | None:
+    """A sentence with the money and energy MPC saves against the baseline, or ``None``."""
+    long = cached.kpis(run_id)
+    if long.empty or not {"mpc", "baseline"} <= set(long["controller"]):
+        return None
+    k = long.pivot_table(index="kpi", columns="controller", values="value")
+    area = sum(scenario().loads.zone_areas.values())
+    parts = []
+    if "cost_tot" in k.index and k.at["cost_tot", "baseline"]:
+        saved = (k.at["cost_tot", "baseline"] - k.at["cost_tot", "mpc"]) * area
+        pct = saved / (k.at["cost_tot", "baseline"] * area) * 100
+        word = "saves" if saved >= 0 else "costs"
+        parts.append(f"MPC {word} ${abs(saved):.2f} ({abs(pct):.1f} %) on energy bills")
+    if "ener_tot" in k.index and k.at["ener_tot", "baseline"]:
+        pct = (1 - k.at["ener_tot", "mpc"] / k.at["ener_tot", "baseline"]) * 100
+        parts.append(f"uses {abs(pct):.1f} % {'less' if pct >= 0 else 'more'} energy")
+    if "tdis_tot" in k.index:
+        parts.append(
+            f"discomfort {k.at['tdis_tot', 'mpc']:.2f} K.h/zone against "
+            f"{k.at['tdis_tot', 'baseline']:.2f} for the baseline"
+        )
+    return ("Over the period, " + ", ".join(parts) + ".") if parts else None
+
+
+def site_tz_or_none() -> str | None:
+    """The open study's time zone, or ``None`` when no study is open."""
+    found = state.scenario()
+    return found.site.tz if found is not None else None
+
+
+PRICE_SOURCE = "prices"
+
+
+def set_price_source(sha: str, name: str, chosen) -> None:
+    """Keep a mapped price CSV with the study (source ``prices``)."""
+    change({f"sources.{PRICE_SOURCE}": _csv_source(sha, name, chosen)})
+
+
+def price_label() -> str | None:
+    src = scenario().sources.get(PRICE_SOURCE)
+    return None if src is None else str(src.original_name)

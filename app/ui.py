@@ -143,3 +143,11 @@ def _job_live(kind: str, poll_s: float) -> None:
             jobs.cancel(job.id)
 
     live()
+
+
+def period_input(label: str, first_day, days: int, key: str) -> tuple:
+    """A first local day and a number of days; returns ``(date, days)``."""
+    c1, c2 = st.columns(2)
+    day = c1.date_input(f"{label}: first day (local)", value=first_day, key=f"{key}.day")
+    n = c2.number_input(f"{label}: days", 1, 366, int(days), key=f"{key}.days")
+    return day, int(n)

@@ -14,6 +14,7 @@ import logging
 import os
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import pandas as pd
@@ -202,6 +203,11 @@ def cmd_app(args) -> int:
         return 130
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings (e.g. an estimation hitting a bound) as one ``warning: ...`` line on stderr."""
+    print(f"warning: {message}", file=sys.stderr)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mpc-studio``."""
     common = argparse.ArgumentParser(add_help=False)
@@ -278,7 +284,12 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     args.db = getattr(args, "db", None)
     args.debug = getattr(args, "debug", False)
-    logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING)
+    logging.basicConfig(
+        level=logging.DEBUG if args.debug else logging.WARNING, format="%(levelname)s: %(message)s"
+    )
+    if not args.debug:
+        logging.getLogger("pint").setLevel(logging.ERROR)  # unit redefinitions are not news
+        warnings.showwarning = _show_warning
     try:
         return args.func(args)
     except MPCStudioError as err:

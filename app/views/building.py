@@ -18,7 +18,7 @@ sc = studies.scenario()
 zones = studies.zones()
 tz = studies.site_tz()
 t_unit, p_unit = ui.unit_pickers(PAGE)
-week = studies.preview_index(days=7)
+week = studies.preview_span(days=7)
 
 loads_tab, measured_tab, prices_tab, comfort_tab = st.tabs(
     ["Internal loads", "Measured data", "Prices", "Comfort"]
@@ -52,36 +52,51 @@ with loads_tab:
                 with ui.guard("setting the internal loads"):
                     studies.set_office_loads(
                         dict(zip(edited["zone"], edited["area [m2]"], strict=True)),
-                        peak, (conv, rad, lat),
-                    )  # fmt: skip
+                        peak,
+                        (conv, rad, lat),
+                    )
                     st.rerun()
         with ui.guard("building the internal loads"):
             gains = cached.office_loads(week, studies.scenario().loads.model_dump_json(), tz)
             st.plotly_chart(
-                charts.timeseries(gains, tz=tz, temp_unit=t_unit, power_unit=p_unit,
-                                  title="Internal gains, first week", step_columns=gains.columns),
-                width="stretch", key=state.widget_key(PAGE, "loads_plot"),
-            )  # fmt: skip
+                charts.timeseries(
+                    gains,
+                    tz=tz,
+                    temp_unit=t_unit,
+                    power_unit=p_unit,
+                    title="Internal gains, first week",
+                    step_columns=gains.columns,
+                ),
+                width="stretch",
+                key=state.widget_key(PAGE, "loads_plot"),
+            )
     else:
         upload = st.file_uploader(
-            "Upload internal gains (CSV)", type=["csv", "txt"],
-            key=state.widget_key(PAGE, "loads_csv"), help=ui.upload_note("CSV"),
-        )  # fmt: skip
+            "Upload internal gains (CSV)",
+            type=["csv", "txt"],
+            key=state.widget_key(PAGE, "loads_csv"),
+            help=ui.upload_note("CSV"),
+        )
         st.caption(ui.upload_note("CSV with a time column and gains per zone"))
         if upload is not None:
             with ui.guard(f"reading {upload.name}"):
                 sha, name = cached.put_upload(upload, "csv")
                 chosen = mapping.mapping_ui(
-                    PAGE + ".loads", sha, name, zones=zones, site=studies.site(),
+                    PAGE + ".loads",
+                    sha,
+                    name,
+                    zones=zones,
+                    site=studies.site(),
                     kinds=("gains",),
-                )  # fmt: skip
+                )
                 if chosen is not None:
                     frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
                     mapping.issues_ui(meta, "loads CSV")
                     st.plotly_chart(
                         charts.timeseries(frame, tz=tz, temp_unit=t_unit, power_unit=p_unit),
-                        width="stretch", key=state.widget_key(PAGE, "loads_csv_plot"),
-                    )  # fmt: skip
+                        width="stretch",
+                        key=state.widget_key(PAGE, "loads_csv_plot"),
+                    )
                     if st.button("Use these loads", key=state.widget_key(PAGE, "use_loads")):
                         studies.set_source_loads(sha, name, chosen)
                         st.rerun()
@@ -92,28 +107,37 @@ with measured_tab:
         "column to a variable and its unit; the issues found are listed below the table."
     )
     upload = st.file_uploader(
-        "Upload measured data (CSV)", type=["csv", "txt"],
-        key=state.widget_key(PAGE, "measured_csv"), help=ui.upload_note("CSV"),
-    )  # fmt: skip
+        "Upload measured data (CSV)",
+        type=["csv", "txt"],
+        key=state.widget_key(PAGE, "measured_csv"),
+        help=ui.upload_note("CSV"),
+    )
     st.caption(ui.upload_note("CSV with a time column"))
     if upload is not None:
         with ui.guard(f"reading {upload.name}"):
             sha, name = cached.put_upload(upload, "csv")
             chosen = mapping.mapping_ui(
-                PAGE + ".measured", sha, name, zones=zones, site=studies.site(),
+                PAGE + ".measured",
+                sha,
+                name,
+                zones=zones,
+                site=studies.site(),
                 kinds=("zone", "system", "control", "weather"),
-            )  # fmt: skip
+            )
             if chosen is not None:
                 frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
                 st.metric("Rows read", f"{len(frame):,}")
                 mapping.issues_ui(meta, "measured data")
                 st.plotly_chart(
-                    charts.timeseries(frame, tz=tz, temp_unit=t_unit, power_unit=p_unit,
-                                      title="Measured data"),
-                    width="stretch", key=state.widget_key(PAGE, "measured_plot"),
-                )  # fmt: skip
-                if st.button("Keep as the study's measured data",
-                             key=state.widget_key(PAGE, "use_measured")):  # fmt: skip
+                    charts.timeseries(
+                        frame, tz=tz, temp_unit=t_unit, power_unit=p_unit, title="Measured data"
+                    ),
+                    width="stretch",
+                    key=state.widget_key(PAGE, "measured_plot"),
+                )
+                if st.button(
+                    "Keep as the study's measured data", key=state.widget_key(PAGE, "use_measured")
+                ):
                     studies.set_measured(sha, name, chosen)
                     st.toast("Measured data kept with the study.")
     kept = studies.measured_label()
@@ -122,6 +146,37 @@ with measured_tab:
 
 with prices_tab:
     prices = sc.control.prices
+    with st.expander("Upload a price series (CSV)", expanded=studies.price_label() is not None):
+        upload = st.file_uploader(
+            "Upload energy prices (CSV)", type=["csv", "txt"],
+            key=state.widget_key(PAGE, "prices_csv"), help=ui.upload_note("CSV"),
+        )  # fmt: skip
+        st.caption(ui.upload_note("CSV with a time column and a price column (e.g. cents/kWh)"))
+        if upload is not None:
+            with ui.guard(f"reading {upload.name}"):
+                sha, name = cached.put_upload(upload, "csv")
+                chosen = mapping.mapping_ui(
+                    PAGE + ".prices", sha, name, zones=zones, site=studies.site(),
+                    kinds=("price",),
+                )  # fmt: skip
+                if chosen is not None:
+                    frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
+                    mapping.issues_ui(meta, "price CSV")
+                    st.plotly_chart(
+                        charts.timeseries(frame, tz=tz, title="Uploaded prices",
+                                          step_columns=frame.columns),
+                        width="stretch", key=state.widget_key(PAGE, "prices_csv_plot"),
+                    )  # fmt: skip
+                    if st.button("Keep these prices with the study",
+                                 key=state.widget_key(PAGE, "use_prices")):  # fmt: skip
+                        studies.set_price_source(sha, name, chosen)
+                        st.toast("Price series kept with the study.")
+        kept = studies.price_label()
+        if kept:
+            st.caption(
+                f"Kept with the study: {kept}. The closed loop prices energy with the tariff "
+                "below (a tariff is what the runner supports so far)."
+            )
     st.caption(
         "A time-of-use tariff: a base price, windows (local clock hours) where it is "
         "multiplied, and optional demand charges on the peak power in a daily window."
@@ -129,20 +184,26 @@ with prices_tab:
     with st.form(key=state.widget_key(PAGE, "prices_form"), border=False):
         c1, c2, c3 = st.columns(3)
         base = c1.number_input("Base price", 0.0, 10.0, float(prices.base), format="%.4f")
-        unit = c2.selectbox("Unit", ["$/kWh", "cents/kWh"], index=0 if prices.unit == "$/kWh" else 1)
+        unit = c2.selectbox(
+            "Unit", ["$/kWh", "cents/kWh"], index=0 if prices.unit == "$/kWh" else 1
+        )
         weekdays = c3.checkbox("Windows on weekdays only", prices.weekdays_only)
         windows = st.data_editor(
             pd.DataFrame(prices.windows or [], columns=["start [h]", "end [h]", "factor [1]"]),
-            num_rows="dynamic", hide_index=True, key=state.widget_key(PAGE, "windows"),
-        )  # fmt: skip
+            num_rows="dynamic",
+            hide_index=True,
+            key=state.widget_key(PAGE, "windows"),
+        )
         st.markdown("Demand charges")
         demand = st.data_editor(
             pd.DataFrame(
                 [(d.price, d.start_hour, d.end_hour) for d in prices.demand_charges],
                 columns=["price [$/kW]", "start [h]", "end [h]"],
             ),
-            num_rows="dynamic", hide_index=True, key=state.widget_key(PAGE, "demand"),
-        )  # fmt: skip
+            num_rows="dynamic",
+            hide_index=True,
+            key=state.widget_key(PAGE, "demand"),
+        )
         if st.form_submit_button("Apply the tariff"):
             with ui.guard("setting the tariff"):
                 studies.set_prices(base, unit, weekdays, windows.dropna(), demand.dropna())
@@ -150,10 +211,12 @@ with prices_tab:
     with ui.guard("building the price series"):
         price = cached.tariff(week, studies.scenario().control.prices.model_dump_json(), tz)
         st.plotly_chart(
-            charts.timeseries(price, tz=tz, title="Energy price, first week",
-                              step_columns=["price"]),
-            width="stretch", key=state.widget_key(PAGE, "price_plot"),
-        )  # fmt: skip
+            charts.timeseries(
+                price, tz=tz, title="Energy price, first week", step_columns=["price"]
+            ),
+            width="stretch",
+            key=state.widget_key(PAGE, "price_plot"),
+        )
         if studies.scenario().control.prices.demand_charges:
             st.caption(
                 "Demand charges: "
@@ -185,17 +248,23 @@ with comfort_tab:
         )
         if st.form_submit_button("Apply the comfort band"):
             with ui.guard("setting the comfort band"):
-                studies.set_comfort(unit or comfort.unit, (occ_lo, occ_hi), (un_lo, un_hi),
-                                    (h0, h1), soft or None)  # fmt: skip
+                studies.set_comfort(
+                    unit or comfort.unit, (occ_lo, occ_hi), (un_lo, un_hi), (h0, h1), soft or None
+                )
                 st.rerun()
     with ui.guard("building the comfort band"):
-        band = cached.comfort(
-            week, studies.scenario().control.comfort.model_dump_json(), zones, tz
-        )
+        band = cached.comfort(week, studies.scenario().control.comfort.model_dump_json(), zones, tz)
         first = zones[0]
         st.plotly_chart(
-            charts.timeseries(band, [], band=[(f"TZonMin_{first}", f"TZonMax_{first}")], tz=tz,
-                              temp_unit=t_unit, title=f"Comfort band of zone {first}"),
-            width="stretch", key=state.widget_key(PAGE, "comfort_plot"),
-        )  # fmt: skip
+            charts.timeseries(
+                band,
+                [],
+                band=[(f"TZonMin_{first}", f"TZonMax_{first}")],
+                tz=tz,
+                temp_unit=t_unit,
+                title=f"Comfort band of zone {first}",
+            ),
+            width="stretch",
+            key=state.widget_key(PAGE, "comfort_plot"),
+        )
         st.caption(f"The same band applies to every zone ({', '.join(zones)}).")

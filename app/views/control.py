@@ -1,6 +1,163 @@
-"""control page (being built)."""
+"""Control: the problem, horizon and limits; open loop for a day or closed loop with progress."""
 
+from __future__ import annotations
+
+import pandas as pd
 import streamlit as st
 
-st.title("control")
-st.info("This page is being built.")
+from app import cached, charts, state, steps, ui
+from app import study as studies
+
+PAGE = "control"
+PROBLEMS = {
+    "energy": "Least energy: use as little heating energy as comfort allows.",
+    "cost": "Least cost: shift heating to cheap hours of the tariff.",
+    "cost_demand": "Least cost with demand charges: also keep the billed peak power low.",
+    "peak": "Least peak: keep the highest power draw as low as possible.",
+}
+
+st.title("Control")
+if not ui.need_study():
+    st.stop()
+
+sc = studies.scenario()
+tz = studies.site_tz()
+ctl = sc.control
+
+with st.form(key=state.widget_key(PAGE, "form"), border=True):
+    st.subheader("Problem")
+    kinds = list(PROBLEMS)
+    problem = st.radio(
+        "Objective", kinds, index=kinds.index(ctl.problem), format_func=lambda k: PROBLEMS[k],
+        key=state.widget_key(PAGE, "problem"),
+    )  # fmt: skip
+    c1, c2, c3 = st.columns(3)
+    horizon_h = c1.number_input("Horizon [h]", 1.0, 168.0, ctl.horizon / 3600, step=1.0)
+    step_min = c2.selectbox(
+        "Step [min]", [5, 10, 15, 30, 60], index=[5, 10, 15, 30, 60].index(int(ctl.step / 60))
+        if int(ctl.step / 60) in (5, 10, 15, 30, 60) else 2,
+    )  # fmt: skip
+    u_max = c3.number_input(
+        "Heater limit, highest signal [1]", 0.0, 1.0, studies.heater_limit(), step=0.05,
+        help="Equipment limit: the heaters' signal stays at or below this value (1 = full power).",
+    )  # fmt: skip
+    baseline = st.selectbox(
+        "Baseline controller", ["thermostat", "none"],
+        index=0 if ctl.baseline.kind == "thermostat" else 1,
+        help="The thermostat heats to the lower comfort bound plus 0.5 K (PI control).",
+    )  # fmt: skip
+    period = ui.period_input(
+        "Closed loop", *studies.period_days("control"), key=state.widget_key(PAGE, "period")
+    )
+    comfort = ctl.comfort
+    st.caption(
+        f"Comfort (set on **Building data**): {comfort.occupied[0]:g}-{comfort.occupied[1]:g} "
+        f"{comfort.unit} occupied {comfort.schedule[0]:g}-{comfort.schedule[1]:g} h on "
+        f"weekdays, {comfort.unoccupied[0]:g}-{comfort.unoccupied[1]:g} {comfort.unit} otherwise."
+    )
+    if st.form_submit_button("Apply the settings"):
+        with ui.guard("setting the control problem"):
+            studies.set_control(problem, horizon_h * 3600, step_min * 60, u_max, baseline, period)
+            st.rerun()
+
+st.subheader("Run")
+name = st.text_input(
+    "Run name", value=f"{sc.name}: {ctl.problem} MPC", key=state.widget_key(PAGE, "name"),
+    help="The run is saved in the store under this name (see **Compare**).",
+)  # fmt: skip
+c1, c2 = st.columns(2)
+with c1:
+    day = st.date_input(
+        "Open-loop day (local date)", value=studies.period_days("control")[0],
+        key=state.widget_key(PAGE, "day"),
+    )  # fmt: skip
+    if st.button("Run open loop for the day", key=state.widget_key(PAGE, "open")):
+        with ui.guard("starting the open loop"):
+            trained = studies.last_training_run()
+            if trained is None:
+                st.warning(
+                    "Train a model on the **Model** page first: the open loop plans with it."
+                )
+            else:
+                start = pd.Timestamp(day).tz_localize(tz or "UTC").tz_convert("UTC")
+                ui.start_job(
+                    "control", f"Open loop: {name}", steps.open_loop, studies.scenario(),
+                    cached.store(), trained, start, state.study_name(), name,
+                )  # fmt: skip
+with c2:
+    st.caption(
+        "The closed loop runs the whole study: it emulates the training experiment, trains "
+        "the model, then runs MPC and the baseline against the emulator over the period."
+    )
+    if st.button("Run closed loop for the period", type="primary",
+                 key=state.widget_key(PAGE, "closed")):  # fmt: skip
+        with ui.guard("starting the closed loop"):
+            ui.start_job(
+                "control", f"Closed loop: {name}", steps.closed_loop, studies.scenario(),
+                cached.store(), state.study_name(), name,
+            )  # fmt: skip
+
+job = ui.job_status("control")
+run_id = studies.last_control_run()
+if run_id is None:
+    if job is None:
+        st.info("No control run yet for this study.")
+    st.stop()
+
+st.subheader("Results")
+with ui.guard("showing the control results"):
+    info = studies.run_summary(run_id)
+    st.caption(f"Run {run_id}: **{info['name']}**, finished {info['finished']}.")
+    t_unit, p_unit = ui.unit_pickers(PAGE)
+    if "mpc" in info["series"]:
+        frame = cached.series(run_id, "mpc")
+        exo = cached.series(run_id, "exogenous") if "exogenous" in info["series"] else None
+        if exo is not None:
+            frame = frame.join(exo[[c for c in exo.columns if c not in frame.columns]], how="left")
+        zones = studies.zones()
+        temps = [f"TZon_{z}" for z in zones if f"TZon_{z}" in frame]
+        band = [(f"TZonMin_{z}", f"TZonMax_{z}") for z in zones[:1] if f"TZonMin_{z}" in frame]
+        st.plotly_chart(
+            charts.timeseries(frame, temps, band=band, tz=tz, temp_unit=t_unit,
+                              title="Zone temperatures and the comfort band (MPC)"),
+            width="stretch", key=state.widget_key(PAGE, "fig13"),
+        )  # fmt: skip
+        powers = [c for c in frame.columns if c.startswith("PHea_")]
+        st.plotly_chart(
+            charts.timeseries(frame, [*powers, "price"], tz=tz, power_unit=p_unit,
+                              title="Heater power and energy price (MPC)", step_columns=["price"]),
+            width="stretch", key=state.widget_key(PAGE, "fig14"),
+        )  # fmt: skip
+        if "baseline" in info["series"]:
+            base = cached.series(run_id, "baseline")
+            st.plotly_chart(
+                charts.timeseries(
+                    pd.DataFrame({"PTot MPC": frame.get("PTot"), "PTot baseline": base.get("PTot")}),
+                    tz=tz, power_unit=p_unit, title="Total power: MPC and baseline",
+                ),
+                width="stretch", key=state.widget_key(PAGE, "ptot"),
+            )  # fmt: skip
+    if "open_loop" in info["series"]:
+        plan = cached.series(run_id, "open_loop")
+        zones = studies.zones()
+        temps = [f"TZon_{z}" for z in zones if f"TZon_{z}" in plan]
+        band = [(f"TZonMin_{z}", f"TZonMax_{z}") for z in zones[:1] if f"TZonMin_{z}" in plan]
+        st.plotly_chart(
+            charts.timeseries(plan, temps, band=band, tz=tz, temp_unit=t_unit,
+                              title="Open-loop plan: predicted zone temperatures"),
+            width="stretch", key=state.widget_key(PAGE, "plan_t"),
+        )  # fmt: skip
+        controls = [c for c in plan.columns if c.startswith(("conHea_", "PHea_"))]
+        st.plotly_chart(
+            charts.timeseries(plan, [*controls, "price"], tz=tz, power_unit=p_unit,
+                              title="Open-loop plan: heaters and price",
+                              step_columns=[*controls, "price"]),
+            width="stretch", key=state.widget_key(PAGE, "plan_u"),
+        )  # fmt: skip
+    kpis = studies.kpi_table(run_id)
+    if kpis is not None:
+        st.markdown("**KPIs (BOPTEST definitions)**")
+        st.dataframe(kpis, width="stretch")
+        savings = studies.savings(run_id)
+        if savings:
+            st.success(savings)

@@ -1,6 +1,148 @@
-"""emulator page (being built)."""
+"""Emulator: the FMU, its variables, the wiring of its inputs, and a simulation with progress."""
 
+from __future__ import annotations
+
+import pandas as pd
 import streamlit as st
 
-st.title("emulator")
-st.info("This page is being built.")
+from app import cached, charts, state, steps, ui
+from app import study as studies
+
+PAGE = "emulator"
+START_VALUE = "(start value)"
+
+st.title("Emulator")
+if not ui.need_study():
+    st.stop()
+
+sc = studies.scenario()
+tz = studies.site_tz()
+
+st.caption(
+    "The emulator is a simulation model of the building (an FMU, FMI 2.0) that stands in for "
+    "the real one: the controller is tested against it."
+)
+use = st.radio(
+    "FMU",
+    ["Sample three-zone emulator", "Upload an FMU"],
+    horizontal=True,
+    index=0 if studies.fmu_is_sample() else 1,
+    key=state.widget_key(PAGE, "which"),
+)
+if use == "Upload an FMU":
+    upload = st.file_uploader(
+        "Upload an FMU (FMI 2.0 co-simulation or model exchange)",
+        type=["fmu"],
+        key=state.widget_key(PAGE, "fmu"),
+        help=ui.upload_note("Functional Mock-up Units (.fmu)"),
+    )
+    st.caption(ui.upload_note("Functional Mock-up Units (.fmu)"))
+    if upload is not None:
+        with ui.guard(f"reading {upload.name}"):
+            sha, name = cached.put_upload(upload, "fmu")
+            cached.inspect_fmu(str(cached.fmu_on_disk(sha, name)))  # a bad FMU fails here
+            if studies.fmu_sha() != sha:
+                studies.set_fmu(sha, name)
+                state.flash(f"{name} is now the study's emulator.")
+                st.rerun()
+elif not studies.fmu_is_sample():
+    with ui.guard("switching to the sample emulator"):
+        studies.set_fmu_sample()
+        st.rerun()
+
+info = None
+with ui.guard("inspecting the FMU"):
+    info = cached.inspect_fmu(str(studies.fmu_path()))
+if info is None:
+    st.stop()
+
+c1, c2, c3, c4 = st.columns(4)
+c1.metric("Model", info.model_name)
+c2.metric("FMI", info.fmi_version)
+c3.metric("Inputs", len(info.inputs))
+c4.metric("Outputs", len(info.outputs))
+
+st.subheader("Variables")
+query = st.text_input(
+    "Search variables", placeholder="name, unit or description", key=state.widget_key(PAGE, "q")
+)
+table = info.variables[["name", "causality", "variability", "type", "unit", "start", "description"]]
+if query:
+    text = table.astype(str).apply(lambda col: col.str.contains(query, case=False, regex=False))
+    table = table[text.any(axis=1)]
+st.dataframe(table, hide_index=True, width="stretch", height=260)
+
+st.subheader("Wiring")
+st.caption(
+    "Each FMU input is fed from a data column of the study (weather, internal gains, heater "
+    f"signals), pre-filled by name. '{START_VALUE}' leaves it at the FMU's start value."
+)
+available = studies.data_columns()
+current = sc.system.inputs_map or {}
+rows = []
+for name in info.inputs:
+    guess = current.get(name) or (name if name in available else START_VALUE)
+    rows.append({"FMU input": name, "data column": guess})
+wiring = st.data_editor(
+    pd.DataFrame(rows, columns=["FMU input", "data column"]),
+    hide_index=True,
+    disabled=["FMU input"],
+    width="stretch",
+    key=state.widget_key(PAGE, f"wiring.{studies.fmu_key()}"),
+    column_config={
+        "data column": st.column_config.SelectboxColumn(
+            "data column", options=[START_VALUE, *available], required=True
+        )
+    },
+)
+c1, c2 = st.columns([3, 1])
+outputs = c1.multiselect(
+    "Measured outputs",
+    info.outputs,
+    default=[o for o in (sc.system.outputs or info.outputs) if o in info.outputs],
+    key=state.widget_key(PAGE, "outputs"),
+)
+rates = {"1 min": 60, "5 min": 300, "10 min": 600, "15 min": 900, "30 min": 1800, "1 h": 3600}
+rate_label = next((k for k, v in rates.items() if v == sc.system.step), "10 min")
+rate = c2.selectbox(
+    "Sample rate", list(rates), index=list(rates).index(rate_label), key=state.widget_key(PAGE, "r")
+)
+if st.button("Save the wiring", key=state.widget_key(PAGE, "save_wiring")):
+    with ui.guard("saving the wiring"):
+        studies.set_wiring(dict(zip(wiring["FMU input"], wiring["data column"], strict=True)),
+                           outputs, rates[rate], START_VALUE)  # fmt: skip
+        st.success("Wiring saved.")
+
+st.subheader("Simulate")
+e0, _ = sc.estimation.period.bounds(tz)
+c1, c2, c3 = st.columns(3)
+day = c1.date_input(
+    "From (local date)", value=e0.tz_convert(tz or "UTC").date(), key=state.widget_key(PAGE, "d")
+)
+days = c2.number_input("Days", 1, 14, 2, key=state.widget_key(PAGE, "days"))
+signal = c3.selectbox(
+    "Heater signals",
+    ["prbs", "steps", "0", "0.5", "1"],
+    help="'prbs' and 'steps' are the training excitations; a number holds every heater at it.",
+    key=state.widget_key(PAGE, "signal"),
+)
+if st.button("Simulate", type="primary", key=state.widget_key(PAGE, "run")):
+    start = pd.Timestamp(day).tz_localize(tz or "UTC").tz_convert("UTC")
+    end = start + pd.Timedelta(days=int(days))
+    ui.start_job(
+        "emulate", f"Simulating {int(days)} day(s)", steps.emulate, sc, cached.store(), start, end,
+        signal, state.study_name(),
+    )  # fmt: skip
+
+job = ui.job_status("emulate")
+if job is not None and job.status == "done":
+    with ui.guard("showing the simulation"):
+        frame = cached.dataset(int(job.result))
+        t_unit, p_unit = ui.unit_pickers(PAGE)
+        shown = [c for c in frame.columns if c.startswith(("TZon_", "PHea_", "PTot", "conHea_"))]
+        st.plotly_chart(
+            charts.timeseries(frame, shown, tz=tz, temp_unit=t_unit, power_unit=p_unit,
+                              title="Emulator outputs", step_columns=[c for c in shown
+                                                                      if c.startswith("conHea")]),
+            width="stretch", key=state.widget_key(PAGE, "plot"),
+        )  # fmt: skip

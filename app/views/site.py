@@ -13,7 +13,9 @@ st.title("Site and weather")
 if not ui.need_study():
     st.stop()
 
-site = studies.site()
+site = {}
+with ui.guard("reading the site"):
+    site = studies.site()
 c1, c2, c3 = st.columns(3)
 c1.metric("Latitude [deg]", f"{site['latitude']:.3f}" if site.get("latitude") is not None else "-")
 c2.metric(
@@ -38,10 +40,13 @@ if kind == "EPW file":
     if upload is not None:
         with ui.guard(f"reading {upload.name}"):
             sha, name = cached.put_upload(upload, "epw")
-            frame, meta = cached.read_epw(sha, name)
+            frame, meta = cached.read_epw(sha, name, studies.study_year())
             if studies.weather_sha() != sha:
                 studies.set_weather_epw(sha, name, meta)
-                st.toast(f"Weather of {meta.get('city') or name} is now the study's weather.")
+                state.flash(
+                    f"The weather of {meta.get('city') or name} is now the study's weather."
+                )
+                st.rerun()
 else:
     upload = st.file_uploader(
         "Upload a weather CSV",
@@ -55,22 +60,35 @@ else:
             sha, name = cached.put_upload(upload, "csv")
             cc1, cc2 = st.columns(2)
             lat = cc1.number_input(
-                "Site latitude [deg]", -90.0, 90.0, float(site.get("latitude") or 0.0),
+                "Site latitude [deg]",
+                -90.0,
+                90.0,
+                float(site.get("latitude") or 0.0),
                 key=state.widget_key(PAGE, "lat"),
-            )  # fmt: skip
+            )
             lon = cc2.number_input(
-                "Site longitude [deg]", -180.0, 180.0, float(site.get("longitude") or 0.0),
+                "Site longitude [deg]",
+                -180.0,
+                180.0,
+                float(site.get("longitude") or 0.0),
                 key=state.widget_key(PAGE, "lon"),
-            )  # fmt: skip
+            )
             chosen = mapping.mapping_ui(
-                PAGE, sha, name, zones=studies.zones(), kinds=("weather",),
+                PAGE,
+                sha,
+                name,
+                zones=studies.zones(),
+                kinds=("weather",),
                 site={"latitude": lat, "longitude": lon, "tz": site.get("tz")},
-            )  # fmt: skip
+            )
             if chosen is not None:
                 frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
                 mapping.issues_ui(meta, "weather CSV")
-                if st.button("Use this weather for the study", type="primary",
-                             key=state.widget_key(PAGE, "use_csv")):  # fmt: skip
+                if st.button(
+                    "Use this weather for the study",
+                    type="primary",
+                    key=state.widget_key(PAGE, "use_csv"),
+                ):
                     studies.set_weather_csv(sha, name, chosen, lat, lon)
                     st.rerun()
 

@@ -13,6 +13,10 @@ the trapezoidal rule over their sample times and normalises per zone or per floo
 - ``time_rat_tot`` computation time ratio [1]: mean controller wall time per control step
   divided by the control step.
 
+The trapezoidal rule smears a step change of a held (zero-order hold) power over one sample
+interval, so record powers well below the control step (e.g. every minute for 15-min control)
+for the KPIs to charge each interval at its own price.
+
 Everything is in base units on the way in (K, W, $/J, kg/J, s); only the returned KPIs are in the
 BOPTEST units above.
 """

@@ -167,7 +167,7 @@ class _MPC:
     """The MPC controller: estimate the state, forecast, solve, keep the first control."""
 
     def __init__(self, system, model, problem, exogenous, estimator, noise, seed, adaptive,
-                 prices, x_init):  # fmt: skip
+                 prices, x0):  # fmt: skip
         self.system, self.model, self.problem = system, model, problem
         self.exogenous = exogenous
         self.estimator = estimator
@@ -175,10 +175,12 @@ class _MPC:
         self.rng = np.random.default_rng(seed)
         self.adaptive = adaptive
         self.prices = prices
-        self.x_hat = None if x_init is None else dict(x_init)
+        self.x_hat = None if x0 is None else dict(x0)
         self.last_u: dict | None = None
         self.last_t: pd.Timestamp | None = None
         self.last_pred: dict = {}
+        self.last_pred_state: dict | None = None
+        self.last_d: np.ndarray | None = None
         self.peaks: dict = {}
         self.history = pd.DataFrame()
         self.warnings: list = []
@@ -187,16 +189,36 @@ class _MPC:
         self.errors: list = []
 
     def _estimate(self, t, meas: pd.Series) -> dict:
+        """State estimate at ``t`` from the latest measurement ``meas``."""
         if self.estimator == "plant":
             return dict(self.system.state)
         if self.estimator is None:
             if self.x_hat is None:
-                raise OptimizationError("no state estimate: give x_init or an estimator")
+                self.x_hat = _guess_state(self.model, meas)
+            elif self.last_pred_state is not None:
+                self.x_hat = self.last_pred_state  # open loop on the model between solves
             return self.x_hat
+        kf = self.estimator
+        outputs = getattr(kf, "outputs", None) or [
+            o for o in self.model.outputs if o.startswith("TZon_")
+        ]
+        missing = [o for o in outputs if o not in meas.index]
+        if missing:
+            raise DataError("the system does not report a measured output the estimator needs",
+                            column=missing[0], expected=str(list(outputs)),
+                            found=str(list(meas.index)))  # fmt: skip
+        y = meas[list(outputs)].to_numpy(dtype=float)
+        d_now = forecast(self.exogenous, t, self.problem.dt, 1, self.model.disturbances)
         if self.last_u is None:
-            return self.x_hat if self.x_hat is not None else _guess_state(self.model, meas)
-        d = forecast(self.exogenous, self.last_t, self.problem.dt, 1, self.model.disturbances)
-        x = self.estimator.update(meas, pd.Series(self.last_u), d.iloc[0])
+            if hasattr(kf, "reset"):
+                kf.reset(self.x_hat if self.x_hat is not None else _guess_state(self.model, meas))
+            u = np.zeros(len(self.model.controls))
+            d = d_now.iloc[0].to_numpy()
+        else:
+            u = np.array([self.last_u[c] for c in self.model.controls])
+            d = self.last_d
+        x = kf.update(y, u, d)
+        self.last_d = d_now.iloc[0].to_numpy()
         return dict(zip(self.model.states, np.asarray(x, dtype=float).ravel(), strict=True))
 
     def __call__(self, t, meas: pd.Series, dt: float, rec: _Record):
@@ -229,6 +251,7 @@ class _MPC:
         pred = {f"{c}": float(sol.outputs[c].iloc[1]) for c in sol.outputs.columns
                 if c.startswith("TZon_")}  # fmt: skip
         self.last_pred = pred
+        self.last_pred_state = {c: float(sol.states[c].iloc[1]) for c in self.model.states}
         info = dict(sol.stats)
         info.update(objective=sol.objective, softened=sol.softened, pred=pred, x_hat=x)
         return u, info
@@ -257,14 +280,25 @@ class _MPC:
             return
         self.model = fit.model
         self.problem = self.problem.with_model(fit.model)
-        if self.estimator not in (None, "plant") and hasattr(self.estimator, "with_model"):
-            self.estimator = self.estimator.with_model(fit.model)
+        if self.estimator not in (None, "plant"):
+            self.estimator = _refit_estimator(self.estimator, fit.model)
         row = fit.model.parameters["Value"].copy()
         row["rmse_before"] = rmse_before
         row["rmse_fit"] = float(np.mean(list(fit.rmse.values())))
         row["time_s"] = float(fit.time_s)
         row.name = t
         self.history = pd.concat([self.history, row.to_frame().T])
+
+
+def _refit_estimator(kf, model):
+    """The same Kalman filter (noise, current estimate) for a re-estimated model."""
+    from core.models import KalmanFilter
+
+    if not isinstance(kf, KalmanFilter):
+        return kf.with_model(model) if hasattr(kf, "with_model") else kf
+    new = KalmanFilter(model, kf.dt, q=kf.Q, r=kf.R, outputs=kf.outputs)
+    new.x, new.P, new._fresh = kf.x.copy(), kf.P.copy(), kf._fresh
+    return new
 
 
 def _guess_state(model, meas: pd.Series) -> dict:
@@ -295,6 +329,7 @@ def run_closed_loop(
     seed: int = 0,
     prices=None,
     x_init=None,
+    x0=None,
 ) -> ClosedLoopResult:
     """Run MPC on ``system`` from ``start`` to ``end`` every ``step`` [s] (default: problem.dt).
 
@@ -304,12 +339,17 @@ def run_closed_loop(
     ``KalmanFilter``), ``"plant"`` to read the true state of a :class:`ModelSystem`, or None to
     trust ``x_init`` and the model; forecast_noise: std [K] of the outdoor temperature forecast
     at 24 h lead, or ``{variable: std}``, drawn from ``seed``; adaptive: re-estimation settings;
-    progress: ``progress(fraction, message)``; x_init: initial state for the system and the
-    estimator ``{state: K}``.
+    progress: ``progress(fraction, message)``; prices: ``{'price': Series [$/J]}`` (default:
+    the ``price`` column of ``exogenous``); x_init: start values for the system (e.g.
+    ``{'TZon_wes': K}``, passed to ``system.reset``); x0: the controller's initial state
+    estimate ``{state: K}`` (default: ``x_init`` if it names every model state, else the
+    measured zone temperatures for their zone's nodes).
     """
     step = float(problem.dt if step is None else step)
+    if x0 is None and x_init is not None and all(s in x_init for s in model.states):
+        x0 = {s: float(x_init[s]) for s in model.states}
     ctrl = _MPC(system, model, problem, exogenous, estimator, forecast_noise, seed, adaptive,
-                prices, x_init)  # fmt: skip
+                prices, x0)  # fmt: skip
     return _run(system, ctrl, exogenous, start, end, step, progress, x_init, "mpc")
 
 

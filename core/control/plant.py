@@ -23,7 +23,7 @@ class ModelSystem:
     the model's outputs).
     """
 
-    def __init__(self, model, x0=None, output_step: float = 300.0, measured=None) -> None:
+    def __init__(self, model, x0=None, output_step: float = 60.0, measured=None) -> None:
         self.model = model
         self.output_step = float(output_step)
         self.measured = tuple(measured) if measured is not None else tuple(model.outputs)

@@ -10,7 +10,15 @@ from core.exodata.constraints import (
 from core.exodata.epw import iana_zone, read_epw
 from core.exodata.loads import office_loads, office_schedule
 from core.exodata.mapping import suggest_mapping
+from core.exodata.parameters import read_parameters, write_parameters
 from core.exodata.prices import DemandCharge, time_of_use
+from core.exodata.readers import (
+    read_constraints,
+    read_controls,
+    read_internal_loads,
+    read_other_inputs,
+    read_prices,
+)
 from core.exodata.solar import (
     black_sky_temperature,
     derive_weather,
@@ -18,7 +26,7 @@ from core.exodata.solar import (
     sky_emissivity,
     solar_position,
 )
-from core.exodata.tabular import from_frame, read_csv
+from core.exodata.tabular import from_frame, peek_csv, read_csv
 
 __all__ = [
     "KINDS",
@@ -34,10 +42,18 @@ __all__ = [
     "occupied_mask",
     "office_loads",
     "office_schedule",
+    "peek_csv",
+    "read_constraints",
+    "read_controls",
     "read_csv",
     "read_epw",
+    "read_internal_loads",
+    "read_other_inputs",
+    "read_parameters",
+    "read_prices",
     "sky_emissivity",
     "solar_position",
     "suggest_mapping",
     "time_of_use",
+    "write_parameters",
 ]

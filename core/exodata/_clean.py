@@ -152,7 +152,7 @@ def fill_gaps(
 ) -> tuple[pd.Series, int, list[tuple[pd.Timestamp, pd.Timedelta]]]:
     """Interpolate short NaN runs in time; return (series, filled count, long gaps)."""
     values = series.to_numpy(dtype=float).copy()
-    t = series.index.asi8.astype(np.float64)
+    t = series.index.as_unit("ns").asi8.astype(np.float64)
     filled = 0
     long_gaps: list[tuple[pd.Timestamp, pd.Timedelta]] = []
     n = len(values)
@@ -189,15 +189,15 @@ def resample_column(
     grouped = valid.groupby(bins)
     agg = grouped.sum(min_count=1) if method == "sum" else grouped.mean()
     out = agg.reindex(grid)
-    spacing = np.median(np.diff(valid.index.asi8)) if len(valid) > 1 else 0
+    spacing = np.median(np.diff(valid.index.as_unit("ns").asi8)) if len(valid) > 1 else 0
     if method == "mean" and spacing > step.value:  # data coarser than the grid: hold the mean
-        out = out.ffill(limit=int(round(spacing / step.value)) - 1)
+        out = out.ffill(limit=round(spacing / step.value) - 1)
     return out.rename(series.name)
 
 
 def _interp_to(valid: pd.Series, grid: pd.DatetimeIndex, reach: pd.Timedelta, circular: bool):
-    t = valid.index.asi8.astype(np.float64)
-    tg = grid.asi8.astype(np.float64)
+    t = valid.index.as_unit("ns").asi8.astype(np.float64)
+    tg = grid.as_unit("ns").asi8.astype(np.float64)
     v = valid.to_numpy(dtype=float)
     if circular:
         s, c = np.interp(tg, t, np.sin(v)), np.interp(tg, t, np.cos(v))

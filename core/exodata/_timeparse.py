@@ -82,6 +82,26 @@ def find_time_column(columns: list[str], name: str, sample: dict | None = None) 
     return candidates[0]
 
 
+_HAS_CLOCK = re.compile(r"\d{1,2}:\d{2}")
+_DATE_ONLY = re.compile(r"^\s*date\s*$", re.IGNORECASE)
+_TIME_ONLY = re.compile(r"^\s*(time|clock|hour)\s*(\(.*\)|\[.*\])?\s*$", re.IGNORECASE)
+
+
+def date_and_time_columns(columns: list[str], sample: dict) -> tuple[str, str] | None:
+    """``("Date", "Time")`` when a date column without clock times sits beside a time column."""
+    dates = [c for c in columns if _DATE_ONLY.match(str(c))]
+    clocks = [c for c in columns if _TIME_ONLY.match(str(c))]
+    if not dates or not clocks:
+        return None
+    date_values = [str(v) for v in sample.get(dates[0], [])[:5]]
+    clock_values = [str(v) for v in sample.get(clocks[0], [])[:5]]
+    if any(_HAS_CLOCK.search(v) for v in date_values):
+        return None
+    if clock_values and all(_HAS_CLOCK.search(v) for v in clock_values):
+        return dates[0], clocks[0]
+    return None
+
+
 def zone_from_column_name(column: str) -> str | None:
     """IANA zone for a zone abbreviation at the end of a column name (``TimePDT``)."""
     m = re.search(r"(?:time|date|stamp)[\s_(\[]*([A-Za-z]{1,5})[)\]]?\s*$", column, re.I)
@@ -129,7 +149,7 @@ def resolve_tz(tz, latitude=None, longitude=None):
 
 
 def parse_times(
-    values: pd.Series, time_format: str | None, name: str, column: str, first_line: int
+    values: pd.Series, time_format: str | None, name: str, column: str, lines: np.ndarray
 ) -> pd.DatetimeIndex:
     """Parse time stamps; raise :class:`DataError` at the first one that does not parse.
 
@@ -151,7 +171,7 @@ def parse_times(
         raise DataError(
             "a time stamp cannot be read",
             file=name,
-            line=first_line + i,
+            line=int(lines[i]),
             column=column,
             expected=f"a time in format {time_format!r}" if time_format else "a date and time",
             found=repr(text.iloc[i]),

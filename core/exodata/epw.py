@@ -80,7 +80,7 @@ FIELDS: tuple[tuple[int, str, float, float, float | None], ...] = (
 VARIABLE_MAP: dict[int, str] = {f[0]: f[1] for f in FIELDS}
 #: Columns that ReaderTMY3 reads half an interval late (interval means).
 SHIFTED_RADIATION = ("weaHGloHor", "weaHDirNor", "weaHDifHor")
-# Fields kept per row in metadata["extra_fields"] rather than as glossary columns.
+# Fields kept per row in metadata["text_fields"] rather than as glossary columns.
 _TEXT_FIELDS = {6: "flags", 28: "present_weather_codes"}
 _EXTRA_NUMERIC = {27: "present_weather_observation", 35: "liquid_precipitation_quantity_h"}
 _WEEKDAYS = ("monday", "tuesday", "wednesday", "thursday", "friday", "saturday", "sunday")
@@ -131,7 +131,7 @@ def read_epw(
         and the other numeric EPW fields (see :data:`FIELDS`). Metadata keys: ``city, state,
         country, source, wmo, latitude, longitude, tz_offset_hours, elevation, tz,
         missing_counts, year, source_years, records_per_hour, start_weekday, radiation_shift_s,
-        issues, file, extra_fields`` (per row: the data-source flags, present-weather
+        issues, file, text_fields`` (per row: the data-source flags, present-weather
         observation and codes, and the liquid-precipitation quantity [h], which the glossary
         does not name).
     """
@@ -200,7 +200,7 @@ def _parse_epw(
             "radiation_shift_s": -dt_s / 2 if shift_radiation else 0.0,
             "issues": issues,
             "file": name,
-            "extra_fields": text_fields,
+            "text_fields": text_fields,
         }
     )
     return frame, meta

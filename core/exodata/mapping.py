@@ -17,7 +17,7 @@ import pandas as pd
 from core.errors import UnitError
 from core.exodata._clean import DEFAULT_REPLACE, NA_TOKENS
 from core.exodata._timeparse import _TIME_NAMES, _TIME_PREFIX
-from core.units import parse_unit
+from core.units import base_unit, parse_unit
 from core.variables import GLOSSARY, is_known
 
 _BRACKET = re.compile(r"^(.*?)[\s_]*[\[(]\s*([^\])]+?)\s*[\])]\s*$")
@@ -70,8 +70,11 @@ _PATTERNS: tuple[tuple[str, str | None], ...] = (
         r"(outdoor|outside|ambient|^oa|^out|dry ?bulb|air ?temp|^temp|^t$|^t ?out|^oat)",
         "weaTDryBul",
     ),
-    (r"(power|demand|^kw$|^load$|electric)", "PTot"),
+    (r"(power|demand|^kw$|^load$|electric|puissance|leistung)", "PTot"),
 )
+
+
+_CANONICAL = {"f": "degF", "°f": "degF", "c": "degC", "°c": "degC", "k": "K", "%": "percent"}
 
 
 def _normalise(name: str) -> str:
@@ -85,7 +88,8 @@ def _split_unit(name: str) -> tuple[str, str | None]:
     if m:
         try:
             parse_unit(m.group(2))
-            return _normalise(m.group(1)), m.group(2).strip()
+            unit = m.group(2).strip()
+            return _normalise(m.group(1)), _CANONICAL.get(unit.lower(), unit)
         except UnitError:
             pass
     low = _normalise(name)
@@ -94,9 +98,9 @@ def _split_unit(name: str) -> tuple[str, str | None]:
         if compact.endswith(suffix) and len(compact) > len(suffix):
             stem = compact[: -len(suffix)]
             # a one-letter suffix is a unit only after a recognisable word (TemperatureF)
-            if len(suffix) == 1 and not re.search(r"(temp|temperature|point|bulb|t)$", stem):
-                if suffix != "%" and suffix != "w":
-                    continue
+            after_word = re.search(r"(temp|temperature|point|bulb|t)$", stem)
+            if len(suffix) == 1 and suffix not in ("%", "w") and not after_word:
+                continue
             return low[: len(low) - len(suffix)].strip() if low.endswith(suffix) else stem, unit
     return low, None
 
@@ -188,6 +192,12 @@ def suggest_mapping(columns, sample=None) -> dict[str, tuple[str | None, str | N
             unit = "in"
         if unit == "mph" and variable == "weaVis":
             unit = "mi"
+        if variable is None and unit is not None and "PTot" not in used:
+            try:
+                if base_unit(unit) == "W":
+                    variable = "PTot"  # an unnamed power column: the building's meter
+            except UnitError:
+                pass
         if variable is not None and unit is None:
             unit = _unit_from_values(variable, nums)
         if variable is not None:

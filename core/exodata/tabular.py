@@ -32,7 +32,7 @@ _DECIMAL_COMMA = re.compile(r"^-?\d+,\d+$")
 def read_csv(
     path_or_buffer: PathOrBuffer,
     column_map: ColumnMap,
-    time_column: str | None = None,
+    time_column: str | tuple[str, str] | None = None,
     time_format: str | None = None,
     tz=None,
     *,
@@ -43,6 +43,7 @@ def read_csv(
     replace: dict[str, float | None] | None = None,
     max_gap: str | pd.Timedelta = "2h",
     resample: str | pd.Timedelta | None = None,
+    raw_columns: tuple[str, ...] = (),
 ) -> tuple[pd.DataFrame, dict]:
     """Read a CSV file into a UTC-indexed DataFrame of glossary variables in base units.
 
@@ -53,8 +54,10 @@ def read_csv(
     column_map : dict
         ``{csv_column: (variable, unit)}``, e.g. ``{"TemperatureF": ("weaTDryBul", "degF")}``;
         a unit of None means the variable's base unit. Unmapped columns are ignored.
-    time_column : str, optional
-        Name of the time column; default the first column named like Time, Timestamp, Date...
+    time_column : str or (str, str), optional
+        Name of the time column, or ``(date_column, clock_column)`` to combine; default: a
+        ``Date`` + ``Time`` pair when the ``Date`` column has no clock time, else the first
+        column named like Time, Timestamp, Date...
     time_format : str, optional
         strptime format (``"%m/%d/%Y %I:%M %p"``), ``"epoch_s"``/``"epoch_ms"``, or None to infer.
     tz : str, optional
@@ -69,6 +72,9 @@ def read_csv(
         Longest gap that is interpolated (default 2 h); longer gaps stay missing.
     resample : str or Timedelta, optional
         Regular step of the result (``"15min"``, ``"1h"``); None keeps the file's time stamps.
+    raw_columns : tuple of str
+        Extra columns read as plain numbers under their own name (tokens and gaps handled, no
+        unit, no bounds), e.g. rate bounds whose unit the caller converts.
 
     Returns
     -------
@@ -83,10 +89,22 @@ def read_csv(
     meta = {"file": name, "encoding": encoding, "delimiter": delim, "decimal": dec}
     df, more = _pipeline(
         table, lines, name, column_map, time_column, time_format, tz, latitude, longitude,
-        dec, replace, max_gap, resample,
+        dec, replace, max_gap, resample, raw_columns,
     )  # fmt: skip
     meta.update(more)
     return df, meta
+
+
+def peek_csv(path_or_buffer: PathOrBuffer, n: int = 20) -> tuple[list[str], pd.DataFrame]:
+    """Column names and the first ``n`` rows (as text) of a CSV, for a mapping table in the UI.
+
+    Uses the same decoding, delimiter and ``<br />`` handling as :func:`read_csv`; pass the
+    result to :func:`core.exodata.suggest_mapping`.
+    """
+    text, name, _ = read_text(path_or_buffer)
+    _check_kind(text, name)
+    table, _, _, _ = _parse_table(text, name, None, None)
+    return list(table.columns), table.head(n).reset_index(drop=True)
 
 
 def from_frame(
@@ -101,6 +119,7 @@ def from_frame(
     replace: dict[str, float | None] | None = None,
     max_gap: str | pd.Timedelta = "2h",
     resample: str | pd.Timedelta | None = None,
+    raw_columns: tuple[str, ...] = (),
     name: str = "<DataFrame>",
 ) -> tuple[pd.DataFrame, dict]:
     """The :func:`read_csv` pipeline for a DataFrame (time in a column or the index)."""
@@ -113,7 +132,7 @@ def from_frame(
     lines = np.arange(len(table)) + 1  # "line" = row number for a DataFrame
     df, meta = _pipeline(
         table, lines, name, column_map, time_column, time_format, tz, latitude, longitude,
-        ".", replace, max_gap, resample,
+        ".", replace, max_gap, resample, raw_columns,
     )  # fmt: skip
     meta["file"] = name
     return df, meta
@@ -189,7 +208,7 @@ def _sniff_delimiter(sample: list[str], name: str) -> str:
             continue
         consistent = sum(c == counts[0] for c in counts) / len(counts)
         score = consistent * counts[0]
-        if consistent >= 0.9 and score > best_score:
+        if consistent > 0.5 and score > best_score:
             best, best_score = d, score
     if best is None:
         raise DataError(
@@ -215,8 +234,24 @@ def _sniff_decimal(table: pd.DataFrame, delim: str) -> str:
 # ---- the pipeline ----------------------------------------------------------------------------
 
 
-def _resolve_map(column_map: ColumnMap, columns: list[str], name: str):
+def _raw_variable(column: str) -> Variable:
+    """A stand-in glossary entry for a column read as a plain number."""
+    return Variable(column, "ratio", "1", f"raw column {column}", "raw")
+
+
+def _resolve_map(column_map: ColumnMap, columns: list[str], name: str, raw_columns=()):
     out: list[tuple[str, Variable, str]] = []
+    for col in raw_columns:
+        if col not in columns:
+            raise DataError(
+                "a column is not in the file",
+                file=name,
+                line=1,
+                column=str(col),
+                expected="one of " + ", ".join(repr(c) for c in columns),
+                found="no such column",
+            )
+        out.append((col, _raw_variable(col), "1"))
     lower = {c.lower(): c for c in columns}
     seen: dict[str, str] = {}
     for col, spec in column_map.items():
@@ -249,7 +284,7 @@ def _resolve_map(column_map: ColumnMap, columns: list[str], name: str):
             )
         seen[var.name] = actual
         out.append((actual, var, unit))
-    if not out:
+    if not out and not raw_columns:
         raise DataError(
             "no columns are mapped to variables",
             file=name,
@@ -272,12 +307,35 @@ def _list(stamps, tz, n=3) -> str:
 
 def _pipeline(
     table, lines, name, column_map, time_column, time_format, tz, latitude, longitude,
-    decimal, replace, max_gap, resample,
+    decimal, replace, max_gap, resample, raw_columns=(),
 ):  # fmt: skip
     issues: list[str] = []
     columns = list(table.columns)
     sample = {c: table[c].head(5).tolist() for c in columns}
-    tcol = time_column or _timeparse.find_time_column(columns, name, sample)
+    if time_column is None:
+        pair = _timeparse.date_and_time_columns(columns, sample)
+        time_column = pair if pair else _timeparse.find_time_column(columns, name, sample)
+    if isinstance(time_column, tuple | list):  # separate date and time columns
+        for col in time_column:
+            if col not in columns:
+                raise DataError(
+                    "the time column is not in the file",
+                    file=name,
+                    line=1,
+                    column=str(col),
+                    expected="one of " + ", ".join(repr(c) for c in columns),
+                    found="no such column",
+                )
+        date_col, clock_col = time_column
+        table = table.copy()
+        table["__time__"] = table[date_col].astype(str).str.strip() + " " + table[
+            clock_col
+        ].astype(str).str.strip()
+        issues.append(f"Date and time were combined from the columns '{date_col}' and '{clock_col}'.")
+        columns = [c for c in columns if c not in (date_col, clock_col)] + ["__time__"]
+        tcol = "__time__"
+    else:
+        tcol = time_column
     if tcol not in columns:
         raise DataError(
             "the time column is not in the file",
@@ -293,15 +351,14 @@ def _pipeline(
         if guess is not None:
             zone = guess
             issues.append(f"Times were read as {guess} from the column name '{tcol}'.")
-    mapping = _resolve_map(column_map, [c for c in columns if c != tcol], name)
-    first_line = int(lines[0]) if len(lines) else 2
+    mapping = _resolve_map(column_map, [c for c in columns if c != tcol], name, raw_columns)
     raw_times = table[tcol]
     if isinstance(raw_times.dtype, pd.DatetimeTZDtype) or pd.api.types.is_datetime64_any_dtype(
         raw_times
     ):
         times = pd.DatetimeIndex(raw_times)
     else:
-        times = _timeparse.parse_times(raw_times, time_format, name, tcol, first_line)
+        times = _timeparse.parse_times(raw_times, time_format, name, tcol, lines)
     utc = _timeparse.to_utc(times, zone, issues)
     display_tz = zone if zone is not None else (times.tz if times.tz is not None else None)
 
@@ -318,6 +375,7 @@ def _pipeline(
             "unit": unit,
             "base_unit": var.unit,
             "missing": int(np.isnan(values).sum()) - removed,
+            "tokens": n_tokens,
             "clipped": clipped,
             "removed": removed,
         }
@@ -355,6 +413,7 @@ def _pipeline(
     if resample is not None:
         step = pd.Timedelta(resample)
         grid = pd.date_range(df.index[0].ceil(step), df.index[-1].floor(step), freq=step)
+        grid = grid.as_unit("ns")
         if grid.empty:
             raise DataError(
                 "the data span less than one resampling step",
@@ -402,7 +461,7 @@ def _pipeline(
             )
     step_s = float(np.median(np.diff(df.index.asi8)) / 1e9) if len(df) > 1 else None
     meta = {
-        "time_column": tcol,
+        "time_column": time_column if tcol == "__time__" else tcol,
         "time_format": time_format,
         "tz": None if zone is None else str(zone),
         "rows": len(table),

@@ -1,5 +1,7 @@
 """RC networks as casadi ODEs: templates, simulation, estimation, state estimation, validation."""
 
+from core.models.estimation import EstimationResult, EstimationWarning, estimate
+from core.models.kalman import KalmanFilter, filter_states
 from core.models.network import Gain, Link, Network, Node, PowerOutput
 from core.models.rcmodel import RCModel, parameter_table, rk4_substeps, simulate
 from core.models.templates import (
@@ -11,17 +13,25 @@ from core.models.templates import (
     one_r_one_c,
     two_r_two_c,
 )
+from core.models.validation import ValidationResult, Verdict, validate, verdict
 
 __all__ = [
     "TEMPLATES",
+    "EstimationResult",
+    "EstimationWarning",
     "Gain",
+    "KalmanFilter",
     "Link",
     "Network",
     "Node",
     "PowerOutput",
     "RCModel",
     "Template",
+    "ValidationResult",
+    "Verdict",
     "envelope",
+    "estimate",
+    "filter_states",
     "lbnl71t",
     "multizone",
     "one_r_one_c",
@@ -29,4 +39,6 @@ __all__ = [
     "rk4_substeps",
     "simulate",
     "two_r_two_c",
+    "validate",
+    "verdict",
 ]

@@ -1,18 +1,20 @@
-"""Parameter and initial-state estimation of RC models (multiple shooting, IPOPT via casadi).
+"""Parameter and initial-state estimation of RC models.
 
 Method
 ------
-Decision variables: the free parameters in log scale ``z = log(p / p_guess)`` (bounded by the
-log of their bounds) and the states at every grid time ``x_0 .. x_N`` [K]. The continuity
-constraints ``x_k+1 = Phi(p) x_k + Gamma(p) w_k`` use the zero-order-hold discretisation of the
-linear model, computed symbolically by scaling and squaring a degree-8 Taylor series of the
-augmented matrix exponential (truncation error below 1e-10 relative while ``|A dt| / 2^s <=
-0.5``; ``s`` is re-chosen and the fit repeated if the solution leaves that range). The objective
-is the mean squared output error over the training period. The states are initialised by a
-simulation with the guessed parameters, with measured states replaced by their measurements
-(multiple shooting initialised by simulation), which converges from poor guesses. IPOPT gets
-exact derivatives (casadi SX, ``expand=True``). A global option runs several starts (Latin
-hypercube over the log-bounds, the first start being the guess) and keeps the best.
+Single shooting with exact derivatives: the unknowns are the free parameters in log scale
+``z = log(p / p_guess)`` (bounded by the log of their bounds) and the unknown initial states
+[K]. The model is simulated with its zero-order-hold discretisation, ``x_k+1 = Phi(p) x_k +
+Gamma(p) w_k``, where ``Phi, Gamma`` come symbolically (casadi SX) from scaling and squaring a
+degree-8 Taylor series of the augmented matrix exponential: truncation error below 1e-10
+relative while ``|A dt|_1 / 2^s <= 0.5`` (``s`` is chosen from the guesses with a factor-4
+margin, and the fit is repeated with a larger ``s`` if the solution leaves that range). The
+Jacobian of the output errors comes from casadi forward AD through the simulation
+(``mapaccum``), and a bounded Gauss-Newton / Levenberg-Marquardt trust-region method
+(``scipy.optimize.least_squares``, ``trf``, Jacobian scaling) minimises the mean squared error.
+A global option runs several starts (Latin hypercube over the log-bounds; the first start is the
+guess) and keeps the best. The Jacobian at the solution gives the parameter covariance and the
+identifiability diagnostics.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 import pandas as pd
+from scipy.optimize import least_squares
 from scipy.stats import qmc
 
 from core.errors import EstimationError
@@ -32,6 +35,14 @@ from core.models._data import Grid, grid_for
 from core.models.rcmodel import RCModel, simulate_arrays
 
 _TAYLOR = 8
+_STATUS = {
+    -1: "improper input",
+    0: "maximum number of evaluations reached",
+    1: "converged (gradient)",
+    2: "converged (cost)",
+    3: "converged (step)",
+    4: "converged (cost and step)",
+}
 
 
 class EstimationWarning(UserWarning):
@@ -104,99 +115,59 @@ def _scaled_norm_ok(model: RCModel, dt: float, p: np.ndarray, squarings: int) ->
 
 
 @dataclass
-class _Problem:
-    solver: ca.Function
+class _Shooting:
+    """Single-shooting residuals ``r(theta)`` and their exact Jacobian (casadi forward AD).
+
+    theta = ``[z, x0_free]`` with ``z = log(p_free / p_ref)``; r: masked output errors [K or W],
+    observation-major (time, then output).
+    """
+
+    fun: ca.Function
     nz: int
-    nx: int
-    N: int
-    lbx: np.ndarray
-    ubx: np.ndarray
+    free_x0: list[int]
     squarings: int
-    lift: ca.Function
-    nl: int
 
-    def start(self, z: np.ndarray, X: np.ndarray) -> np.ndarray:
-        """Initial decision vector from log-parameters ``z`` and states ``X`` (N+1, nx)."""
-        return np.concatenate([z, np.array(self.lift(z).full()).ravel(), X.ravel()])
-
-    def split(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return w[: self.nz], w[self.nz + self.nl :].reshape(self.N + 1, self.nx)
+    def __call__(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        r, J = self.fun(theta)
+        return np.array(r.full()).ravel(), np.array(J.full())
 
 
-def _build(model: RCModel, grid: Grid, free_idx, p_ref, fixed_x0: dict[int, float], sq: int):
-    """The NLP, lifted: the entries of ``Phi`` and ``Gamma`` are decision variables tied to the
-    parameters by a few (N-independent) constraints, so the N continuity constraints are bilinear
-    and the exact Hessian stays cheap to build."""
+def _shooting(model: RCModel, grid: Grid, free_idx, p_ref, fixed_x0: dict[int, float], sq: int):
     nx, N = len(model.states), len(grid.index) - 1
+    nu = len(model.controls)
     p_sym, Phi, Gam = _discrete_sx(model, grid.dt, sq)
+    s = model._sym
+    out_idx = [model.outputs.index(o) for o in grid.outputs]
+    Ysel = s["y"][out_idx]
+    zero = [ca.DM.zeros(s["x"].shape), ca.DM.zeros(s["u"].shape), ca.DM.zeros(s["d"].shape)]
+    mats = [ca.jacobian(Ysel, v) for v in (s["x"], s["u"], s["d"])]
+    mats = ca.substitute(mats, [s["x"], s["u"], s["d"]], zero)
     nz = len(free_idx)
     z = ca.SX.sym("z", nz)
     pfull = ca.SX(model.p)
     for j, i in enumerate(free_idx):
         pfull[i] = p_ref[j] * ca.exp(z[j])
-    Phi, Gam = ca.substitute([Phi, Gam], [p_sym], [pfull])
+    lifted = ca.substitute([Phi, Gam, *mats], [p_sym], [pfull])
+    lift = ca.Function("lift", [z], lifted)
     nw = Gam.shape[1]
-    phi = ca.SX.sym("phi", nx, nx)
-    gam = ca.SX.sym("gam", nx, nw)
-    X = ca.SX.sym("X", nx, N + 1)
-    W = ca.SX.sym("W", nw, N + 1)  # [u; d] at every grid time (parameter)
-    Ym = ca.SX.sym("Y", len(grid.outputs), N + 1)
-    Mk = ca.SX.sym("M", len(grid.outputs), N + 1)
-    g_lift = ca.veccat(phi - Phi, gam - Gam)
-    g_dyn = X[:, 1:] - (ca.mtimes(phi, X[:, :-1]) + ca.mtimes(gam, W[:, :-1]))
-    s = model._sym
-    nu = len(model.controls)
-    out_idx = [model.outputs.index(o) for o in grid.outputs]
-    Ysel = s["y"][out_idx]
-    C, Du, Fd = (ca.jacobian(Ysel, v) for v in (s["x"], s["u"], s["d"]))
-    zero = [ca.DM.zeros(s["x"].shape), ca.DM.zeros(s["u"].shape), ca.DM.zeros(s["d"].shape)]
-    C, Du, Fd = ca.substitute([C, Du, Fd], [s["x"], s["u"], s["d"]], zero)
-    C, Du, Fd = ca.substitute([C, Du, Fd], [s["p"]], [pfull])
+    xs, ws = ca.SX.sym("x", nx), ca.SX.sym("w", nw)
+    ph, gm = ca.SX.sym("phi", nx, nx), ca.SX.sym("gam", nx, nw)
+    step = ca.Function("step", [xs, ws, ph, gm], [ca.mtimes(ph, xs) + ca.mtimes(gm, ws)])
+    acc = step.mapaccum("acc", N)
+    free_x0 = [i for i in range(nx) if i not in fixed_x0]
+    theta = ca.MX.sym("theta", nz + len(free_x0))
+    x0 = ca.MX(ca.DM([fixed_x0.get(i, 0.0) for i in range(nx)]))
+    for j, i in enumerate(free_x0):
+        x0[i] = theta[nz + j]
+    Phi_m, Gam_m, C, Du, Fd = lift(theta[:nz])
+    W = ca.DM(np.hstack([grid.U, grid.D]).T)
+    Xn = acc(x0, W[:, :N], ca.repmat(Phi_m, 1, N), ca.repmat(Gam_m, 1, N))
+    X = ca.horzcat(x0, Xn)
     Yhat = ca.mtimes(C, X) + ca.mtimes(Du, W[:nu, :]) + ca.mtimes(Fd, W[nu:, :])
-    R = (Yhat - Ym) * Mk
-    nobs = max(float(grid.mask.sum()), 1.0)
-    nlp = {
-        "x": ca.veccat(z, phi, gam, X),
-        "f": ca.sumsqr(R) / nobs,
-        "g": ca.veccat(g_lift, g_dyn),
-        "p": ca.veccat(W, Ym, Mk),
-    }
-    opts = {
-        "expand": True,
-        "print_time": False,
-        "ipopt": {
-            "print_level": 0,
-            "sb": "yes",
-            "tol": 1e-12,
-            "acceptable_tol": 1e-8,
-            "max_iter": 300,
-            "mu_strategy": "adaptive",
-        },
-    }
-    solver = ca.nlpsol("rc_estimation", "ipopt", nlp, opts)
-    lift = ca.Function("lift", [z], [ca.veccat(Phi, Gam)])
-    lo = model.parameters["Minimum"].to_numpy()[free_idx]
-    hi = model.parameters["Maximum"].to_numpy()[free_idx]
-    lbz, ubz = np.log(lo / p_ref), np.log(hi / p_ref)
-    nl = nx * (nx + nw)
-    lbX = np.full((nx, N + 1), 150.0)
-    ubX = np.full((nx, N + 1), 450.0)
-    for i, v in fixed_x0.items():
-        lbX[i, 0] = ubX[i, 0] = v
-    lbx = np.concatenate([lbz, np.full(nl, -np.inf), lbX.ravel(order="F")])
-    ubx = np.concatenate([ubz, np.full(nl, np.inf), ubX.ravel(order="F")])
-    return _Problem(solver, nz, nx, N, lbx, ubx, sq, lift, nl)
-
-
-def _initial_states(model: RCModel, grid: Grid, p: np.ndarray, x0_guess: np.ndarray):
-    X, _ = simulate_arrays(
-        model, np.full(len(grid.index) - 1, grid.dt), grid.U, grid.D, x0_guess, p
-    )
-    for j, o in enumerate(grid.outputs):
-        if o in model.states:
-            i = model.states.index(o)
-            X[:, i] = np.where(grid.mask[:, j] > 0, grid.Y[:, j], X[:, i])
-    return X
+    R = (Yhat - ca.DM(grid.Y.T)) * ca.DM(grid.mask.T)
+    r = ca.vec(R)
+    fun = ca.Function("residuals", [theta], [r, ca.jacobian(r, theta)])
+    return _Shooting(fun, nz, free_x0, sq)
 
 
 def _x0_guess(model: RCModel, grid: Grid, x0: dict[str, float]) -> np.ndarray:
@@ -217,73 +188,6 @@ def _x0_guess(model: RCModel, grid: Grid, x0: dict[str, float]) -> np.ndarray:
         else:
             out.append(mean)
     return np.array(out)
-
-
-def _sensitivities(model: RCModel, grid: Grid, p: np.ndarray, free_idx, x0: np.ndarray):
-    """Jacobian of the simulated outputs wrt ``[log p_free, x0]`` (rows: masked observations)."""
-    s = model._sym
-    nx = len(model.states)
-    out_idx = [model.outputs.index(o) for o in grid.outputs]
-    Ysel = s["y"][out_idx]
-    zero = [ca.DM.zeros(s["x"].shape), ca.DM.zeros(s["u"].shape), ca.DM.zeros(s["d"].shape)]
-    xs, us, ds = s["x"], s["u"], s["d"]
-    mats = [ca.jacobian(s["xdot"], v) for v in (xs, us, ds)]
-    mats += [ca.jacobian(Ysel, v) for v in (xs, us, ds)]
-    mats = ca.substitute(mats, [xs, us, ds], zero)
-    jacs = [ca.jacobian(ca.vec(m), s["p"]) for m in mats]
-    fun = ca.Function("mats", [s["p"]], mats + jacs)
-    res = [np.array(v.full()) for v in fun(p)]
-    A, B, E, C, _, _ = res[:6]
-    dmats = res[6:]
-    # dM/dlog p_i = p_i dM/dp_i, reshaped to (nfree, rows, cols) (casadi vec is column-major)
-    d = []
-    for m, jm in zip(res[:6], dmats, strict=True):
-        cols = jm[:, free_idx] * p[free_idx]
-        d.append(cols.T.reshape(len(free_idx), m.shape[1], m.shape[0]).transpose(0, 2, 1))
-    dA, dB, dE, dC, dDu, dFd = d
-    W = np.hstack([grid.U, grid.D])
-    BE = np.hstack([B, E])
-    dBE = np.concatenate([dB, dE], axis=2)
-    # sensitivities of the exact ZOH map by differentiating the augmented exponential
-    from scipy.linalg import expm
-
-    n, m = nx, BE.shape[1]
-    nf = len(free_idx)
-    big = np.zeros((2 * (n + m), 2 * (n + m)))
-    Phi_s, Gam_s = np.empty((nf, n, n)), np.empty((nf, n, m))
-    M = np.zeros((n + m, n + m))
-    M[:n, :n], M[:n, n:] = A * grid.dt, BE * grid.dt
-    for j in range(nf):
-        dM = np.zeros_like(M)
-        dM[:n, :n], dM[:n, n:] = dA[j] * grid.dt, dBE[j] * grid.dt
-        big[: n + m, : n + m] = M
-        big[n + m :, n + m :] = M
-        big[: n + m, n + m :] = dM
-        e = expm(big)
-        Phi_s[j], Gam_s[j] = e[:n, n + m : 2 * n + m], e[:n, 2 * n + m :]
-    e = expm(M)
-    Phi, Gam = e[:n, :n], e[:n, n:]
-    N = len(grid.index) - 1
-    S = np.zeros((nx, nf + nx))
-    S[:, nf:] = np.eye(nx)
-    x = x0.copy()
-    rows = []
-    for k in range(N + 1):
-        u, dd = grid.U[k], grid.D[k]
-        Jy = C @ S
-        Jy[:, :nf] += (
-            np.einsum("jab,b->aj", dC, x)
-            + np.einsum("jab,b->aj", dDu, u)
-            + np.einsum("jab,b->aj", dFd, dd)
-        )
-        rows.append(Jy * grid.mask[k][:, None])
-        if k < N:
-            w = W[k]
-            Snew = Phi @ S
-            Snew[:, :nf] += np.einsum("jab,b->aj", Phi_s, x) + np.einsum("jab,b->aj", Gam_s, w)
-            S = Snew
-            x = Phi @ x + Gam @ w
-    return np.vstack(rows)
 
 
 def _diagnose(model, free_idx, z, lbz, ubz, J, resid, nobs) -> tuple[np.ndarray, list[str]]:
@@ -344,6 +248,7 @@ def estimate(
     n_starts: int = 1,
     seed: int = 0,
     max_iter: int = 300,
+    max_rmse: float = 2.0,
     progress: Callable[[float, str], None] | None = None,
 ) -> EstimationResult:
     """Fit the free parameters and the initial states of ``model`` to measured outputs.
@@ -352,15 +257,18 @@ def estimate(
     the model's disturbances (interpolated onto that grid if needed); period: ``(start, end)``
     of the training data; outputs: which outputs to fit; controls: the applied controls (else
     from ``measurements`` or ``exogenous``); x0: initial states to hold fixed [K] (the others are
-    estimated); n_starts: number of starts (> 1: Latin hypercube over the log-bounds, best kept);
+    estimated); max_iter: evaluations per start; max_rmse: a temperature output fitted worse than
+    this [K] raises (wrong units or mismatched data); n_starts: number of starts (> 1: Latin hypercube over the log-bounds, best kept);
     progress: ``progress(fraction, message)``.
 
-    Raises :class:`EstimationError` if IPOPT fails on every start. Warns with
+    Raises :class:`EstimationError` if no start gives a finite fit or the best fit misses a
+    temperature by more than ``max_rmse``. Warns with
     :class:`EstimationWarning` (and lists the sentences in ``.warnings``) when parameters hit
     their bounds or the data cannot identify them.
     """
     t0 = time.perf_counter()
     report = progress or (lambda f, m: None)
+    outputs = list(outputs)
     grid = grid_for(model, measurements, exogenous, period, outputs, controls)
     table = model.parameters
     free_idx = [i for i, n in enumerate(table.index) if table.at[n, "Free"]]
@@ -376,12 +284,16 @@ def estimate(
         )
     p_ref = table["Value"].to_numpy()[free_idx].copy()
     x0 = dict(x0 or {})
+    unknown = [k for k in x0 if k not in model.states]
+    if unknown:
+        raise EstimationError(f"x0 names unknown states {unknown}; states are {model.states}")
     fixed = {model.states.index(k): float(v) for k, v in x0.items()}
     x0_guess = _x0_guess(model, grid, x0)
+    lbz, ubz = np.log(lo / p_ref), np.log(hi / p_ref)
     starts = [np.zeros(len(free_idx))]
     if n_starts > 1:
         lhs = qmc.LatinHypercube(d=len(free_idx), seed=seed).random(n_starts - 1)
-        starts += list(np.log(lo / p_ref) + lhs * np.log(hi / lo))
+        starts += list(lbz + lhs * (ubz - lbz))
 
     def pfull(z):
         p = model.p.copy()
@@ -392,64 +304,97 @@ def estimate(
     report(
         0.0, f"building the estimation problem ({len(grid.index)} samples, {len(starts)} starts)"
     )
-    prob = _build(model, grid, free_idx, p_ref, fixed, sq)
-    W = np.hstack([grid.U, grid.D]).T
-    par = np.concatenate(
-        [W.ravel(order="F"), grid.Y.T.ravel(order="F"), grid.mask.T.ravel(order="F")]
-    )
+    prob = _shooting(model, grid, free_idx, p_ref, fixed, sq)
+    fx = prob.free_x0
+    lb = np.concatenate([lbz, np.full(len(fx), 150.0)])
+    ub = np.concatenate([ubz, np.full(len(fx), 450.0)])
+    nobs = max(float(grid.mask.sum()), 1.0)
     best, objectives, iters, statuses = None, [], 0, []
     for k, zs in enumerate(starts):
-        attempt = 0
-        z_start, X_start = zs, _initial_states(model, grid, pfull(zs), x0_guess)
-        while True:
-            w0 = prob.start(z_start, X_start)
-            sol = prob.solver(x0=w0, lbx=prob.lbx, ubx=prob.ubx, lbg=0, ubg=0, p=par)
-            stats = prob.solver.stats()
-            iters += int(stats.get("iter_count", 0))
-            z, Xz = prob.split(np.array(sol["x"].full()).ravel())
-            if _scaled_norm_ok(model, grid.dt, pfull(z), prob.squarings) or attempt >= 2:
+        theta0 = np.clip(np.concatenate([zs, x0_guess[fx]]), lb, ub)
+        for _attempt in range(3):
+            cache: dict = {}
+
+            def evaluate(th, cache=cache, prob=prob):
+                key = th.tobytes()
+                if key not in cache:
+                    cache.clear()
+                    cache[key] = prob(th)
+                return cache[key]
+
+            sol = least_squares(
+                lambda th, ev=evaluate: ev(th)[0],
+                theta0,
+                jac=lambda th, ev=evaluate: ev(th)[1],
+                bounds=(lb, ub),
+                method="trf",
+                x_scale="jac",
+                xtol=1e-12,
+                ftol=1e-12,
+                gtol=1e-12,
+                max_nfev=max_iter,
+            )
+            iters += int(sol.nfev)
+            z = sol.x[: prob.nz]
+            if _scaled_norm_ok(model, grid.dt, pfull(z), prob.squarings):
                 break
-            attempt += 1
-            prob = _build(model, grid, free_idx, p_ref, fixed, _squarings(model, grid.dt, pfull(z)))
-            z_start = z
-            X_start = Xz
-        status = str(stats.get("return_status", "unknown"))
+            prob = _shooting(
+                model, grid, free_idx, p_ref, fixed, _squarings(model, grid.dt, pfull(z))
+            )
+            theta0 = sol.x
+        status = _STATUS.get(sol.status, f"status {sol.status}")
         statuses.append(status)
-        obj = float(sol["f"])
-        ok = stats.get("success", False) or status in ("Solved_To_Acceptable_Level",)
+        obj = float(2.0 * sol.cost / nobs)
+        ok = sol.status >= 0 and np.isfinite(obj)
         objectives.append(obj if ok else float("nan"))
         if ok and (best is None or obj < best[0]):
-            best = (obj, z, Xz, status)
+            best = (obj, sol.x.copy(), status, sol.jac)
         report((k + 1) / len(starts), f"start {k + 1} of {len(starts)}: {status}, MSE {obj:.3g}")
     if best is None:
         raise EstimationError(
-            f"the estimation did not converge from any of {len(starts)} starts (IPOPT: "
-            f"{sorted(set(statuses))}); check that the measurements and inputs belong together "
+            f"the estimation did not converge from any of {len(starts)} starts "
+            f"({sorted(set(statuses))}); check that the measurements and inputs belong together "
             "and are in base units (K, W), or try more starts"
         )
-    obj, z, Xs, status = best
+    obj, theta, status, J = best
+    z = theta[: prob.nz]
     p_hat = pfull(z)
     fitted = model.with_parameters({table.index[i]: p_hat[i] for i in free_idx})
-    x0_hat = Xs[0].copy()
-    Xsim, Ysim = simulate_arrays(fitted, np.full(prob.N, grid.dt), grid.U, grid.D, x0_hat)
+    x0_hat = x0_guess.copy()
+    x0_hat[fx] = theta[prob.nz :]
+    Xsim, _ = simulate_arrays(fitted, np.full(len(grid.index) - 1, grid.dt), grid.U, grid.D, x0_hat)
     out_idx = [model.outputs.index(o) for o in grid.outputs]
     _, _, _, Cm, Dm, Fm = fitted.linear()
     Ysim = (Xsim @ Cm.T + grid.U @ Dm.T + grid.D @ Fm.T)[:, out_idx]
     resid = np.where(grid.mask > 0, grid.Y - Ysim, np.nan)
     residuals = pd.DataFrame(resid, index=grid.index, columns=list(grid.outputs))
     rmse = {o: float(np.sqrt(np.nanmean(resid[:, j] ** 2))) for j, o in enumerate(grid.outputs)}
-    lbz, ubz = prob.lbx[: prob.nz], prob.ubx[: prob.nz]
-    J = _sensitivities(fitted, grid, p_hat, free_idx, x0_hat)
+    bad_fit = {o: v for o, v in rmse.items() if o.startswith("T") and v > max_rmse}
+    if bad_fit:
+        worst = max(bad_fit, key=bad_fit.get)
+        level = float(np.nanmean(np.where(grid.mask > 0, grid.Y, np.nan)[:, outputs.index(worst)]))
+        raise EstimationError(
+            f"the best fit misses {worst} by {bad_fit[worst]:.2f} K RMSE (limit {max_rmse:g} K); "
+            f"the measurements average {level:.2f}, expected kelvin (about 290); check units, "
+            "the column mapping and that the controls and weather belong to these measurements"
+        )
     rvec = np.nan_to_num(resid).ravel()
-    var_p, notes = _diagnose(fitted, free_idx, z, lbz, ubz, J, rvec, int(grid.mask.sum()))
+    var_p, notes = _diagnose(fitted, free_idx, z, lbz, ubz, np.asarray(J), rvec, int(nobs))
+    if status == _STATUS[0]:
+        notes.insert(
+            0,
+            f"the fit stopped after {max_iter} evaluations without converging; the data may not "
+            "identify every parameter (see below) or the guesses are far off: raise max_iter, "
+            "use n_starts > 1, or fix some parameters",
+        )
     new_table = fitted.parameters.copy()
     new_table["Covariance"] = np.nan
+    col = new_table.columns.get_loc("Covariance")
     for j, i in enumerate(free_idx):
-        new_table.iloc[i, new_table.columns.get_loc("Covariance")] = var_p[j]
+        new_table.iloc[i, col] = var_p[j]
     fitted = fitted.with_table(new_table)
     for note in notes:
         warnings.warn(note, EstimationWarning, stacklevel=2)
-    predicted = pd.DataFrame(Ysim, index=grid.index, columns=list(grid.outputs))
     return EstimationResult(
         model=fitted,
         parameters=fitted.parameters,
@@ -463,5 +408,5 @@ def estimate(
         status=status,
         warnings=notes,
         starts=objectives,
-        predicted=predicted,
+        predicted=pd.DataFrame(Ysim, index=grid.index, columns=list(grid.outputs)),
     )

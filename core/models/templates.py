@@ -153,12 +153,21 @@ def two_r_two_c(
     return b.model("2R2C")
 
 
-def _exterior_wall(b: _Builder, zone: str, area: float) -> None:
-    air, wal = f"TZon_{zone}", f"TWal_{zone}"
-    b.node(wal, f"CWal_{zone}", 1.0e5 * area, f"heat capacity of zone {zone}'s exterior wall")
-    b.link(wal, "weaTDryBul", f"RExt_{zone}", 1.0 / (1.0 * area), "wall node to outdoor air")
-    b.link(air, wal, f"RWal_{zone}", 1.0 / (2.0 * area), "zone air to wall node")
+def _exterior(b: _Builder, zone: str, area: float, wall_node: bool) -> None:
+    """Heat paths to outdoor air: windows and infiltration ``RInf`` from the air, and the opaque
+    envelope ``RExt`` from the mass node (``wall_node=False``, the 3R2C model) or through a
+    separate wall node ``TWal`` with ``RExt`` (outside) and ``RWal`` (inside)."""
+    air = f"TZon_{zone}"
     b.link(air, "weaTDryBul", f"RInf_{zone}", 1.0 / (1.0 * area), "windows and infiltration")
+    if wall_node:
+        wal = f"TWal_{zone}"
+        b.node(wal, f"CWal_{zone}", 1.0e5 * area, f"heat capacity of zone {zone}'s exterior wall")
+        b.link(wal, "weaTDryBul", f"RExt_{zone}", 1.0 / (1.0 * area), "wall node to outdoor air")
+        b.link(air, wal, f"RWal_{zone}", 1.0 / (2.0 * area), "zone air to wall node")
+    else:
+        b.link(
+            f"TMas_{zone}", "weaTDryBul", f"RExt_{zone}", 1.0 / (0.5 * area), "mass to outdoor air"
+        )
 
 
 def envelope(
@@ -167,12 +176,16 @@ def envelope(
     facade: str = "Sou",
     heater: str = "signal",
     q_max: float | None = None,
+    wall_node: bool = False,
 ) -> RCModel:
-    """One zone with air, interior mass, an exterior wall node (3R between outdoor, wall and air),
-    a window/infiltration path to outdoor air and solar gains through ``facade`` windows."""
+    """One zone with air and a mass node (3R2C): windows/infiltration ``RInf`` from air to
+    outdoor, envelope ``RExt`` from mass to outdoor, ``RMas`` between air and mass, and solar
+    gains through ``facade`` windows (aperture ``aSol`` [m2]) into the mass. ``wall_node=True``
+    adds a separate exterior wall node (more detail, but air temperatures alone rarely identify
+    it: the fit then warns)."""
     b = _Builder()
     _zone_air_mass(b, zone, area)
-    _exterior_wall(b, zone, area)
+    _exterior(b, zone, area, wall_node)
     _solar(b, zone, _orientation(facade, "facade"), area)
     b.heater(zone, heater, area, q_max)
     return b.model("envelope")
@@ -187,6 +200,8 @@ def multizone(
     heater: str = "signal",
     q_max: float | Mapping[str, float] | None = None,
     name: str = "multizone",
+    wall_node: bool | Sequence[str] = False,
+    ground: bool | float = False,
 ) -> RCModel:
     """Several zones, each with air and interior mass, joined by partitions ``RPar_<a>_<b>``.
 
@@ -194,7 +209,10 @@ def multizone(
     zone -> facade orientation or None, pairs of those, or a list of zones); windows: zone -> facade orientation of its
     windows (solar aperture ``aSol_<z>``; defaults to ``exterior`` when that is a mapping);
     adjacency: pairs of zones sharing a partition; area: floor area per zone [m2] (scales the
-    default guesses); q_max: heater capacity per zone [W] (default 100 W/m2).
+    default guesses); q_max: heater capacity per zone [W] (default 100 W/m2); wall_node: give
+    exterior zones (True, or the listed zones) a separate wall node instead of linking their mass to outdoor air; ground:
+    link every zone's mass to a fixed ground temperature ``TGro`` [K] (True: 283.15 K, or the
+    value) through ``RGro_<z>`` (a slab on grade).
     """
     zones = tuple(zones)
     if not zones or len(set(zones)) != len(zones):
@@ -209,14 +227,22 @@ def multizone(
         if z not in zones:
             raise ModelError(f"'{z}' is not one of the zones {list(zones)}")
     areas = area if isinstance(area, Mapping) else dict.fromkeys(zones, float(area))
+    walls = set(zones) if wall_node is True else set(wall_node or ())
     qmax = q_max if isinstance(q_max, Mapping) else dict.fromkeys(zones, q_max)
     b = _Builder()
     for z in zones:
         _zone_air_mass(b, z, areas[z])
         if z in ext:
-            _exterior_wall(b, z, areas[z])
+            _exterior(b, z, areas[z], z in walls)
         if z in win:
             _solar(b, z, _orientation(win[z], f"windows of {z}"), areas[z])
+    if ground is not False:
+        t_gro = 283.15 if ground is True else float(ground)
+        b.param("TGro", t_gro, "K", "ground temperature under the slab (fixed)", False, 250.0, 320.0)
+        for z in zones:
+            b.link(
+                f"TMas_{z}", "TGro", f"RGro_{z}", 1.0 / (0.5 * areas[z]), f"zone {z} mass to ground"
+            )
     for a, c in adjacency:
         pa = min(areas[a], areas[c])
         b.link(f"TZon_{a}", f"TZon_{c}", f"RPar_{a}_{c}", 1.0 / (1.0 * pa), f"partition {a}-{c}")
@@ -227,20 +253,36 @@ def multizone(
     return b.model(name)
 
 
-def lbnl71t(heater: str = "signal", q_max: float | Mapping[str, float] | None = None) -> RCModel:
+SAMPLE_AREAS = {"wes": 25.0, "hal": 20.0, "eas": 25.0}  # [m2] floor areas of the sample building
+SAMPLE_QHEAMAX = {"wes": 1850.0, "hal": 1070.0, "eas": 1850.0}  # [W] its heater capacities
+
+
+def lbnl71t(
+    heater: str = "signal",
+    q_max: float | Mapping[str, float] | None = None,
+    area: float | Mapping[str, float] | None = None,
+    wall_node: bool | Sequence[str] = False,
+    ground: bool | float = False,
+) -> RCModel:
     """The three-zone LBNL71T-like configuration: west ``wes``, core hall ``hal``, east ``eas``.
 
-    All three have an exterior wall node and an infiltration path to outdoor air; west and east
+    Every zone has air and interior mass and loses heat to outdoor air through windows and
+    infiltration (``RInf``); west and east have a separate exterior wall node (``TWal``, between
+    ``RExt`` and ``RWal``), the hall's envelope links its mass to outdoor air; west and east
     have windows on their facades (solar ``weaHGloWes`` / ``weaHGloEas``); the hall shares a
-    partition with each."""
+    partition with each. Defaults (floor areas, heater capacities) are the sample emulator's.
+    """
     return multizone(
         ("wes", "hal", "eas"),
         exterior={"wes": "Wes", "hal": None, "eas": "Eas"},
         windows={"wes": "Wes", "eas": "Eas"},
         adjacency=(("wes", "hal"), ("hal", "eas")),
+        area=SAMPLE_AREAS if area is None else area,
         heater=heater,
-        q_max=q_max,
+        q_max=SAMPLE_QHEAMAX if q_max is None else q_max,
         name="lbnl71t",
+        wall_node=wall_node,
+        ground=ground,
     )
 
 
@@ -285,30 +327,30 @@ TEMPLATES: dict[str, Template] = {
         Template(
             "envelope",
             "Envelope with windows and solar gains",
-            "Outdoor air --RExt-- wall (CWal) --RWal-- zone air (CAir) --RMas-- mass (CMas); "
-            "outdoor air --RInf-- zone air (windows, infiltration); solar on the facade times an "
-            "aperture aSol into the mass",
+            "Outdoor air --RInf-- zone air (CAir) --RMas-- mass (CMas) --RExt-- outdoor air; "
+            "solar on the facade times an aperture aSol into the mass (option: a separate "
+            "exterior wall node)",
             "One zone with a heavy exterior wall and large windows, when solar gains matter.",
             envelope,
-            "zone, area [m2], facade, heater, q_max [W]",
+            "zone, area [m2], facade, heater, q_max [W], wall_node",
         ),
         Template(
             "multizone",
             "Several zones with partitions",
-            "Each zone: air and mass; exterior zones add a wall node and a window path to "
-            "outdoor air; windowed zones get solar on their facade; neighbours share a partition "
-            "resistance RPar",
+            "Each zone: air and mass; exterior zones link the air (windows, infiltration) and the "
+            "mass (envelope) to outdoor air; windowed zones get solar on their facade; neighbours "
+            "share a partition resistance RPar",
             "Buildings whose zones differ (orientation, use) and exchange heat; pick the zones, "
             "which have exterior walls and windows, and which are neighbours.",
             multizone,
             "zones, exterior {zone: facade}, windows {zone: facade}, adjacency [(a, b)], area, "
-            "heater, q_max",
+            "heater, q_max, wall_node",
         ),
         Template(
             "lbnl71t",
             "Three zones west / hall / east (LBNL71T-like)",
-            "wes (air, mass, wall, west windows) --RPar-- hal (air, mass) --RPar-- eas (air, "
-            "mass, wall, east windows)",
+            "wes (air, mass, exterior wall, west windows) --RPar-- hal (air, mass) --RPar-- eas "
+            "(air, mass, exterior wall, east windows); every zone also loses heat to outdoor air",
             "The sample three-zone building, or any row of three rooms with two exterior ends.",
             lbnl71t,
             "heater, q_max [W]",

@@ -343,7 +343,7 @@ class Problem:
             soft = self._run(self._relaxed_problem(), ctx, obj_scale=1.0, warm=False)
             if not soft.stats["success"]:
                 raise InfeasibleError(message)
-            log.warning("softened an infeasible problem: %s", message)
+            log.info("softened an infeasible problem: %s", message)
             return Solution(soft.controls, soft.states, soft.outputs, soft.objective, soft.terms,
                             soft.slack, soft.stats, softened=True, warnings=(message,))  # fmt: skip
         err = InfeasibleError(message)

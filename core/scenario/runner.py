@@ -125,9 +125,15 @@ def _on_grid(frame: pd.DataFrame, grid: pd.DatetimeIndex, what: str) -> pd.DataF
             f"{what} covers {frame.index[0]} to {frame.index[-1]}, but the study needs "
             f"{grid[0]} to {grid[-1]} (periods plus one horizon)"
         )
-    numeric = frame.select_dtypes("number")
+    numeric = frame.select_dtypes("number").dropna(axis=1, how="all")
     union = numeric.index.union(grid)
-    return numeric.reindex(union).interpolate(method="time", limit_area="inside").reindex(grid)
+    out = numeric.reindex(union).interpolate(method="time", limit_area="inside").reindex(grid)
+    gaps = out.columns[out.isna().any()]
+    if len(gaps):
+        # fields the file leaves empty (albedo, precipitation...); a needed one is then reported
+        # as missing by the system or the model, by name
+        log.info("%s: dropping columns with gaps in the study period: %s", what, list(gaps))
+    return out.drop(columns=gaps)
 
 
 def _exogenous(scenario: Scenario, weather: pd.DataFrame, site: dict, grid) -> pd.DataFrame:
@@ -245,8 +251,32 @@ def _system(scenario: Scenario, inputs: dict[str, bytes], scratch: Path, site: d
     kwargs = {}
     if site.get("tz_offset_hours") is not None:
         kwargs["tz_offset_hours"] = site["tz_offset_hours"]
+    step = gcd(round(spec.step), round(scenario.control.step))
     return FMUSystem(path, inputs_map=spec.inputs_map, outputs=spec.outputs,
-                     parameters=spec.parameters or None, **kwargs)  # fmt: skip
+                     parameters=spec.parameters or None, step=step, **kwargs)  # fmt: skip
+
+
+def _initial_state(scenario: Scenario) -> dict[str, float]:
+    """``{TZon_<z>: K}`` at the start of the closed loops (the same for MPC and baseline)."""
+    from core.units import convert
+
+    comfort = scenario.control.comfort
+    value = scenario.control.initial_temperature
+    if value is None:
+        value = 0.5 * (comfort.occupied[0] + comfort.occupied[1])
+    kelvin = float(convert(value, comfort.unit, "K"))
+    return {f"TZon_{z}": kelvin for z in scenario.zones()}
+
+
+def _validation_frame(check) -> pd.DataFrame:
+    """Measured outputs as is and the model's predictions as ``pred:<output>``."""
+    series = getattr(check, "series", None) or {}
+    parts = []
+    if "measured" in series:
+        parts.append(series["measured"])
+    if "predicted" in series:
+        parts.append(series["predicted"].add_prefix("pred:"))
+    return _numeric(pd.concat(parts, axis=1)) if parts else pd.DataFrame()
 
 
 def _numeric(frame: pd.DataFrame) -> pd.DataFrame:
@@ -300,13 +330,14 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
         with system:
             report(0.05, "emulating the training and validation experiments")
             x = scenario.estimation.excitation
-            train_index = grid[(grid >= e0) & (grid < e1)]
-            val_index = grid[(grid >= v0) & (grid < v1)]
+            # controls must cover each period's end too (zero-order hold onto the end sample)
+            train_index = grid[(grid >= e0) & (grid <= e1)]
+            val_index = grid[(grid >= v0) & (grid <= v1)]
             u_train = excitation(train_index, controls, kind=x.kind, seed=x.seed, **x.options)
             u_val = excitation(val_index, controls, kind=x.kind, seed=scenario.validation.seed,
                                **x.options)  # fmt: skip
             u_exp = pd.concat([u_train, u_val]).sort_index()
-            u_exp = u_exp[~u_exp.index.duplicated(keep="first")]
+            u_exp = u_exp[~u_exp.index.duplicated(keep="last")]
             e_start, e_end = min(e0, v0), max(e1, v1)
             measured = system.simulate(e_start, e_end, exo, u_exp, step=sys_step)
             t = lap("experiment", t)
@@ -319,7 +350,10 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
                            **scenario.estimation.options)  # fmt: skip
             t = lap("estimation", t)
             report(0.45, "validating on the held-out period")
-            check = validate(fit.model, measured, exo, (v0, v1), outputs)
+            # the validation day follows the training days: start it from the fitted end state
+            x_end = getattr(fit, "x_end", None) if v0 == e1 else None
+            check = validate(fit.model, measured, exo, (v0, v1), outputs, x0=x_end,
+                             controls=u_exp)  # fmt: skip
             t = lap("validation", t)
 
             report(0.5, "building the MPC problem")
@@ -333,17 +367,20 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
                 from core.models import KalmanFilter
 
                 estimator = KalmanFilter(fit.model, ctl_step)
+            x_init = _initial_state(scenario)
             report(0.52, "running the MPC closed loop")
             mpc = run_closed_loop(system, fit.model, problem, exo, c0, c1, ctl_step, estimator,
                                   forecast_noise=scenario.control.forecast_noise,
-                                  progress=_scaled(report, 0.52, 0.85))  # fmt: skip
+                                  progress=_scaled(report, 0.52, 0.85),
+                                  x_init=x_init)  # fmt: skip
             t = lap("mpc", t)
             results = {"mpc": mpc}
             if scenario.control.baseline.kind == "thermostat":
                 report(0.85, "running the thermostat baseline")
                 thermostat = Thermostat(band, **scenario.control.baseline.options)
                 results["baseline"] = run_baseline(system, thermostat, exo, c0, c1, ctl_step,
-                                                   progress=_scaled(report, 0.85, 0.97))  # fmt: skip
+                                                   progress=_scaled(report, 0.85, 0.97),
+                                                   x_init=x_init)  # fmt: skip
                 t = lap("baseline", t)
 
     report(0.97, "computing the KPIs")
@@ -351,10 +388,8 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     kpis = {name: r.kpis(band, prices, area) for name, r in results.items()}
     kpis = {c: {k: v for k, v in values.items() if v is not None} for c, values in kpis.items()}
     timeseries = {
-        "experiment": _numeric(measured.join(u_exp.add_prefix(""), how="left", rsuffix="_applied")),
-        "validation": _numeric(check.series)
-        if getattr(check, "series", None) is not None
-        else pd.DataFrame(),
+        "experiment": _numeric(measured.join(u_exp, how="left", rsuffix="_applied")),
+        "validation": _validation_frame(check),
         "exogenous": _numeric(exo.join(band).loc[c0:c1]),
     }
     for name, r in results.items():
@@ -368,6 +403,7 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
             "time_s": float(fit.time_s),
             "warnings": [str(w) for w in fit.warnings],
         },
+        "validation": {"notes": [str(n) for n in getattr(check, "notes", [])]},
         "problem_build_s": float(getattr(problem, "build_time", float("nan"))),
         "timings_s": timings,
         "total_s": time.perf_counter() - t_start,

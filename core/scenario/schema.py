@@ -344,8 +344,12 @@ class Control(_Model):
     baseline: Baseline = Field(default_factory=Baseline)
     forecast_noise: float = Field(0.0, ge=0)
     """[K] standard deviation of the weather forecast error."""
-    estimator: Literal["kalman", "perfect"] = "kalman"
-    """State estimate each step: a Kalman filter, or the emulator's true zone temperatures."""
+    estimator: Literal["kalman", "none"] = "kalman"
+    """State estimate each step: a Kalman filter on the measured zone temperatures, or none
+    (trust the model from the initial temperature)."""
+    initial_temperature: float | None = None
+    """Zone air temperature at the start of both closed loops, in ``comfort.unit``; default the
+    middle of the occupied band."""
     options: dict[str, Any] = Field(default_factory=dict)
     """Extra keyword arguments of :class:`core.optimization.Problem`."""
 

@@ -105,15 +105,22 @@ def _vm_kib(field: str) -> int:
 
 
 def _die_with_parent() -> None:
-    """Ask Linux to SIGKILL this process when the parent dies (no orphans)."""
-    try:
-        import ctypes
-        import signal
+    """Exit when the calling process dies, even while the FMU's code is busy: a daemon thread
+    watches the parent PID (ctypes releases the GIL during FMU calls, so it keeps running).
+    Linux's PR_SET_PDEATHSIG would fire when the *thread* that started us exits, which is
+    wrong for callers that create systems in short-lived job threads."""
+    import threading
+    import time
 
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
+    parent = os.getppid()
+
+    def watch() -> None:
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent:
+                os._exit(3)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
 def _apply_limits(memory_bytes: int, file_bytes: int) -> dict:
@@ -124,7 +131,7 @@ def _apply_limits(memory_bytes: int, file_bytes: int) -> dict:
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
     resource.setrlimit(resource.RLIMIT_FSIZE, (file_bytes, file_bytes))
-    return {"vm_base": base, "as_limit": limit}
+    return {"vm_base": base, "rss_base": _vm_kib("VmRSS") * 1024, "as_limit": limit}
 
 
 class _NoInput:
@@ -220,16 +227,30 @@ class _Session:
         return self._get(cmd["outputs"])
 
     def run(self, cmd: dict, U):
+        """Step ``n`` times; inputs ``U[k]`` held over step k; outputs after each step."""
+        import ctypes
+
         import numpy as np
 
         t0, h, n = float(cmd["t0"]), float(cmd["h"]), int(cmd["n"])
         in_vrs, out = cmd["input_vrs"], cmd["outputs"]
-        Y = np.empty((n, len(out["Real"]) + len(out["Integer"]) + len(out["Boolean"])))
+        n_out = len(out["Real"]) + len(out["Integer"]) + len(out["Boolean"])
+        Y = np.empty((n, n_out))
         fmu = self.fmu
+        # Real inputs and outputs go through preallocated C arrays (fmpy's setReal/getReal build
+        # new ctypes arrays from lists on every call, which dominates a year of 10-min steps).
+        vr_type = ctypes.c_uint32
+        m = len(in_vrs)
+        vr_in = (vr_type * m)(*in_vrs)
+        U = np.ascontiguousarray(U, dtype=np.float64) if m else None
+        real_out = out["Real"]
+        only_real = len(real_out) == n_out
+        vr_out = (vr_type * len(real_out))(*real_out)
+        dbl = ctypes.POINTER(ctypes.c_double)
         for k in range(n):
             t = t0 + k * h
-            if in_vrs:
-                fmu.setReal(in_vrs, list(U[k]))
+            if m:
+                fmu.fmi2SetReal(fmu.component, vr_in, m, U[k].ctypes.data_as(dbl))
             if self.me:
                 self.solver.reset(t)
                 self.solver.step(t, t + h)
@@ -238,8 +259,11 @@ class _Session:
                 if terminate:
                     raise RuntimeError(f"the FMU requested termination at t = {t + h} s")
             else:
-                fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            Y[k] = self._get(out)
+                fmu.fmi2DoStep(fmu.component, t, h, 1)
+            if only_real:
+                fmu.fmi2GetReal(fmu.component, vr_out, len(real_out), Y[k].ctypes.data_as(dbl))
+            else:
+                Y[k] = self._get(out)
         self.time = t0 + n * h
         return Y
 
@@ -250,13 +274,12 @@ class _Session:
             self.fmu.freeInstance()
 
 
-def _error_kind(err: BaseException, as_limit: int) -> str:
+def _error_kind(err: BaseException, info: dict, memory_bytes: int) -> str:
+    """``memory`` when the error came with the address space (nearly) exhausted."""
     if isinstance(err, MemoryError):
         return "memory"
-    peak = _vm_kib("VmPeak") * 1024
-    if as_limit and peak > 0.97 * as_limit:
-        return "memory"
-    return "fmu"
+    added = _vm_kib("VmPeak") * 1024 - info["vm_base"]
+    return "memory" if added > 0.5 * memory_bytes else "fmu"
 
 
 def worker_main(argv: list[str]) -> int:
@@ -283,6 +306,9 @@ def worker_main(argv: list[str]) -> int:
         op = cmd.get("op")
         try:
             if op == "load":
+                if session is not None:
+                    old, session = session, None
+                    old.close()
                 session = _Session(cmd)
                 send_message(sock, {"ok": True})
             elif op == "init":
@@ -299,7 +325,7 @@ def worker_main(argv: list[str]) -> int:
             else:
                 send_message(sock, {"ok": False, "kind": "protocol", "message": f"unknown op {op}"})
         except BaseException as err:
-            kind = _error_kind(err, info["as_limit"])
+            kind = _error_kind(err, info, memory_bytes)
             text = f"{type(err).__name__}: {err}"
             print(traceback.format_exc(), file=sys.stderr, flush=True)
             send_message(sock, {"ok": False, "kind": kind, "message": text})

@@ -136,9 +136,10 @@ def read_model_description_xml(path, limits: ArchiveLimits = ArchiveLimits()) ->
         root = parser.close()
     except ET.ParseError as err:
         line, col = err.position
+        reason = re.sub(r": line \d+, column \d+$", "", str(err))
         raise FMUArchiveError(
             f"{label}: modelDescription.xml, line {line}, column {col + 1}: invalid XML "
-            f"(expected a well-formed FMI model description, found: {err.msg if hasattr(err, 'msg') else err})"
+            f"(expected a well-formed FMI model description, found: {reason})"
         ) from err
     if root.tag != "fmiModelDescription":
         raise FMUArchiveError(

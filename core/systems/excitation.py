@@ -27,7 +27,7 @@ def mls(bits: int, state: int = 1) -> np.ndarray:
         out[i] = reg & 1
         fb = 0
         for tap in _TAPS[bits]:
-            fb ^= (reg >> (tap - 1)) & 1
+            fb ^= (reg >> (bits - tap)) & 1
         reg = (reg >> 1) | (fb << (bits - 1))
     return out
 

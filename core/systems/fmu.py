@@ -293,7 +293,7 @@ class FMUSystem:
         start = _utc(start, "start")
         init = {}
         for name, value in (x_init or {}).items():
-            key = name if name in self._vars.index else f"{name}_start"
+            key = f"{name}_start" if f"{name}_start" in self._vars.index else name
             self._var(key)
             init[key] = value
         self._pending = (start, init, float(step or self.step))

@@ -3,7 +3,7 @@ scratch directory.
 
 The worker (``_worker.py``) is started with ``python -I`` and only imports numpy and fmpy. It
 sets ``RLIMIT_AS`` (its own footprint plus ``memory_mb``), ``RLIMIT_FSIZE`` and no core dumps
-before any FMU code is loaded, asks Linux to kill it if the caller dies, and runs in a new
+before any FMU code is loaded, exits when the caller dies (a watchdog thread), and runs in a new
 session so that a kill takes any process the FMU started with it. Messages are JSON + raw
 float64 (never pickle) in both directions. A crash, a hang or a memory blow-up becomes
 :class:`FMUCrashError`, :class:`FMUTimeoutError` or :class:`FMUMemoryError`; the worker is then
@@ -149,6 +149,7 @@ class SandboxWorker:
         self._finalizer = weakref.finalize(self, _cleanup, self.proc, parent, log_file)
         self.peak = 0
         self.info, _ = self._receive(limits.startup_s, 1 << 20, "starting the sandbox worker")
+        self.peak = 0  # memory the FMU added beyond the worker's own footprint [bytes]
 
     @property
     def alive(self) -> bool:
@@ -171,14 +172,17 @@ class SandboxWorker:
         return f"{text}. Last worker output:\n{tail}" if tail else text
 
     def _dead(self, what: str) -> FMUError:
-        code, maxrss = _reap(self.proc)
+        # ru_maxrss from wait4 is useless here: it keeps the parent's size from before exec.
+        # self.peak is VmPeak sampled every 10 ms while the call ran; a blow-up maps memory
+        # in chunks and touches it, so the sample sees it before the crash.
+        code, _ = _reap(self.proc, timeout=2.0)
         self._finalizer()
-        peak = max(self.peak, maxrss)
-        if peak >= 0.8 * self.memory_bytes:
+        peak = self.peak
+        if peak >= 0.5 * self.memory_bytes:
             return FMUMemoryError(
                 self._with_log(
                     f"{self.label}: the FMU exceeded the memory limit of "
-                    f"{self.limits.memory_mb:.0f} MiB while {what} (peak {peak / 2**20:.0f} MiB); "
+                    f"{self.limits.memory_mb:.0f} MiB while {what} (it had taken {peak / 2**20:.0f} MiB when it died); "
                     "the worker was stopped"
                 )
             )
@@ -207,8 +211,9 @@ class SandboxWorker:
                     f"{self.label}: the FMU did not return within the wall-time limit of "
                     f"{timeout:g} s while {what}; the worker was stopped"
                 )
-            ready, _, _ = select.select([self.sock], [], [], min(left, 0.05))
-            self.peak = max(self.peak, _vm_peak(self.proc.pid) - self.info_base())
+            ready, _, _ = select.select([self.sock], [], [], min(left, 0.01))
+            if self.info_base():
+                self.peak = max(self.peak, _vm_peak(self.proc.pid) - self.info_base())
             if ready:
                 break
         try:

@@ -224,10 +224,12 @@ static double sky_temperature(const Model *m) {
     return m->u[U_weaTBlaSky];
 }
 
+/* Facade azimuths from south, west positive: west, north, east [rad]. */
+static const double gam[NZ] = {90.0 * DEG, 180.0 * DEG, -90.0 * DEG};
+
 /* Right-hand side dx = f(t, x, u, p). */
 static void derivatives(const Model *m, double t, const double *x, double *dx) {
     const double *p = m->p;
-    static const double gam[NZ] = {90.0 * DEG, 180.0 * DEG, -90.0 * DEG};
     static const int ach[NZ] = {P_ach_wes, P_ach_hal, P_ach_eas};
     double Tout = m->u[U_weaTDryBul], Tsky = sky_temperature(m);
     double v = fmax(m->u[U_weaWinSpe], 0.0);
@@ -368,7 +370,10 @@ static double get_value(Model *m, fmi2ValueReference vr, const double *dx) {
     if (vr >= VR_LOCAL && vr < VR_LOCAL + NL) {
         int k = (int)(vr - VR_LOCAL);
         if (k < NZ) return m->x[k * ZONE_STATES + 14];
-        return heat_input(m, k - NZ);
+        if (k < 2 * NZ) return heat_input(m, k - NZ);
+        Sun s = sun_position(m, m->time);
+        Facade f = facade(m, &s, gam[k - 2 * NZ]);
+        return f.beam + f.diff;
     }
     if (vr >= VR_PARAM && vr < VR_PARAM + NP) return m->p[vr - VR_PARAM];
     if (vr >= VR_STATE && vr < VR_STATE + NX) return m->x[vr - VR_STATE];

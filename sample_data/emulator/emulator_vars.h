@@ -4,7 +4,7 @@
 #define MODEL_GUID "{7c1f3a52-5d1e-4c56-9a1e-3b0c2f1d7e01}"
 #define NU 20
 #define NY 7
-#define NL 6
+#define NL 9
 #define NP 40
 #define NX 49
 #define VR_INPUT 0

@@ -47,6 +47,11 @@ LOCALS = [
     (f"XZon_{z}", "1", f"Air humidity ratio [kg water/kg dry air], {ZONE_TEXT[z]}") for z in ZONES
 ]
 LOCALS += [(f"QHea_{z}", "W", f"Heat delivered by the heater, {ZONE_TEXT[z]}") for z in ZONES]
+FACADE = {"wes": "west", "hal": "north", "eas": "east"}
+LOCALS += [
+    (f"HFac_{z}", "W/m2", f"Total irradiance on the {FACADE[z]} facade of the {ZONE_TEXT[z]}")
+    for z in ZONES
+]
 
 # name, default, unit, description. Heater capacities are sized in EMULATOR.md.
 PARAMETERS = [

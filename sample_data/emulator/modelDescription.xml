@@ -138,6 +138,15 @@
     <ScalarVariable name="QHea_eas" valueReference="205" causality="local" variability="continuous" initial="calculated" description="Heat delivered by the heater, east office">
       <Real unit="W"/>
     </ScalarVariable>
+    <ScalarVariable name="HFac_wes" valueReference="206" causality="local" variability="continuous" initial="calculated" description="Total irradiance on the west facade of the west office">
+      <Real unit="W/m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="HFac_hal" valueReference="207" causality="local" variability="continuous" initial="calculated" description="Total irradiance on the north facade of the core hall">
+      <Real unit="W/m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="HFac_eas" valueReference="208" causality="local" variability="continuous" initial="calculated" description="Total irradiance on the east facade of the east office">
+      <Real unit="W/m2"/>
+    </ScalarVariable>
     <ScalarVariable name="lat" valueReference="300" causality="parameter" variability="fixed" initial="exact" description="Latitude (north positive)">
       <Real unit="deg" start="41.98"/>
     </ScalarVariable>
@@ -406,151 +415,151 @@
       <Real unit="K"/>
     </ScalarVariable>
     <ScalarVariable name="der(wes.TAir)" valueReference="2000" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TAir [K/s]">
-      <Real unit="K/s" derivative="74"/>
-    </ScalarVariable>
-    <ScalarVariable name="der(wes.TWal[1])" valueReference="2001" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TWal[1] [K/s]">
-      <Real unit="K/s" derivative="75"/>
-    </ScalarVariable>
-    <ScalarVariable name="der(wes.TWal[2])" valueReference="2002" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TWal[2] [K/s]">
-      <Real unit="K/s" derivative="76"/>
-    </ScalarVariable>
-    <ScalarVariable name="der(wes.TWal[3])" valueReference="2003" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TWal[3] [K/s]">
       <Real unit="K/s" derivative="77"/>
     </ScalarVariable>
-    <ScalarVariable name="der(wes.TWal[4])" valueReference="2004" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TWal[4] [K/s]">
+    <ScalarVariable name="der(wes.TWal[1])" valueReference="2001" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TWal[1] [K/s]">
       <Real unit="K/s" derivative="78"/>
     </ScalarVariable>
-    <ScalarVariable name="der(wes.TRoo[1])" valueReference="2005" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TRoo[1] [K/s]">
+    <ScalarVariable name="der(wes.TWal[2])" valueReference="2002" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TWal[2] [K/s]">
       <Real unit="K/s" derivative="79"/>
     </ScalarVariable>
-    <ScalarVariable name="der(wes.TRoo[2])" valueReference="2006" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TRoo[2] [K/s]">
+    <ScalarVariable name="der(wes.TWal[3])" valueReference="2003" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TWal[3] [K/s]">
       <Real unit="K/s" derivative="80"/>
     </ScalarVariable>
-    <ScalarVariable name="der(wes.TRoo[3])" valueReference="2007" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TRoo[3] [K/s]">
+    <ScalarVariable name="der(wes.TWal[4])" valueReference="2004" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TWal[4] [K/s]">
       <Real unit="K/s" derivative="81"/>
     </ScalarVariable>
-    <ScalarVariable name="der(wes.TSla[1])" valueReference="2008" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TSla[1] [K/s]">
+    <ScalarVariable name="der(wes.TRoo[1])" valueReference="2005" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TRoo[1] [K/s]">
       <Real unit="K/s" derivative="82"/>
     </ScalarVariable>
-    <ScalarVariable name="der(wes.TSla[2])" valueReference="2009" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TSla[2] [K/s]">
+    <ScalarVariable name="der(wes.TRoo[2])" valueReference="2006" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TRoo[2] [K/s]">
       <Real unit="K/s" derivative="83"/>
     </ScalarVariable>
-    <ScalarVariable name="der(wes.TSla[3])" valueReference="2010" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TSla[3] [K/s]">
+    <ScalarVariable name="der(wes.TRoo[3])" valueReference="2007" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TRoo[3] [K/s]">
       <Real unit="K/s" derivative="84"/>
     </ScalarVariable>
-    <ScalarVariable name="der(wes.TSla[4])" valueReference="2011" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TSla[4] [K/s]">
+    <ScalarVariable name="der(wes.TSla[1])" valueReference="2008" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TSla[1] [K/s]">
       <Real unit="K/s" derivative="85"/>
     </ScalarVariable>
-    <ScalarVariable name="der(wes.TSla[5])" valueReference="2012" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TSla[5] [K/s]">
+    <ScalarVariable name="der(wes.TSla[2])" valueReference="2009" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TSla[2] [K/s]">
       <Real unit="K/s" derivative="86"/>
     </ScalarVariable>
-    <ScalarVariable name="der(wes.TFur)" valueReference="2013" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TFur [K/s]">
+    <ScalarVariable name="der(wes.TSla[3])" valueReference="2010" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TSla[3] [K/s]">
       <Real unit="K/s" derivative="87"/>
     </ScalarVariable>
-    <ScalarVariable name="der(wes.XAir)" valueReference="2014" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.XAir [1/s]">
-      <Real unit="1/s" derivative="88"/>
+    <ScalarVariable name="der(wes.TSla[4])" valueReference="2011" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TSla[4] [K/s]">
+      <Real unit="K/s" derivative="88"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TAir)" valueReference="2015" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TAir [K/s]">
+    <ScalarVariable name="der(wes.TSla[5])" valueReference="2012" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TSla[5] [K/s]">
       <Real unit="K/s" derivative="89"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TWal[1])" valueReference="2016" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TWal[1] [K/s]">
+    <ScalarVariable name="der(wes.TFur)" valueReference="2013" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.TFur [K/s]">
       <Real unit="K/s" derivative="90"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TWal[2])" valueReference="2017" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TWal[2] [K/s]">
-      <Real unit="K/s" derivative="91"/>
+    <ScalarVariable name="der(wes.XAir)" valueReference="2014" causality="local" variability="continuous" initial="calculated" description="Time derivative of wes.XAir [1/s]">
+      <Real unit="1/s" derivative="91"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TWal[3])" valueReference="2018" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TWal[3] [K/s]">
+    <ScalarVariable name="der(hal.TAir)" valueReference="2015" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TAir [K/s]">
       <Real unit="K/s" derivative="92"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TWal[4])" valueReference="2019" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TWal[4] [K/s]">
+    <ScalarVariable name="der(hal.TWal[1])" valueReference="2016" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TWal[1] [K/s]">
       <Real unit="K/s" derivative="93"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TRoo[1])" valueReference="2020" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TRoo[1] [K/s]">
+    <ScalarVariable name="der(hal.TWal[2])" valueReference="2017" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TWal[2] [K/s]">
       <Real unit="K/s" derivative="94"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TRoo[2])" valueReference="2021" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TRoo[2] [K/s]">
+    <ScalarVariable name="der(hal.TWal[3])" valueReference="2018" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TWal[3] [K/s]">
       <Real unit="K/s" derivative="95"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TRoo[3])" valueReference="2022" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TRoo[3] [K/s]">
+    <ScalarVariable name="der(hal.TWal[4])" valueReference="2019" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TWal[4] [K/s]">
       <Real unit="K/s" derivative="96"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TSla[1])" valueReference="2023" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TSla[1] [K/s]">
+    <ScalarVariable name="der(hal.TRoo[1])" valueReference="2020" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TRoo[1] [K/s]">
       <Real unit="K/s" derivative="97"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TSla[2])" valueReference="2024" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TSla[2] [K/s]">
+    <ScalarVariable name="der(hal.TRoo[2])" valueReference="2021" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TRoo[2] [K/s]">
       <Real unit="K/s" derivative="98"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TSla[3])" valueReference="2025" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TSla[3] [K/s]">
+    <ScalarVariable name="der(hal.TRoo[3])" valueReference="2022" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TRoo[3] [K/s]">
       <Real unit="K/s" derivative="99"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TSla[4])" valueReference="2026" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TSla[4] [K/s]">
+    <ScalarVariable name="der(hal.TSla[1])" valueReference="2023" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TSla[1] [K/s]">
       <Real unit="K/s" derivative="100"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TSla[5])" valueReference="2027" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TSla[5] [K/s]">
+    <ScalarVariable name="der(hal.TSla[2])" valueReference="2024" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TSla[2] [K/s]">
       <Real unit="K/s" derivative="101"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.TFur)" valueReference="2028" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TFur [K/s]">
+    <ScalarVariable name="der(hal.TSla[3])" valueReference="2025" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TSla[3] [K/s]">
       <Real unit="K/s" derivative="102"/>
     </ScalarVariable>
-    <ScalarVariable name="der(hal.XAir)" valueReference="2029" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.XAir [1/s]">
-      <Real unit="1/s" derivative="103"/>
+    <ScalarVariable name="der(hal.TSla[4])" valueReference="2026" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TSla[4] [K/s]">
+      <Real unit="K/s" derivative="103"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TAir)" valueReference="2030" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TAir [K/s]">
+    <ScalarVariable name="der(hal.TSla[5])" valueReference="2027" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TSla[5] [K/s]">
       <Real unit="K/s" derivative="104"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TWal[1])" valueReference="2031" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TWal[1] [K/s]">
+    <ScalarVariable name="der(hal.TFur)" valueReference="2028" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.TFur [K/s]">
       <Real unit="K/s" derivative="105"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TWal[2])" valueReference="2032" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TWal[2] [K/s]">
-      <Real unit="K/s" derivative="106"/>
+    <ScalarVariable name="der(hal.XAir)" valueReference="2029" causality="local" variability="continuous" initial="calculated" description="Time derivative of hal.XAir [1/s]">
+      <Real unit="1/s" derivative="106"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TWal[3])" valueReference="2033" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TWal[3] [K/s]">
+    <ScalarVariable name="der(eas.TAir)" valueReference="2030" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TAir [K/s]">
       <Real unit="K/s" derivative="107"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TWal[4])" valueReference="2034" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TWal[4] [K/s]">
+    <ScalarVariable name="der(eas.TWal[1])" valueReference="2031" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TWal[1] [K/s]">
       <Real unit="K/s" derivative="108"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TRoo[1])" valueReference="2035" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TRoo[1] [K/s]">
+    <ScalarVariable name="der(eas.TWal[2])" valueReference="2032" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TWal[2] [K/s]">
       <Real unit="K/s" derivative="109"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TRoo[2])" valueReference="2036" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TRoo[2] [K/s]">
+    <ScalarVariable name="der(eas.TWal[3])" valueReference="2033" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TWal[3] [K/s]">
       <Real unit="K/s" derivative="110"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TRoo[3])" valueReference="2037" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TRoo[3] [K/s]">
+    <ScalarVariable name="der(eas.TWal[4])" valueReference="2034" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TWal[4] [K/s]">
       <Real unit="K/s" derivative="111"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TSla[1])" valueReference="2038" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TSla[1] [K/s]">
+    <ScalarVariable name="der(eas.TRoo[1])" valueReference="2035" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TRoo[1] [K/s]">
       <Real unit="K/s" derivative="112"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TSla[2])" valueReference="2039" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TSla[2] [K/s]">
+    <ScalarVariable name="der(eas.TRoo[2])" valueReference="2036" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TRoo[2] [K/s]">
       <Real unit="K/s" derivative="113"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TSla[3])" valueReference="2040" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TSla[3] [K/s]">
+    <ScalarVariable name="der(eas.TRoo[3])" valueReference="2037" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TRoo[3] [K/s]">
       <Real unit="K/s" derivative="114"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TSla[4])" valueReference="2041" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TSla[4] [K/s]">
+    <ScalarVariable name="der(eas.TSla[1])" valueReference="2038" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TSla[1] [K/s]">
       <Real unit="K/s" derivative="115"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TSla[5])" valueReference="2042" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TSla[5] [K/s]">
+    <ScalarVariable name="der(eas.TSla[2])" valueReference="2039" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TSla[2] [K/s]">
       <Real unit="K/s" derivative="116"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.TFur)" valueReference="2043" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TFur [K/s]">
+    <ScalarVariable name="der(eas.TSla[3])" valueReference="2040" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TSla[3] [K/s]">
       <Real unit="K/s" derivative="117"/>
     </ScalarVariable>
-    <ScalarVariable name="der(eas.XAir)" valueReference="2044" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.XAir [1/s]">
-      <Real unit="1/s" derivative="118"/>
+    <ScalarVariable name="der(eas.TSla[4])" valueReference="2041" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TSla[4] [K/s]">
+      <Real unit="K/s" derivative="118"/>
     </ScalarVariable>
-    <ScalarVariable name="der(par_wes.T[1])" valueReference="2045" causality="local" variability="continuous" initial="calculated" description="Time derivative of par_wes.T[1] [K/s]">
+    <ScalarVariable name="der(eas.TSla[5])" valueReference="2042" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TSla[5] [K/s]">
       <Real unit="K/s" derivative="119"/>
     </ScalarVariable>
-    <ScalarVariable name="der(par_wes.T[2])" valueReference="2046" causality="local" variability="continuous" initial="calculated" description="Time derivative of par_wes.T[2] [K/s]">
+    <ScalarVariable name="der(eas.TFur)" valueReference="2043" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.TFur [K/s]">
       <Real unit="K/s" derivative="120"/>
     </ScalarVariable>
+    <ScalarVariable name="der(eas.XAir)" valueReference="2044" causality="local" variability="continuous" initial="calculated" description="Time derivative of eas.XAir [1/s]">
+      <Real unit="1/s" derivative="121"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(par_wes.T[1])" valueReference="2045" causality="local" variability="continuous" initial="calculated" description="Time derivative of par_wes.T[1] [K/s]">
+      <Real unit="K/s" derivative="122"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(par_wes.T[2])" valueReference="2046" causality="local" variability="continuous" initial="calculated" description="Time derivative of par_wes.T[2] [K/s]">
+      <Real unit="K/s" derivative="123"/>
+    </ScalarVariable>
     <ScalarVariable name="der(par_eas.T[1])" valueReference="2047" causality="local" variability="continuous" initial="calculated" description="Time derivative of par_eas.T[1] [K/s]">
-      <Real unit="K/s" derivative="121"/>
+      <Real unit="K/s" derivative="124"/>
     </ScalarVariable>
     <ScalarVariable name="der(par_eas.T[2])" valueReference="2048" causality="local" variability="continuous" initial="calculated" description="Time derivative of par_eas.T[2] [K/s]">
-      <Real unit="K/s" derivative="122"/>
+      <Real unit="K/s" derivative="125"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -564,9 +573,6 @@
       <Unknown index="27"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="123"/>
-      <Unknown index="124"/>
-      <Unknown index="125"/>
       <Unknown index="126"/>
       <Unknown index="127"/>
       <Unknown index="128"/>
@@ -613,6 +619,9 @@
       <Unknown index="169"/>
       <Unknown index="170"/>
       <Unknown index="171"/>
+      <Unknown index="172"/>
+      <Unknown index="173"/>
+      <Unknown index="174"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="21"/>
@@ -622,9 +631,6 @@
       <Unknown index="25"/>
       <Unknown index="26"/>
       <Unknown index="27"/>
-      <Unknown index="74"/>
-      <Unknown index="75"/>
-      <Unknown index="76"/>
       <Unknown index="77"/>
       <Unknown index="78"/>
       <Unknown index="79"/>
@@ -720,6 +726,9 @@
       <Unknown index="169"/>
       <Unknown index="170"/>
       <Unknown index="171"/>
+      <Unknown index="172"/>
+      <Unknown index="173"/>
+      <Unknown index="174"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

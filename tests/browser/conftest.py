@@ -57,11 +57,22 @@ def app_url(tmp_path_factory):
     log = open(tmp / "streamlit.log", "w")  # noqa: SIM115 (closed below)
     proc = subprocess.Popen(
         [
-            sys.executable, "-m", "streamlit", "run", str(REPO / "app" / "main.py"),
-            "--server.address", "127.0.0.1", "--server.port", str(port),
-            "--server.fileWatcherType", "none", "--server.headless", "true",
-            "--browser.gatherUsageStats", "false",
-        ],  # fmt: skip
+            sys.executable,
+            "-m",
+            "streamlit",
+            "run",
+            str(REPO / "app" / "main.py"),
+            "--server.address",
+            "127.0.0.1",
+            "--server.port",
+            str(port),
+            "--server.fileWatcherType",
+            "none",
+            "--server.headless",
+            "true",
+            "--browser.gatherUsageStats",
+            "false",
+        ],
         cwd=tmp,
         env=env,
         stdout=log,
@@ -102,4 +113,6 @@ def page(browser, app_url):
     try:
         yield pg
     finally:
+        pg.screenshot(path=str(SHOTS / "last.png"), full_page=True)
+        (SHOTS / "last.html").write_text(pg.content())
         context.close()

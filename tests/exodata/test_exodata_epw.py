@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -272,3 +273,60 @@ def test_header_only(chicago_lines, tmp_path):
 def test_not_found(tmp_path):
     with pytest.raises(DataError, match="not found"):
         read_epw(tmp_path / "nope.epw")
+
+
+# ---- other EPW layouts, built from the project's own sample file -----------------------------
+
+SAMPLE = (
+    Path(__file__).resolve().parents[2] / "sample_data" / "weather" / "MPCStudio_Sample_Chicago.epw"
+)
+
+
+@pytest.fixture(scope="module")
+def sample_lines():
+    return SAMPLE.read_text().splitlines()
+
+
+def _with_year(line: str, year: int) -> str:
+    return f"{year}," + line.split(",", 1)[1]
+
+
+def test_actual_year_file_keeps_its_year(sample_lines, tmp_path):
+    lines = sample_lines[:8] + [_with_year(ln, 2019) for ln in sample_lines[8:]]
+    df, meta = _read(lines, tmp_path)
+    assert meta["year"] == 2019
+    assert df.index[0] == pd.Timestamp("2019-01-01 07:00", tz="UTC")
+
+
+def test_29_february_rows_dropped_or_kept(sample_lines, tmp_path):
+    body = sample_lines[8:]
+    feb28 = [ln for ln in body if ln.split(",")[1:3] == ["2", "28"]]
+    feb29 = [ln.replace(",2,28,", ",2,29,", 1) for ln in feb28]
+    at = body.index(feb28[-1]) + 1
+    body = body[:at] + feb29 + body[at:]
+    body = [_with_year(ln, 1990) if ln.split(",")[1] == "1" else ln for ln in body]  # a TMY
+    df, meta = _read(sample_lines[:8] + body, tmp_path)
+    assert meta["year"] == 2023 and len(df) == 8760
+    assert any("29 February rows were dropped" in s for s in meta["issues"])
+    leap, meta = read_epw(tmp_path / "bad.epw", year=2024)
+    assert len(leap) == 8784 and not any("repeats" in s for s in meta["issues"])
+    assert (np.diff(leap.index.asi8) == 3600 * 10**9).all()
+
+
+def test_partial_period_and_sub_hourly(sample_lines, tmp_path):
+    header = list(sample_lines[:8])
+    header[7] = "DATA PERIODS,1,2,Data,Sunday, 1/ 1, 1/ 2"
+    rows = []
+    for ln in sample_lines[8:56]:  # 1-2 January, hourly, made into half-hourly records
+        f = ln.split(",")
+        first, second = list(f), list(f)
+        first[4], second[4] = "30", "60"
+        rows += [",".join(first), ",".join(second)]
+    df, meta = _read(header + rows, tmp_path)
+    assert meta["records_per_hour"] == 2 and len(df) == 96
+    assert df.index[0] == pd.Timestamp("2023-01-01 06:30", tz="UTC")  # 00:30 LST
+    assert (np.diff(df.index.asi8) == 1800 * 10**9).all()
+    assert meta["radiation_shift_s"] == -900.0
+    # partial file: the last radiation value is held, not wrapped to the first
+    raw, _ = read_epw(tmp_path / "bad.epw", shift_radiation=False)
+    assert df["weaHGloHor"].iloc[-1] == raw["weaHGloHor"].iloc[-1]

@@ -112,6 +112,7 @@ def test_multizone_options_shape_the_network():
         ("a", "b", "c", "d"),
         exterior={"a": "Sou", "d": None},
         adjacency=[("a", "b"), ("b", "c"), ("c", "d")],
+        wall_node=True,
     )
     assert "TWal_a" in m.states and "TWal_d" in m.states and "TWal_b" not in m.states
     assert "weaHGloSou" in m.disturbances and "aSol_a" in m.parameters.index

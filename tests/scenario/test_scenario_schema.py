@@ -91,9 +91,9 @@ def test_with_changes_validates(sample_dict):
     changed = scenario.with_changes({"control.horizon": "12h", "control.prices.base": 0.2})
     assert changed.control.horizon == 43200.0 and changed.control.prices.base == 0.2
     assert scenario.control.horizon == 86400.0  # the original is untouched
-    with pytest.raises(ScenarioError, match="control.horizon: a duration must be positive"):
+    with pytest.raises(ScenarioError, match=r"control\.horizon: a duration must be positive"):
         scenario.with_changes({"control.horizon": 0})
-    with pytest.raises(ScenarioError, match="contro.horizon: no such field"):
+    with pytest.raises(ScenarioError, match=r"contro\.horizon: no such field"):
         scenario.with_changes({"contro.horizon": 1})
 
 

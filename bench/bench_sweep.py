@@ -1,0 +1,72 @@
+"""Benchmark a 16-variant sweep on a 2-worker Dask LocalCluster against running the same variants
+one after the other in this process, in the same run.
+
+    python bench/bench_sweep.py [--workers 2]
+
+The study is the sample study cut down to seconds (one training day, a 6 h closed loop at 30 min
+steps, 6 h horizon) on the project's sample weather; the grid is 4 base prices x 2 comfort bands
+x 2 horizons. Both sides write every run to a store. The sweep's time includes starting the
+cluster (a fixed cost a longer study amortises). The ideal speed-up is the worker count.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+from core.scenario import SAMPLE_DATA, Scenario, execute, resolve_inputs
+from core.store import Store
+from core.sweep import run_sweep, variants
+
+VARY = {
+    "control.prices.base": [0.08, 0.12, 0.16, 0.20],
+    "control.comfort.occupied": [[21.0, 24.0], [22.0, 25.0]],
+    "control.horizon": ["3h", "6h"],
+}
+
+
+def small_study() -> Scenario:
+    return Scenario.load(SAMPLE_DATA / "sample_study.json").with_changes(
+        {
+            "name": "bench study",
+            "estimation.period": {"start": "2026-01-05T00:00", "end": "2026-01-06T00:00"},
+            "validation.period": {"start": "2026-01-06T00:00", "end": "2026-01-06T06:00"},
+            "control.horizon": "6h",
+            "control.step": "30min",
+            "control.period": {"start": "2026-01-07T14:00", "end": "2026-01-07T20:00"},
+        }
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    base = small_study()
+    grid = variants(VARY)
+    with tempfile.TemporaryDirectory() as tmp:
+        with Store(Path(tmp) / "seq.duckdb", preload_sample=False) as store:
+            t0 = time.perf_counter()
+            for change in grid:
+                scenario = base.with_changes(change)
+                store.save_run(execute(scenario, resolve_inputs(scenario, store)))
+            t_seq = time.perf_counter() - t0
+            seq_ok = int((store.runs()["status"] == "succeeded").sum())
+        with Store(Path(tmp) / "par.duckdb", preload_sample=False) as store:
+            t0 = time.perf_counter()
+            result = run_sweep(base, VARY, store, workers=args.workers)
+            t_par = time.perf_counter() - t0
+            par_ok = len(result.run_ids) - len(result.failed)
+    n = len(grid)
+    print(f"{n} variants of a small study (1 training day, 6 h closed loop)")
+    print(
+        f"  one after the other : {t_seq:7.1f} s  ({seq_ok}/{n} succeeded, {t_seq / n:.2f} s each)"
+    )
+    print(f"  sweep, {args.workers} workers    : {t_par:7.1f} s  ({par_ok}/{n} succeeded)")
+    print(f"  speed-up            : {t_seq / t_par:7.2f} x  (ideal {args.workers} x)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,183 @@
+"""A new user's whole study in Chromium: weather, measured data, prices, FMU, simulate, train,
+two MPC runs, compare. One screenshot per page goes to test-output/browser/."""
+
+from __future__ import annotations
+
+import re
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+SHOTS = Path(__file__).resolve().parents[2] / "test-output" / "browser"
+DATA = Path(__file__).resolve().parents[1] / "data" / "app"
+RUN_TIMEOUT_MS = 150_000
+
+
+def _idle(page, timeout_ms: int = 60_000) -> None:
+    """Wait until Streamlit has finished the current script run."""
+    page.wait_for_timeout(300)
+    page.wait_for_function(
+        "() => !document.querySelector('[data-testid=\"stStatusWidget\"]')"
+        " || !document.querySelector('[data-testid=\"stStatusWidget\"]').innerText"
+        ".includes('Running')",
+        timeout=timeout_ms,
+    )
+    page.wait_for_timeout(200)
+
+
+def _goto(page, title: str) -> None:
+    page.locator('[data-testid="stSidebarNav"] a').filter(has_text=title).first.click()
+    page.get_by_role("heading", name=title).first.wait_for()
+    _idle(page)
+
+
+def _upload(page, label: str, path: Path) -> None:
+    box = page.locator('[data-testid="stFileUploader"]').filter(has_text=label).first
+    box.locator('input[type="file"]').set_input_files(str(path))
+    page.wait_for_timeout(500)
+    _idle(page)
+
+
+def _select(page, label: str, option: str) -> None:
+    """Pick ``option`` in the selectbox whose (possibly hidden) label is ``label``."""
+    box = page.locator('[data-testid="stSelectbox"]').filter(
+        has=page.get_by_text(label, exact=True)
+    )
+    box.first.locator('[data-baseweb="select"]').click()
+    page.get_by_role("option", name=option, exact=True).first.click()
+    _idle(page)
+
+
+def _number(page, label: str, value: str) -> None:
+    field = page.get_by_label(label, exact=True)
+    field.fill(value)
+    field.press("Enter")
+    _idle(page)
+
+
+def _no_errors(page, where: str) -> None:
+    errors = page.locator('[data-testid="stAlertContentError"]')
+    texts = [errors.nth(i).inner_text() for i in range(errors.count())]
+    assert not texts, f"error boxes on {where}: {texts}"
+    assert page.locator('[data-testid="stException"]').count() == 0, where
+
+
+def _shot(page, name: str) -> None:
+    page.screenshot(path=str(SHOTS / f"{name}.png"), full_page=True)
+
+
+def test_new_user_study(page, app_url, chicago_epw):
+    from core.systems import sample_fmu_path
+
+    fmu = Path(sample_fmu_path())  # the user downloads the sample FMU and uploads it
+    t0 = time.time()
+    page.goto(app_url)
+    page.get_by_role("heading", name="MPC Studio").wait_for()
+    _idle(page)
+    page.get_by_label("Name").fill("Browser study")
+    page.get_by_role("button", name="Start a new study").click()
+    page.get_by_text("Study 'Browser study' started").wait_for()
+    _no_errors(page, "Start")
+    _shot(page, "1_start")
+
+    # Site and weather: the real Chicago TMY3 file.
+    _goto(page, "Site and weather")
+    _upload(page, "Upload an EPW weather file", chicago_epw)
+    page.get_by_text("America/Chicago").first.wait_for()
+    metrics = page.locator('[data-testid="stMetricValue"]')
+    assert metrics.nth(0).inner_text() == "41.980"  # O'Hare latitude in the EPW header
+    page.get_by_text("missing values of").first.wait_for()  # issues in plain words
+    _no_errors(page, "Site and weather")
+    _shot(page, "2_site")
+
+    # Building data: measured CSV with odd headers, mapped by hand; uploaded prices.
+    _goto(page, "Building data")
+    page.get_by_role("tab", name="Measured data").click()
+    _upload(page, "Upload measured data (CSV)", DATA / "measured_odd_headers.csv")
+    _select(page, "variable of West Zone Temp [degF]", "TZon_wes")
+    _select(page, "variable of hall air temp (C)", "TZon_hal")
+    _select(page, "variable of T_east_zone_F", "TZon_eas")
+    _select(page, "unit of T_east_zone_F", "degF")
+    _select(page, "variable of Heater West kW", "PHea_wes")
+    _select(page, "Time format", "%m/%d/%Y %H:%M")
+    page.get_by_text("Rows read").wait_for()
+    rows = page.locator('[data-testid="stMetric"]').filter(has_text="Rows read")
+    assert rows.locator('[data-testid="stMetricValue"]').inner_text() == "192"  # 2 days x 96
+    page.get_by_text(re.compile("duplicate", re.I)).first.wait_for()
+    page.get_by_role("button", name="Keep as the study's measured data").click()
+    _idle(page)
+    _no_errors(page, "Building data / measured")
+    _shot(page, "3_building_measured")
+    page.get_by_role("tab", name="Prices").click()
+    page.get_by_text("Upload a price series (CSV)").click()
+    _upload(page, "Upload energy prices (CSV)", DATA / "prices_cents.csv")
+    page.get_by_text("Uploaded prices").first.wait_for()
+    page.get_by_role("button", name="Keep these prices with the study").click()
+    _idle(page)
+    page.get_by_text("Kept with the study: prices_cents.csv").wait_for()
+    _no_errors(page, "Building data / prices")
+    _shot(page, "3_building_prices")
+
+    # Emulator: upload the sample FMU, simulate two days.
+    _goto(page, "Emulator")
+    page.get_by_text("Upload an FMU", exact=True).click()
+    _idle(page)
+    _upload(page, "Upload an FMU (FMI 2.0", fmu)
+    page.get_by_text("ThreeZoneEmulator").first.wait_for()
+    page.get_by_role("button", name="Simulate").click()
+    page.get_by_text(re.compile(r"Simulating 2 day\(s\): finished")).wait_for(
+        timeout=RUN_TIMEOUT_MS
+    )
+    _idle(page)
+    page.get_by_text("Emulator outputs").first.wait_for()
+    _no_errors(page, "Emulator")
+    _shot(page, "4_emulator")
+
+    # Model: one day of training, one of validation.
+    _goto(page, "Model")
+    _number(page, "Training: days", "1")
+    _number(page, "Validation: days", "1")
+    page.get_by_role("button", name="Train the model").click()
+    page.get_by_text(re.compile("ready for MPC|not good enough for control")).wait_for(
+        timeout=RUN_TIMEOUT_MS
+    )
+    _idle(page)
+    page.get_by_text("Fitted parameters").wait_for()
+    _no_errors(page, "Model")
+    _shot(page, "5_model")
+
+    # Control: a one-day closed loop, cost then energy, each saved under a name.
+    _goto(page, "Control")
+    _number(page, "Closed loop: days", "1")
+    page.get_by_role("button", name="Apply the settings").click()
+    _idle(page)
+    for problem, label in (("cost", "Least cost"), ("energy", "Least energy")):
+        page.get_by_text(label, exact=False).first.click()
+        page.get_by_role("button", name="Apply the settings").click()
+        _idle(page)
+        name = page.get_by_label("Run name")
+        name.fill(f"browser {problem} 1 day")
+        name.press("Enter")
+        _idle(page)
+        page.get_by_role("button", name="Run closed loop for the period").click()
+        page.get_by_text(
+            re.compile(rf"Closed loop: browser {problem} 1 day: finished")
+        ).wait_for(timeout=RUN_TIMEOUT_MS)
+        _idle(page)
+        page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
+        page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
+        _no_errors(page, f"Control ({problem})")
+    _shot(page, "6_control")
+
+    # Compare: the two runs side by side.
+    _goto(page, "Compare")
+    page.get_by_text("KPIs side by side").wait_for()
+    assert page.get_by_text("browser cost 1 day").count() >= 1
+    assert page.get_by_text("browser energy 1 day").count() >= 1
+    page.get_by_text("control.problem").first.wait_for()  # the differing setting is listed
+    _no_errors(page, "Compare")
+    _shot(page, "7_compare")
+    assert time.time() - t0 < 180, f"the study took {time.time() - t0:.0f} s"

@@ -1,0 +1,176 @@
+"""The ``mpc-studio`` command line: list, compare, export/import, failures without tracebacks."""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from core.cli import main
+from core.scenario import SAMPLE_DATA, Scenario
+from core.store import RunRecord, Store, kpi_frame
+
+
+def _record(seed: int) -> RunRecord:
+    index = pd.date_range("2026-01-12", periods=24, freq="1h", tz="UTC")
+    rng = np.random.default_rng(seed)
+    return RunRecord(
+        name=f"run {seed}",
+        scenario_json=json.dumps({"name": "s", "control": {"horizon": 3600 * (seed + 1)}}),
+        kpis=kpi_frame({"mpc": {"cost_tot": 1.0 + seed, "tdis_tot": 0.2}}),
+        metrics=pd.DataFrame({"output": ["TZon_wes"], "metric": ["RMSE"], "value": [0.1]}),
+        timeseries={"mpc": pd.DataFrame({"PTot": rng.uniform(0, 1, 24)}, index=index)},
+    )
+
+
+@pytest.fixture
+def db(tmp_path):
+    path = tmp_path / "s.duckdb"
+    with Store(path, preload_sample=False) as store:
+        for seed in range(2):
+            store.save_run(_record(seed))
+    return path
+
+
+def test_runs_and_compare(db, capsys):
+    assert main(["runs", "--db", str(db), "--json"]) == 0
+    runs = json.loads(capsys.readouterr().out)
+    assert [r["run_id"] for r in runs] == [1, 2] and runs[0]["status"] == "succeeded"
+    assert main(["--db", str(db), "compare", "1", "2", "--json"]) == 0
+    rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)}
+    assert rows["mpc/cost_tot"]["1"] == 1.0 and rows["mpc/cost_tot"]["2"] == 2.0
+    assert rows["mpc/cost_tot"]["differs"] and not rows["mpc/tdis_tot"]["differs"]
+    assert rows["control.horizon"]["differs"]
+    assert main(["compare", "1", "2", "--db", str(db)]) == 0
+    text = capsys.readouterr().out
+    assert "mpc/cost_tot" in text and "*" in text
+
+
+def test_export_then_import(db, tmp_path, capsys):
+    out = tmp_path / "exported"
+    assert main(["export", "2", str(out), "--db", str(db)]) == 0
+    assert (out / "timeseries" / "mpc.parquet").exists()
+    other = tmp_path / "other.duckdb"
+    assert main(["import", str(out), "--db", str(other)]) == 0
+    assert "imported run 1" in capsys.readouterr().out
+    with Store(other, preload_sample=False) as a, Store(db, preload_sample=False) as b:
+        pd.testing.assert_frame_equal(a.timeseries(1, "mpc"), b.timeseries(2, "mpc"))
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["run", "missing.json"], "error: cannot read scenario file missing.json"),
+        (["compare", "1", "7"], "error: no run with id 7 in the store"),
+        (["export", "9", "out"], "error: no run with id 9 in the store"),
+        (["import", "."], "error: .: not an exported run (no run.json)"),
+    ],
+)
+def test_failures_are_one_sentence(db, tmp_path, capsys, monkeypatch, argv, message):
+    monkeypatch.chdir(tmp_path)
+    assert main([*argv, "--db", str(db)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(message) and "Traceback" not in err
+
+
+def test_invalid_scenario_names_the_field(db, tmp_path, capsys):
+    data = json.loads((SAMPLE_DATA / "sample_study.json").read_text())
+    data["control"]["horizon"] = "-1h"
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    assert main(["run", str(path), "--db", str(db)]) == 1
+    err = capsys.readouterr().err
+    assert "control.horizon: a duration must be positive" in err and "Traceback" not in err
+
+
+def test_store_in_use_from_another_process(db):
+    """The console script in a second process: exit code 1 and one clear sentence."""
+    with Store(db, preload_sample=False):
+        done = subprocess.run(
+            [sys.executable, "-m", "core.cli", "runs", "--db", str(db)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+    assert done.returncode == 1
+    assert done.stderr.startswith("error: store is in use by another process")
+    assert "Traceback" not in done.stderr
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _child_env(pid: int) -> dict[str, str]:
+    """Environment of the first child process of ``pid`` (Linux /proc)."""
+    children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    raw = Path(f"/proc/{children[0]}/environ").read_bytes().split(b"\0")
+    return dict(item.decode().split("=", 1) for item in raw if b"=" in item)
+
+
+def test_app_command_serves_streamlit_with_the_store(db):
+    port = _free_port()
+    env = dict(os.environ)
+    env.pop("MPC_STUDIO_DB", None)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "core.cli", "app", "--headless", "--port", str(port), "--db", db],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.monotonic() + 90
+        health = None
+        while time.monotonic() < deadline and proc.poll() is None:
+            try:
+                url = f"http://127.0.0.1:{port}/_stcore/health"
+                with urllib.request.urlopen(url, timeout=2) as resp:
+                    health = resp.read().decode()
+                    break
+            except OSError:
+                time.sleep(0.5)
+        assert health == "ok", proc.stderr.read() if proc.poll() is not None else "no answer"
+        # streamlit got the store path through MPC_STUDIO_DB
+        assert _child_env(proc.pid)["MPC_STUDIO_DB"] == str(db.resolve())
+    finally:
+        os.killpg(proc.pid, 15)
+        _, err = proc.communicate(timeout=30)
+    assert f"store {db}" in err
+
+
+def test_run_prints_the_run_id_kpis_and_metrics(tmp_path, chicago_epw, capsys):
+    # the sample study cut to seconds (as tests/scenario/conftest.py does) on the TMY3 file
+    tiny = Scenario.load(SAMPLE_DATA / "sample_study.json").with_changes(
+        {
+            "name": "tiny study",
+            "sources.weather.path": str(chicago_epw),
+            "estimation.period": {"start": "2026-01-05T00:00", "end": "2026-01-06T00:00"},
+            "validation.period": {"start": "2026-01-06T00:00", "end": "2026-01-06T06:00"},
+            "control.horizon": "6h",
+            "control.step": "30min",
+            "control.period": {"start": "2026-01-07T14:00", "end": "2026-01-07T20:00"},
+        }
+    )
+    path = tiny.save(tmp_path / "tiny.json")
+    db = tmp_path / "s.duckdb"
+    assert main(["run", str(path), "--db", str(db), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["run_id"] == 1 and out["status"] == "succeeded"
+    kpis = {(k["controller"], k["kpi"]) for k in out["kpis"]}
+    assert {("mpc", "cost_tot"), ("baseline", "cost_tot")} <= kpis
+    assert {m["output"] for m in out["metrics"]} == {"TZon_wes", "TZon_hal", "TZon_eas"}
+    with Store(db) as store:
+        assert store.run_info(1)["project"] == "tiny study"

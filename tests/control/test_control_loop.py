@@ -1,0 +1,124 @@
+"""The closed loop on the RC model as plant (no FMU): bookkeeping, forecasts, baselines."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from core.control import (
+    FixedSchedule,
+    ModelSystem,
+    Thermostat,
+    forecast,
+    run_baseline,
+    run_closed_loop,
+)
+from core.errors import DataError
+from core.exodata import comfort_band, comfort_constraints, time_of_use
+from core.models import two_r_two_c
+from core.optimization import Problem
+
+TZ = "America/Chicago"
+START = pd.Timestamp("2017-01-02 06:00", tz="UTC")  # local midnight
+
+
+def _setup(days=2.0):
+    m = two_r_two_c(zone="zon", area=40.0, heater="signal")
+    idx = pd.date_range(START, START + pd.Timedelta(days=days + 1.5), freq="15min")
+    t = (idx - idx[0]).total_seconds().to_numpy()
+    ex = pd.DataFrame(
+        {"weaTDryBul": 268.15 + 5 * np.sin(2 * np.pi * (t / 86400 - 0.4)),
+         "intConGai_zon": 0.0, "intRadGai_zon": 0.0},  # fmt: skip
+        index=idx,
+    ).join(time_of_use(idx, 0.1 / 3.6e6, [(18, 21, 5.0)], TZ))
+    band = comfort_band(idx, ["zon"], (295.15, 298.15), (289.15, 303.15), (8, 18), TZ)
+    x0 = {"TZon_zon": 294.0, "TMas_zon": 294.0}
+    return m, ex, band, x0
+
+
+def test_mpc_on_its_own_model_predicts_exactly_and_beats_thermostat():
+    m, ex, band, x0 = _setup()
+    problem = Problem(m, "cost", 48, 900.0, comfort_constraints(band))
+    end = START + pd.Timedelta(days=2)
+    seen = []
+    # plant sampled at the control step: its zero-order hold then equals the model's, so the
+    # one-step predictions must match the plant to solver precision (1e-6 K)
+    exact = run_closed_loop(ModelSystem(m, x0, output_step=900.0), m, problem, ex, START,
+                            START + pd.Timedelta("6h"), estimator="plant", x_init=x0,
+                            progress=lambda f, msg: seen.append(f))  # fmt: skip
+    assert len(exact.controls) == 24 and len(exact.steps) == 24
+    assert seen[-1] == pytest.approx(1.0) and np.all(np.diff(seen) > 0)
+    assert exact.steps["err:TZon_zon"].abs().max() < 1e-6
+    assert (exact.steps["status"] == "Optimal").all()
+    frame = exact.to_frame()
+    assert {"TZon_zon", "PTot", "conHea_zon", "timCon", "pred:TZon_zon"} <= set(frame.columns)
+    # KPIs integrate samples by the trapezoidal rule: sample the plant every minute
+    res = run_closed_loop(ModelSystem(m, x0, output_step=60.0), m, problem, ex, START, end,
+                          estimator="plant", x_init=x0)  # fmt: skip
+    base = run_baseline(ModelSystem(m, x0, output_step=60.0), Thermostat(band, offset=0.3),
+                        ex, START, end, 300.0, x_init=x0)  # fmt: skip
+    k_mpc = res.kpis(band, ex["price"], area=40.0)
+    k_base = base.kpis(band, ex["price"], area=40.0)
+    assert k_mpc["cost_tot"] < k_base["cost_tot"]
+    # MPC keeps the hard band at the 15-min nodes; between them the plant may dip by a few mK
+    assert k_mpc["tdis_tot"] <= k_base["tdis_tot"] + 0.05
+    assert k_mpc["time_rat_tot"] > 0
+
+
+def test_thermostat_tracks_set_point():
+    m, ex, band, x0 = _setup(days=1.0)
+    res = run_baseline(ModelSystem(m, x0, output_step=300.0), Thermostat(band, offset=0.5), ex,
+                       START, START + pd.Timedelta(days=1), 300.0, x_init=x0)  # fmt: skip
+    T = res.measurements["TZon_zon"]
+    sp = band["TZonMin_zon"].reindex(T.index, method="ffill") + 0.5
+    occupied = (sp > 295.0) & (T.index >= START + pd.Timedelta("4h"))
+    # the 4 kW heater is large against the ~1 kW loss: the PI loop settles within 0.3 K,
+    # except in the first hour after the set point steps up at 08:00
+    settled = occupied & ((T.index.hour >= 15) | (T.index.hour < 0))
+    assert (T[settled] - sp[settled]).abs().max() < 0.3
+    hyst = run_baseline(ModelSystem(m, x0, output_step=300.0),
+                        Thermostat(band, mode="hysteresis", deadband=1.0), ex,
+                        START, START + pd.Timedelta(days=1), 300.0, x_init=x0)  # fmt: skip
+    u = hyst.controls["conHea_zon"]
+    assert set(np.unique(u)) <= {0.0, 1.0}
+
+
+def test_fixed_schedule_applies_its_controls():
+    m, ex, band, x0 = _setup(days=1.0)
+    sched = FixedSchedule.daily(ex.index, ["conHea_zon"], 6.0, 18.0, level=0.4, tz=TZ)
+    res = run_baseline(ModelSystem(m, x0, output_step=900.0), sched, ex, START,
+                       START + pd.Timedelta(days=1), 900.0, x_init=x0)  # fmt: skip
+    local_hour = res.controls.index.tz_convert(TZ).hour
+    u = res.controls["conHea_zon"].to_numpy()
+    np.testing.assert_array_equal(u, np.where((local_hour >= 6) & (local_hour < 18), 0.4, 0.0))
+    # the plant's heater power is that signal times its 4 kW capacity
+    P = res.measurements["PTot"].iloc[1:].to_numpy()
+    np.testing.assert_allclose(P, np.repeat(u, 1) * 4000.0, rtol=1e-12)
+
+
+def test_noisy_forecasts_are_seeded_and_start_exact():
+    _, ex, _, _ = _setup(days=1.0)
+    cols = ["weaTDryBul"]
+    a = forecast(ex, START, 900.0, 96, cols, {"weaTDryBul": 2.0}, np.random.default_rng(3))
+    b = forecast(ex, START, 900.0, 96, cols, {"weaTDryBul": 2.0}, np.random.default_rng(3))
+    c = forecast(ex, START, 900.0, 96, cols, {"weaTDryBul": 2.0}, np.random.default_rng(4))
+    true = forecast(ex, START, 900.0, 96, cols)
+    pd.testing.assert_frame_equal(a, b)
+    assert not a.equals(c)
+    assert a["weaTDryBul"].iloc[0] == true["weaTDryBul"].iloc[0]
+    # std at 24 h lead over many draws is the requested 2 K (500 draws: +-7 % at 2 sigma)
+    rng = np.random.default_rng(0)
+    ends = [forecast(ex, START, 900.0, 96, cols, {"weaTDryBul": 2.0}, rng)["weaTDryBul"].iloc[-1]
+            for _ in range(500)]  # fmt: skip
+    assert np.std(np.array(ends) - true["weaTDryBul"].iloc[-1]) == pytest.approx(2.0, rel=0.1)
+
+
+def test_loop_input_errors():
+    m, ex, band, x0 = _setup(days=1.0)
+    problem = Problem(m, "cost", 8, 900.0, comfort_constraints(band))
+    with pytest.raises(DataError, match="no time zone"):
+        run_closed_loop(ModelSystem(m, x0), m, problem, ex, "2017-01-02", "2017-01-03",
+                        estimator="plant", x_init=x0)  # fmt: skip
+    with pytest.raises(DataError, match="comfort band"):
+        Thermostat(band.drop(columns="TZonMin_zon"), zones=("zon",))
