@@ -89,7 +89,7 @@ _ENTRIES: tuple[Variable, ...] = (
     _v("weaDaySinSno", "time", "Time since last snowfall", "weather", False, 0.0, None),
     _v("weaAlb", "ratio", "Ground albedo", "weather", False, 0.0, 1.0),
     _v("weaLiqPre", "length", "Liquid precipitation depth over the period", "weather", False, 0.0, 1.0),
-    _v("weaLiqPreRat", "length", "Liquid precipitation quantity", "weather", False, 0.0, 1.0),
+    _v("weaLiqPreRat", "time", "Liquid precipitation quantity (duration over the period)", "weather", False, 0.0, 86400.0),
     _v("weaSolZen", "angle", "Solar zenith angle", "weather", False, 0.0, 3.1416),
     _v("weaSolAlt", "angle", "Solar altitude angle", "weather", False, -1.5708, 1.5708),
     _v("weaSolAzi", "angle", "Solar azimuth angle, from north, clockwise", "weather", False, 0.0, 6.2832),

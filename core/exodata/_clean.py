@@ -30,6 +30,7 @@ from core.variables import Variable
 NA_TOKENS = ("", "-", "--", "---", "n/a", "na", "nan", "null", "none", "#n/a", "missing", "?")
 MISSING_CODES = (-9999.0, -999.0)
 DEFAULT_REPLACE = {"calm": 0.0}
+_THOUSANDS = r"^-?\d{1,3}(,\d{3})+(\.\d+)?$"
 CLIP_TOLERANCE = 0.05  # [1] of the variable's physical range
 
 _MEAN = {
@@ -88,6 +89,10 @@ def to_numbers(
     rest = text[~is_token]
     if decimal == ",":
         rest = rest.str.replace(".", "", regex=False).str.replace(",", ".", regex=False)
+    else:  # thousands separators: "1,234.5"
+        grouped = rest.str.match(_THOUSANDS)
+        if grouped.any():
+            rest = rest.where(~grouped, rest.str.replace(",", "", regex=False))
     nums = pd.to_numeric(rest, errors="coerce").to_numpy(dtype=float, copy=True)
     bad = np.flatnonzero(np.isnan(nums) & (rest.str.lower() != "nan").to_numpy())
     if bad.size:

@@ -196,13 +196,17 @@ def _infer(text: pd.Series) -> pd.Series:
             return pd.to_datetime(text, errors="coerce", utc=True)
 
 
-def to_utc(times: pd.DatetimeIndex, tz, issues: list[str]) -> pd.DatetimeIndex:
+def to_utc(
+    times: pd.DatetimeIndex, tz, issues: list[str], name: str = "<buffer>", column=None
+) -> pd.DatetimeIndex:
     """Localise naive local times with the DST policy of this module, then convert to UTC."""
     if times.tz is not None:
         return times.tz_convert("UTC")
     if tz is None:
         raise DataError(
             "the time stamps have no time zone",
+            file=name,
+            column=column,
             expected="tz= an IANA name (e.g. 'America/Chicago'), 'UTC', 'UTC-6' or "
             "'from_geography'",
             found=f"local times such as {times[0]}",

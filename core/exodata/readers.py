@@ -8,6 +8,7 @@ from __future__ import annotations
 import pandas as pd
 
 from core.errors import DataError
+from core.exodata._source import source_name
 from core.exodata.constraints import KINDS, Constraint
 from core.exodata.tabular import from_frame, read_csv
 from core.units import check_quantity, convert
@@ -22,13 +23,18 @@ def _read(source, column_map, kw):
     return read_csv(source, column_map, **kw)
 
 
-def _check_kind(column_map, allowed, what: str, test) -> None:
+def _name(source) -> str:
+    return "<DataFrame>" if isinstance(source, pd.DataFrame) else source_name(source)
+
+
+def _check_kind(source, column_map, allowed, what: str, test) -> None:
     for col, spec in column_map.items():
         variable = spec if isinstance(spec, str) else spec[0]
         var = lookup(variable)
         if not test(var):
             raise DataError(
                 f"column '{col}' is mapped to {variable}, which is not {what}",
+                file=_name(source),
                 column=str(col),
                 expected=allowed,
                 found=variable,
@@ -38,6 +44,7 @@ def _check_kind(column_map, allowed, what: str, test) -> None:
 def read_internal_loads(source, column_map, **kw) -> tuple[pd.DataFrame, dict]:
     """Internal gains per zone (``intConGai_<z> intRadGai_<z> intLatGai_<z>`` [W])."""
     _check_kind(
+        source,
         column_map,
         "intConGai_<z>, intRadGai_<z>, intLatGai_<z>, intGai_<z> or occ_<z>",
         "an internal load",
@@ -49,7 +56,11 @@ def read_internal_loads(source, column_map, **kw) -> tuple[pd.DataFrame, dict]:
 def read_controls(source, column_map, **kw) -> tuple[pd.DataFrame, dict]:
     """Control signals (``conHea_<z>`` [1], ``QHea_<z>`` [W], set points [K]...)."""
     _check_kind(
-        column_map, "a control such as conHea_<z>", "a control", lambda v: v.kind == "control"
+        source,
+        column_map,
+        "a control such as conHea_<z>",
+        "a control",
+        lambda v: v.kind == "control",
     )
     return _read(source, column_map, kw)
 
@@ -61,7 +72,9 @@ def read_other_inputs(source, column_map, **kw) -> tuple[pd.DataFrame, dict]:
 
 def read_prices(source, column_map, **kw) -> tuple[pd.DataFrame, dict]:
     """Energy price ``price`` [$/J], demand price ``priceDem`` [$/W], ``emiFac`` [kg/J]."""
-    _check_kind(column_map, "price, priceDem or emiFac", "a price", lambda v: v.kind == "price")
+    _check_kind(
+        source, column_map, "price, priceDem or emiFac", "a price", lambda v: v.kind == "price"
+    )
     return _read(source, column_map, kw)
 
 
@@ -90,6 +103,7 @@ def read_constraints(
         if not isinstance(spec, tuple | list) or len(spec) not in (3, 4):
             raise DataError(
                 "a constraint column is mapped badly",
+                file=_name(source),
                 column=str(col),
                 expected="(variable, kind, unit) or (variable, kind, unit, weight)",
                 found=str(spec),
@@ -99,6 +113,7 @@ def read_constraints(
         if kind not in KINDS or kind == "cyclic":
             raise DataError(
                 f"unknown constraint kind for column '{col}'",
+                file=_name(source),
                 column=str(col),
                 expected=", ".join(k for k in KINDS if k != "cyclic"),
                 found=repr(kind),
@@ -108,13 +123,15 @@ def read_constraints(
             target, unit_text = f"{var.unit}/s", f"a rate unit such as {var.unit}/h"
         else:
             target, unit_text = var.unit, f"a unit of {var.quantity}"
-            check_quantity(unit, var.quantity, column=str(col))
         try:
+            if kind not in ("dGTE", "dLTE"):
+                check_quantity(unit, var.quantity, column=str(col))
             convert(1.0, unit, target)  # validates the unit before reading the file
         except DataError as exc:
             raise type(exc)(
-                exc.message, column=str(col), expected=unit_text, found=exc.found
-            ) from None
+                exc.message, file=_name(source), column=str(col), expected=unit_text,
+                found=exc.found,
+            ) from None  # fmt: skip
         specs.append((col, variable, kind, weight, unit, target))
     raw = tuple(dict.fromkeys(s[0] for s in specs))
     if isinstance(source, pd.DataFrame):

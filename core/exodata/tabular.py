@@ -16,7 +16,7 @@ import re
 import numpy as np
 import pandas as pd
 
-from core.errors import DataError
+from core.errors import DataError, UnitError
 from core.exodata import _clean, _timeparse
 from core.exodata._source import PathOrBuffer, read_text
 from core.units import check_quantity, to_base
@@ -273,7 +273,12 @@ def _resolve_map(column_map: ColumnMap, columns: list[str], name: str, raw_colum
                 exc.message, file=name, column=actual, expected=exc.expected, found=exc.found
             ) from None
         unit = var.unit if unit in (None, "") else unit
-        check_quantity(unit, var.quantity, column=actual)
+        try:
+            check_quantity(unit, var.quantity, column=actual)
+        except UnitError as exc:
+            raise UnitError(
+                exc.message, file=name, column=actual, expected=exc.expected, found=exc.found
+            ) from None
         if var.name in seen:
             raise DataError(
                 f"two columns map to {var.name}",
@@ -328,10 +333,12 @@ def _pipeline(
                 )
         date_col, clock_col = time_column
         table = table.copy()
-        table["__time__"] = table[date_col].astype(str).str.strip() + " " + table[
-            clock_col
-        ].astype(str).str.strip()
-        issues.append(f"Date and time were combined from the columns '{date_col}' and '{clock_col}'.")
+        table["__time__"] = (
+            table[date_col].astype(str).str.strip() + " " + table[clock_col].astype(str).str.strip()
+        )
+        issues.append(
+            f"Date and time were combined from the columns '{date_col}' and '{clock_col}'."
+        )
         columns = [c for c in columns if c not in (date_col, clock_col)] + ["__time__"]
         tcol = "__time__"
     else:
@@ -359,7 +366,7 @@ def _pipeline(
         times = pd.DatetimeIndex(raw_times)
     else:
         times = _timeparse.parse_times(raw_times, time_format, name, tcol, lines)
-    utc = _timeparse.to_utc(times, zone, issues)
+    utc = _timeparse.to_utc(times, zone, issues, name, tcol)
     display_tz = zone if zone is not None else (times.tz if times.tz is not None else None)
 
     data: dict[str, np.ndarray] = {}

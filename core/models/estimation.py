@@ -10,8 +10,8 @@ degree-8 Taylor series of the augmented matrix exponential: truncation error bel
 relative while ``|A dt|_1 / 2^s <= 0.5`` (``s`` is chosen from the guesses with a factor-4
 margin, and the fit is repeated with a larger ``s`` if the solution leaves that range). The
 Jacobian of the output errors comes from casadi forward AD through the simulation
-(``mapaccum``), and a bounded Gauss-Newton / Levenberg-Marquardt trust-region method
-(``scipy.optimize.least_squares``, ``trf``, Jacobian scaling) minimises the mean squared error.
+(``mapaccum``), and a projected Levenberg-Marquardt method (Marquardt scaling, active set on
+the bounds) minimises the mean squared error.
 A global option runs several starts (Latin hypercube over the log-bounds; the first start is the
 guess) and keeps the best. The Jacobian at the solution gives the parameter covariance and the
 identifiability diagnostics.
@@ -27,7 +27,6 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 import pandas as pd
-from scipy.optimize import least_squares
 from scipy.stats import qmc
 
 from core.errors import EstimationError
@@ -35,14 +34,7 @@ from core.models._data import Grid, grid_for
 from core.models.rcmodel import RCModel, simulate_arrays
 
 _TAYLOR = 8
-_STATUS = {
-    -1: "improper input",
-    0: "maximum number of evaluations reached",
-    1: "converged (gradient)",
-    2: "converged (cost)",
-    3: "converged (step)",
-    4: "converged (cost and step)",
-}
+_STATUS = {0: "maximum number of iterations reached", 1: "converged"}
 
 
 class EstimationWarning(UserWarning):
@@ -116,20 +108,65 @@ def _scaled_norm_ok(model: RCModel, dt: float, p: np.ndarray, squarings: int) ->
 
 @dataclass
 class _Shooting:
-    """Single-shooting residuals ``r(theta)`` and their exact Jacobian (casadi forward AD).
+    """Single-shooting residuals ``r(theta)`` and their exact Jacobian.
 
     theta = ``[z, x0_free]`` with ``z = log(p_free / p_ref)``; r: masked output errors [K or W],
-    observation-major (time, then output).
+    time-major (all outputs at t_0, then t_1 ...). ``lift(z)`` (casadi SX) gives the discrete
+    matrices and, by casadi AD, their derivatives wrt z; the forward sensitivity recursion
+    ``S_k+1 = Phi S_k + dPhi/dz x_k + dGamma/dz w_k`` then runs in numpy.
     """
 
-    fun: ca.Function
+    lift: ca.Function
+    res: ca.Function
     nz: int
     free_x0: list[int]
     squarings: int
+    x0_fixed: np.ndarray
+    W: np.ndarray  # (N+1, nw) inputs [u, d]
+    Y: np.ndarray  # (N+1, ny)
+    mask: np.ndarray  # (N+1, ny)
+    nu: int
+
+    def residuals(self, theta: np.ndarray) -> np.ndarray:
+        return np.array(self.res(theta).full()).ravel()
 
     def __call__(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        r, J = self.fun(theta)
-        return np.array(r.full()).ravel(), np.array(J.full())
+        nz, fx = self.nz, self.free_x0
+        out = [np.array(v.full()) for v in self.lift(theta[:nz])]
+        Phi, Gam, C, Du, Fd = out[:5]
+        nx, nw, ny = Phi.shape[0], Gam.shape[1], C.shape[0]
+
+        def tens(jm, rows, cols):  # casadi vec is column-major
+            return jm.T.reshape(nz, cols, rows).transpose(0, 2, 1)
+
+        dPhi, dGam = tens(out[5], nx, nx), tens(out[6], nx, nw)
+        dC = tens(out[7], ny, nx)
+        dDF = np.concatenate([tens(out[8], ny, self.nu), tens(out[9], ny, nw - self.nu)], axis=2)
+        x = self.x0_fixed.copy()
+        x[fx] = theta[nz:]
+        W, N1 = self.W, len(self.W)
+        GW = W @ Gam.T  # (N+1, nx)
+        dGW = np.einsum("jab,kb->kaj", dGam, W)  # (N+1, nx, nz)
+        DF = np.hstack([Du, Fd])
+        dYin = np.einsum("jab,kb->kaj", dDF, W)  # (N+1, ny, nz)
+        ntheta = nz + len(fx)
+        S = np.zeros((nx, ntheta))
+        S[fx, nz + np.arange(len(fx))] = 1.0
+        X = np.empty((N1, nx))
+        J = np.empty((N1, ny, ntheta))
+        for k in range(N1):
+            X[k] = x
+            J[k] = C @ S
+            J[k, :, :nz] += np.einsum("jab,b->aj", dC, x) + dYin[k]
+            if k + 1 < N1:
+                Sx = np.einsum("jab,b->aj", dPhi, x)
+                S = Phi @ S
+                S[:, :nz] += Sx + dGW[k]
+                x = Phi @ x + GW[k]
+        Yhat = X @ C.T + W @ DF.T
+        r = ((Yhat - self.Y) * self.mask).ravel()
+        J *= self.mask[:, :, None]
+        return r, J.reshape(N1 * ny, ntheta)
 
 
 def _shooting(model: RCModel, grid: Grid, free_idx, p_ref, fixed_x0: dict[int, float], sq: int):
@@ -148,7 +185,9 @@ def _shooting(model: RCModel, grid: Grid, free_idx, p_ref, fixed_x0: dict[int, f
     for j, i in enumerate(free_idx):
         pfull[i] = p_ref[j] * ca.exp(z[j])
     lifted = ca.substitute([Phi, Gam, *mats], [p_sym], [pfull])
-    lift = ca.Function("lift", [z], lifted)
+    derivs = [ca.jacobian(ca.vec(m), z) for m in (lifted[0], lifted[1], *lifted[2:])]
+    lift = ca.Function("lift", [z], lifted + derivs)
+    # residuals only (for line searches): casadi simulation with mapaccum
     nw = Gam.shape[1]
     xs, ws = ca.SX.sym("x", nx), ca.SX.sym("w", nw)
     ph, gm = ca.SX.sym("phi", nx, nx), ca.SX.sym("gam", nx, nw)
@@ -159,15 +198,77 @@ def _shooting(model: RCModel, grid: Grid, free_idx, p_ref, fixed_x0: dict[int, f
     x0 = ca.MX(ca.DM([fixed_x0.get(i, 0.0) for i in range(nx)]))
     for j, i in enumerate(free_x0):
         x0[i] = theta[nz + j]
-    Phi_m, Gam_m, C, Du, Fd = lift(theta[:nz])
+    lift_mx = ca.Function("lift_values", [z], lifted)
+    Phi_m, Gam_m, C, Du, Fd = lift_mx(theta[:nz])
     W = ca.DM(np.hstack([grid.U, grid.D]).T)
     Xn = acc(x0, W[:, :N], ca.repmat(Phi_m, 1, N), ca.repmat(Gam_m, 1, N))
     X = ca.horzcat(x0, Xn)
     Yhat = ca.mtimes(C, X) + ca.mtimes(Du, W[:nu, :]) + ca.mtimes(Fd, W[nu:, :])
     R = (Yhat - ca.DM(grid.Y.T)) * ca.DM(grid.mask.T)
-    r = ca.vec(R)
-    fun = ca.Function("residuals", [theta], [r, ca.jacobian(r, theta)])
-    return _Shooting(fun, nz, free_x0, sq)
+    res = ca.Function("residuals", [theta], [ca.vec(R)])
+    return _Shooting(
+        lift,
+        res,
+        nz,
+        free_x0,
+        sq,
+        np.array([fixed_x0.get(i, 0.0) for i in range(nx)]),
+        np.hstack([grid.U, grid.D]),
+        grid.Y,
+        grid.mask,
+        nu,
+    )
+
+
+def _levenberg_marquardt(prob: _Shooting, theta0, lb, ub, max_iter: int, tol: float = 1e-12):
+    """Projected Levenberg-Marquardt (Marquardt's diagonal scaling) within box bounds.
+
+    Variables on a bound whose gradient points outwards are held there (active set). Stops when
+    the relative cost decrease and the scaled step are both below ``tol``, or after ``max_iter``
+    Jacobian evaluations. Returns ``(theta, cost, J, n_jac, status)`` with status 1 converged,
+    0 stopped at ``max_iter``; cost = 0.5 |r|^2.
+    """
+    theta = np.clip(np.asarray(theta0, float), lb, ub)
+    r, J = prob(theta)
+    cost = 0.5 * float(r @ r)
+    lam, n_jac, status = 1e-3, 1, 0
+    while n_jac < max_iter:
+        g = J.T @ r
+        H = J.T @ J
+        free = ~(((theta <= lb) & (g > 0)) | ((theta >= ub) & (g < 0)))
+        if not free.any():
+            status = 1  # every variable pinned on a bound
+            break
+        Hf, gf = H[np.ix_(free, free)], g[free]
+        dg = np.maximum(np.diag(Hf), 1e-12 * max(np.max(np.diag(Hf)), 1e-300))
+        improved = False
+        for _ in range(30):
+            try:
+                step = np.linalg.solve(Hf + lam * np.diag(dg), -gf)
+            except np.linalg.LinAlgError:
+                lam *= 10.0
+                continue
+            trial = theta.copy()
+            trial[free] = np.clip(theta[free] + step, lb[free], ub[free])
+            r_new = prob.residuals(trial)
+            c_new = 0.5 * float(r_new @ r_new)
+            if np.isfinite(c_new) and c_new < cost:
+                dx = np.sqrt(np.sum(dg * (trial[free] - theta[free]) ** 2) / max(cost, 1e-300))
+                rel = (cost - c_new) / max(cost, 1e-300)
+                theta, cost = trial, c_new
+                lam = max(lam / 3.0, 1e-12)
+                improved = True
+                break
+            lam *= 4.0
+        if not improved:
+            status = 1  # no descent direction left: a (local) minimum to working precision
+            break
+        r, J = prob(theta)
+        n_jac += 1
+        if (rel < tol and dx < 1e-6) or cost < 1e-30:
+            status = 1
+            break
+    return theta, cost, J, n_jac, status
 
 
 def _x0_guess(model: RCModel, grid: Grid, x0: dict[str, float]) -> np.ndarray:
@@ -257,7 +358,7 @@ def estimate(
     the model's disturbances (interpolated onto that grid if needed); period: ``(start, end)``
     of the training data; outputs: which outputs to fit; controls: the applied controls (else
     from ``measurements`` or ``exogenous``); x0: initial states to hold fixed [K] (the others are
-    estimated); max_iter: evaluations per start; max_rmse: a temperature output fitted worse than
+    estimated); max_iter: Gauss-Newton iterations per start; max_rmse: a temperature output fitted worse than
     this [K] raises (wrong units or mismatched data); n_starts: number of starts (> 1: Latin hypercube over the log-bounds, best kept);
     progress: ``progress(fraction, message)``.
 
@@ -313,42 +414,22 @@ def estimate(
     for k, zs in enumerate(starts):
         theta0 = np.clip(np.concatenate([zs, x0_guess[fx]]), lb, ub)
         for _attempt in range(3):
-            cache: dict = {}
-
-            def evaluate(th, cache=cache, prob=prob):
-                key = th.tobytes()
-                if key not in cache:
-                    cache.clear()
-                    cache[key] = prob(th)
-                return cache[key]
-
-            sol = least_squares(
-                lambda th, ev=evaluate: ev(th)[0],
-                theta0,
-                jac=lambda th, ev=evaluate: ev(th)[1],
-                bounds=(lb, ub),
-                method="trf",
-                x_scale="jac",
-                xtol=1e-12,
-                ftol=1e-12,
-                gtol=1e-12,
-                max_nfev=max_iter,
-            )
-            iters += int(sol.nfev)
-            z = sol.x[: prob.nz]
+            theta, cost, J, n_jac, code = _levenberg_marquardt(prob, theta0, lb, ub, max_iter)
+            iters += n_jac
+            z = theta[: prob.nz]
             if _scaled_norm_ok(model, grid.dt, pfull(z), prob.squarings):
                 break
             prob = _shooting(
                 model, grid, free_idx, p_ref, fixed, _squarings(model, grid.dt, pfull(z))
             )
-            theta0 = sol.x
-        status = _STATUS.get(sol.status, f"status {sol.status}")
+            theta0 = theta
+        status = _STATUS[code]
         statuses.append(status)
-        obj = float(2.0 * sol.cost / nobs)
-        ok = sol.status >= 0 and np.isfinite(obj)
+        obj = float(2.0 * cost / nobs)
+        ok = np.isfinite(obj)
         objectives.append(obj if ok else float("nan"))
         if ok and (best is None or obj < best[0]):
-            best = (obj, sol.x.copy(), status, sol.jac)
+            best = (obj, theta.copy(), status, J)
         report((k + 1) / len(starts), f"start {k + 1} of {len(starts)}: {status}, MSE {obj:.3g}")
     if best is None:
         raise EstimationError(
@@ -383,7 +464,7 @@ def estimate(
     if status == _STATUS[0]:
         notes.insert(
             0,
-            f"the fit stopped after {max_iter} evaluations without converging; the data may not "
+            f"the fit stopped after {max_iter} iterations without converging; the data may not "
             "identify every parameter (see below) or the guesses are far off: raise max_iter, "
             "use n_starts > 1, or fix some parameters",
         )

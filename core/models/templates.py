@@ -238,7 +238,9 @@ def multizone(
             _solar(b, z, _orientation(win[z], f"windows of {z}"), areas[z])
     if ground is not False:
         t_gro = 283.15 if ground is True else float(ground)
-        b.param("TGro", t_gro, "K", "ground temperature under the slab (fixed)", False, 250.0, 320.0)
+        b.param(
+            "TGro", t_gro, "K", "ground temperature under the slab (fixed)", False, 250.0, 320.0
+        )
         for z in zones:
             b.link(
                 f"TMas_{z}", "TGro", f"RGro_{z}", 1.0 / (0.5 * areas[z]), f"zone {z} mass to ground"
@@ -261,7 +263,7 @@ def lbnl71t(
     heater: str = "signal",
     q_max: float | Mapping[str, float] | None = None,
     area: float | Mapping[str, float] | None = None,
-    wall_node: bool | Sequence[str] = False,
+    wall_node: bool | Sequence[str] = ("wes", "eas"),
     ground: bool | float = False,
 ) -> RCModel:
     """The three-zone LBNL71T-like configuration: west ``wes``, core hall ``hal``, east ``eas``.

@@ -28,7 +28,8 @@ def utc_timestamp(value, what: str = "time") -> pd.Timestamp:
 def horizon_nodes(start, dt: float, n_steps: int) -> pd.DatetimeIndex:
     """The ``n_steps + 1`` node times of a horizon [UTC]."""
     t0 = utc_timestamp(start, "start")
-    return pd.DatetimeIndex([t0 + pd.Timedelta(seconds=k * float(dt)) for k in range(n_steps + 1)])
+    nodes = pd.date_range(t0, periods=n_steps + 1, freq=pd.Timedelta(seconds=float(dt)))
+    return nodes.as_unit("ns")
 
 
 def check_index(frame: pd.DataFrame | pd.Series, what: str) -> None:
@@ -53,7 +54,7 @@ def check_index(frame: pd.DataFrame | pd.Series, what: str) -> None:
 def _typical_step(index: pd.DatetimeIndex) -> pd.Timedelta:
     if len(index) < 2:
         return pd.Timedelta(0)
-    return pd.Timedelta(np.median(np.diff(index.asi8)), "ns")
+    return pd.Timedelta(np.median(np.diff(index.as_unit("ns").asi8)), "ns")
 
 
 def _check_cover(index: pd.DatetimeIndex, times: pd.DatetimeIndex, what: str, hold: bool) -> None:
@@ -98,8 +99,8 @@ def interpolate(frame: pd.DataFrame, times: pd.DatetimeIndex, columns, what: str
             expected="a finite number",
             found=str(values[row, col]),
         )
-    src = sub.index.asi8.astype(float)
-    dst = times.asi8.astype(float)
+    src = sub.index.as_unit("ns").asi8.astype(float)
+    dst = times.as_unit("ns").asi8.astype(float)
     return np.column_stack([np.interp(dst, src, values[:, j]) for j in range(len(columns))])
 
 

@@ -8,6 +8,7 @@ header and array sizes, so a hostile worker cannot make the caller allocate with
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import socket
@@ -104,6 +105,19 @@ def _vm_kib(field: str) -> int:
     return 0
 
 
+_PARENT = [os.getppid()]
+
+
+def _remove_orphaned_scratch() -> None:
+    """The caller died and cannot delete our scratch folder (``.../mpc_fmu_*/work``): do it."""
+    import shutil
+    from pathlib import Path
+
+    scratch = Path.cwd().parent
+    if scratch.name.startswith("mpc_fmu_"):
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
 def _die_with_parent() -> None:
     """Exit when the calling process dies, even while the FMU's code is busy: a daemon thread
     watches the parent PID (ctypes releases the GIL during FMU calls, so it keeps running).
@@ -112,12 +126,11 @@ def _die_with_parent() -> None:
     import threading
     import time
 
-    parent = os.getppid()
-
     def watch() -> None:
         while True:
             time.sleep(0.5)
-            if os.getppid() != parent:
+            if os.getppid() != _PARENT[0]:
+                _remove_orphaned_scratch()
                 os._exit(3)
 
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
@@ -141,6 +154,10 @@ class _NoInput:
         return None
 
 
+def _close(a: float, b: float) -> bool:
+    return abs(a - b) <= 1e-9 * max(1.0, abs(a), abs(b))
+
+
 class _Session:
     """One FMU instance inside the worker."""
 
@@ -160,6 +177,7 @@ class _Session:
         self.nz = int(cmd.get("nz", 0))
         self.rtol = float(cmd.get("rtol", 1e-6))
         self.solver = None
+        self.next_event = None
         self.time = 0.0
 
     def _set(self, typed: list) -> None:
@@ -202,11 +220,7 @@ class _Session:
             fmu.setReal(cmd["input_vrs"], list(u0[0]))
         fmu.exitInitializationMode()
         if self.me:
-            more = True
-            while more:
-                more, terminate, *_ = fmu.newDiscreteStates()
-                if terminate:
-                    raise RuntimeError("the FMU requested termination during initialization")
+            self._event_iteration(self.time, "during initialization")
             fmu.enterContinuousTimeMode()
             from fmpy.sundials import CVodeSolver
 
@@ -252,12 +266,7 @@ class _Session:
             if m:
                 fmu.fmi2SetReal(fmu.component, vr_in, m, U[k].ctypes.data_as(dbl))
             if self.me:
-                self.solver.reset(t)
-                self.solver.step(t, t + h)
-                fmu.setTime(t + h)
-                _, terminate = fmu.completedIntegratorStep()
-                if terminate:
-                    raise RuntimeError(f"the FMU requested termination at t = {t + h} s")
+                self._me_step(t, t + h)
             else:
                 fmu.fmi2DoStep(fmu.component, t, h, 1)
             if only_real:
@@ -266,6 +275,37 @@ class _Session:
                 Y[k] = self._get(out)
         self.time = t0 + n * h
         return Y
+
+    def _event_iteration(self, t: float, where: str) -> None:
+        """FMI 2.0 event iteration; remembers the next time event."""
+        more = True
+        while more:
+            more, terminate, _, _, defined, next_time = self.fmu.newDiscreteStates()
+            if terminate:
+                raise RuntimeError(f"the FMU requested termination {where} (t = {t} s)")
+        self.next_event = next_time if defined else None
+
+    def _me_step(self, t: float, t_end: float) -> None:
+        """Integrate a model-exchange FMU from t to t_end, handling state, step and time
+        events. The inputs changed at t, so CVode restarts there."""
+        fmu, solver = self.fmu, self.solver
+        solver.reset(t)
+        while t < t_end and not _close(t, t_end):
+            target = t_end
+            if self.next_event is not None and t < self.next_event < t_end:
+                target = self.next_event
+            state_event, _, t = solver.step(t, target)
+            fmu.setTime(t)
+            step_event, terminate = fmu.completedIntegratorStep()
+            if terminate:
+                raise RuntimeError(f"the FMU requested termination at t = {t} s")
+            time_event = self.next_event is not None and _close(t, self.next_event)
+            if state_event or step_event or time_event:
+                fmu.enterEventMode()
+                self._event_iteration(t, "in an event")
+                fmu.enterContinuousTimeMode()
+                solver.reset(t)
+        fmu.setTime(t_end)
 
     def close(self) -> None:
         try:
@@ -302,6 +342,14 @@ def worker_main(argv: list[str]) -> int:
         try:
             cmd, arrays = recv_message(sock, max_array_bytes=1 << 34)
         except (EOFError, ConnectionError):
+            # the caller closes politely (an "op": "close" first); a bare EOF means it died
+            import time
+
+            for _ in range(100):
+                if os.getppid() != _PARENT[0]:
+                    _remove_orphaned_scratch()
+                    break
+                time.sleep(0.01)
             return 0
         op = cmd.get("op")
         try:
@@ -320,7 +368,8 @@ def worker_main(argv: list[str]) -> int:
             elif op == "close":
                 if session is not None:
                     session.close()
-                send_message(sock, {"ok": True})
+                with contextlib.suppress(OSError):
+                    send_message(sock, {"ok": True})
                 return 0
             else:
                 send_message(sock, {"ok": False, "kind": "protocol", "message": f"unknown op {op}"})

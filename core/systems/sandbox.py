@@ -91,7 +91,10 @@ def _reap(proc: subprocess.Popen, timeout: float = 10.0) -> tuple[int | None, in
 
 
 def _cleanup(proc: subprocess.Popen, sock: socket.socket, log_file) -> None:
-    """Finalizer: close the channel, give the worker a moment to exit, then kill and reap it."""
+    """Finalizer: tell the worker to close, give it a moment to exit, then kill and reap it."""
+    with contextlib.suppress(OSError):
+        sock.setblocking(False)
+        send_message(sock, {"op": "close"})
     with contextlib.suppress(OSError):
         sock.close()
     if proc.returncode is None:

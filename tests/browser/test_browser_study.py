@@ -43,10 +43,9 @@ def _upload(page, label: str, path: Path) -> None:
 
 def _select(page, label: str, option: str) -> None:
     """Pick ``option`` in the selectbox whose (possibly hidden) label is ``label``."""
-    box = page.locator('[data-testid="stSelectbox"]').filter(
-        has=page.get_by_text(label, exact=True)
-    )
-    box.first.locator('[data-baseweb="select"]').click()
+    box = page.get_by_role("combobox", name=label, exact=True).first
+    box.click()
+    box.fill(option)
     page.get_by_role("option", name=option, exact=True).first.click()
     _idle(page)
 

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from core.errors import DataError, UnitError
-from core.exodata import from_frame, read_csv, suggest_mapping
+from core.exodata import from_frame, peek_csv, read_csv, suggest_mapping
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "exodata"
 WU_MAP = {
@@ -295,3 +295,43 @@ def test_error_wrong_kind_of_file(chicago_epw, tmp_path):
 def test_error_no_columns_mapped():
     with pytest.raises(DataError, match="no columns"):
         read_csv(DATA / "messy_utc.csv", {})
+
+
+def test_separate_date_and_time_columns():
+    mapping = {"Outdoor Temp (F)": ("weaTDryBul", "degF"), "Meter kW": ("PTot", "kW")}
+    df, meta = read_csv(DATA / "date_and_time_columns.csv", mapping, tz="America/New_York")
+    # 15 Jan 2024 11:00 PM EST = 16 Jan 04:00 UTC; 12:00 AM is midnight
+    expected = pd.date_range("2024-01-16 04:00", periods=3, freq="1h", tz="UTC").as_unit("ns")
+    pd.testing.assert_index_equal(df.index, expected)
+    assert meta["time_column"] == ("Date", "Time")
+    assert any("combined" in s for s in meta["issues"])
+    columns, sample = peek_csv(DATA / "date_and_time_columns.csv")
+    assert suggest_mapping(columns, sample)["Meter kW"] == ("PTot", "kW")
+    assert suggest_mapping(columns, sample)["Outdoor Temp (F)"] == ("weaTDryBul", "degF")
+
+
+def test_epoch_seconds_and_peek(tmp_path):
+    path = tmp_path / "epoch.csv"
+    path.write_text("time,T\n1704067200,20\n1704070800,21\n")  # 2024-01-01 00:00 and 01:00 UTC
+    df, _ = read_csv(path, {"T": ("TZon_hal", "degC")}, time_format="epoch_s")
+    assert df.index[0] == pd.Timestamp("2024-01-01 00:00", tz="UTC")
+    assert df.index[1] == pd.Timestamp("2024-01-01 01:00", tz="UTC")
+    columns, sample = peek_csv(DATA / "wu_daily_2013-07-01.csv", n=3)
+    assert columns[0] == "TimePDT" and columns[-1] == "DateUTC" and len(sample) == 3
+
+
+def test_stamps_with_their_own_offsets_and_thousands_separators():
+    """ISO stamps across the Paris fall-back carry +02:00 then +01:00: UTC is unambiguous."""
+    text = (
+        b"time,P\n"
+        b'2024-10-27T01:30:00+02:00,"1,250.5"\n'
+        b"2024-10-27T02:30:00+02:00,900\n"
+        b"2024-10-27T02:30:00+01:00,800\n"
+    )
+    df, meta = read_csv(text, {"P": ("PTot", "W")}, tz="Europe/Paris")
+    expected = pd.DatetimeIndex(
+        ["2024-10-26 23:30", "2024-10-27 00:30", "2024-10-27 01:30"], tz="UTC"
+    ).as_unit("ns")
+    pd.testing.assert_index_equal(df.index, expected)
+    assert df["PTot"].tolist() == [1250.5, 900.0, 800.0]
+    assert meta["issues"] == []

@@ -43,7 +43,9 @@ def _off_by_three(model):
     )
 
 
-@pytest.mark.parametrize("factory", [lambda: two_r_two_c(solar="Sou"), envelope, lbnl71t])
+@pytest.mark.parametrize(
+    "factory", [lambda: two_r_two_c(solar="Sou"), envelope, lambda: lbnl71t(wall_node=False)]
+)
 def test_noise_free_fit_from_3x_guesses_recovers_parameters_within_1pct(synth, factory):
     truth = factory()
     ex, u, meas, outs, x0 = _truth_data(truth, synth)
@@ -146,7 +148,7 @@ def test_failed_fit_raises_estimation_error(synth):
     celsius = meas - 273.15  # a unit slip: the fit cannot follow and must say so
     with pytest.raises(EstimationError, match=r"misses TZon_zon by .* expected kelvin"):
         estimate(_off_by_three(truth), celsius, ex, (ex.index[0], ex.index[-1]), outs, u)
-    with pytest.warns(EstimationWarning, match="stopped after 2 evaluations"):
+    with pytest.warns(EstimationWarning, match="stopped after 2 iterations"):
         estimate(
             _off_by_three(truth),
             meas,

@@ -248,34 +248,42 @@ def _state(pid: int) -> str | None:
 
 
 PARENT_SCRIPT = """
-import os, sys, pandas as pd
+import os, sys, threading, time, pandas as pd
 sys.path.insert(0, sys.argv[2])
 from systems_helpers import constant_controls, synthetic_weather
 from core.systems import FMUSystem, SandboxLimits
 start = pd.Timestamp("2023-01-09 06:00", tz="UTC")
+exo, ctl = synthetic_weather(start, 1, 263.15, step=600), constant_controls(start, 0.5)
 system = FMUSystem(sys.argv[1], limits=SandboxLimits(wall_time_s=60))
 system.reset(start)
-worker = system._ensure_worker()
-print(worker.proc.pid, flush=True)
-os._exit(0)  # the caller dies without closing anything
+print(system._ensure_worker().proc.pid, system._scratch, flush=True)
+run = lambda: system.advance(start + pd.Timedelta(hours=2), exo, ctl)
+threading.Thread(target=run, daemon=True).start()
+time.sleep(1.0)
+os._exit(0)  # the caller dies without closing anything, the hang FMU is inside doStep
 """
 
 
-def test_worker_exits_when_its_caller_dies(emulator_fmu, tmp_path):
+@pytest.mark.parametrize("which", ["emulator", "hang"])
+def test_worker_exits_when_its_caller_dies(emulator_fmu, hostile_fmus, tmp_path, which):
+    """Idle, the worker sees the socket close; busy in a doStep that never returns, its
+    watchdog thread sees the parent PID change."""
     import subprocess
     import sys
     from pathlib import Path
 
+    fmu = emulator_fmu if which == "emulator" else hostile_fmus["hang"]
     script = tmp_path / "parent.py"
     script.write_text(PARENT_SCRIPT)
     here = str(Path(__file__).resolve().parent)
-    proc = subprocess.run([sys.executable, str(script), str(emulator_fmu), here],
+    proc = subprocess.run([sys.executable, str(script), str(fmu), here],
                           capture_output=True, text=True, timeout=60, check=True)  # fmt: skip
-    pid = int(proc.stdout.split()[0])
+    pid, scratch = proc.stdout.split()[:2]
     deadline = time.monotonic() + 5
-    while _state(pid) not in (None, "Z") and time.monotonic() < deadline:
+    while _state(int(pid)) not in (None, "Z") and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert _state(pid) in (None, "Z")  # gone (or a zombie waiting for init to reap it)
+    assert _state(int(pid)) in (None, "Z")  # gone (or a zombie waiting for init to reap it)
+    assert not Path(scratch).exists()  # the orphaned worker removed its scratch folder
 
 
 def test_system_created_in_a_short_lived_thread_keeps_working(emulator_fmu, week):
