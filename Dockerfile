@@ -14,7 +14,7 @@ COPY core ./core
 COPY app ./app
 COPY sample_data ./sample_data
 # Editable, so the code finds sample_data/ beside it.
-RUN pip install --no-cache-dir -e .
+RUN pip install --no-cache-dir -e . && python sample_data/emulator/build.py
 
 ENV MPC_STUDIO_DB=/data/store.duckdb
 VOLUME ["/data"]

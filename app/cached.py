@@ -145,15 +145,6 @@ def _fmu_on_disk(db: str | None, sha: str, name: str) -> Path:
     return path
 
 
-def reopen_last_study() -> None:
-    """Open the study whose Scenario was saved last (a new session or a page reload)."""
-    saved = store().scenarios()
-    if saved.empty:
-        return
-    row = saved.sort_values("scenario_id").iloc[-1]
-    state.set_study(store().load_scenario(int(row["scenario_id"])), str(row["project"]))
-
-
 def clear() -> None:
     """Forget cached data (after a store change outside the app, e.g. in tests)."""
     st.cache_data.clear()

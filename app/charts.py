@@ -146,8 +146,8 @@ def timeseries(
     fig.update_layout(
         title=title or None,
         height=max(height_per_row * max(len(rows), 1), 260),
-        margin={"l": 60, "r": 20, "t": 40 if title else 20, "b": 40},
-        legend={"orientation": "h", "y": -0.15 if len(rows) < 3 else -0.08},
+        margin={"l": 60, "r": 20, "t": 70 if title else 40, "b": 40},
+        legend={"orientation": "h", "y": 1.0, "yanchor": "bottom", "x": 0},
         hovermode="x unified",
     )
     return fig
@@ -177,10 +177,10 @@ def measured_vs_predicted(
     fig.update_layout(
         title=title or None,
         height=280,
-        margin={"l": 60, "r": 20, "t": 40 if title else 20, "b": 40},
+        margin={"l": 60, "r": 20, "t": 70 if title else 40, "b": 40},
         yaxis_title=f"{measured.name} [{unit}]",
         xaxis_title=f"local time ({tz or 'UTC'})",
-        legend={"orientation": "h"},
+        legend={"orientation": "h", "y": 1.0, "yanchor": "bottom", "x": 0},
     )
     return fig
 
@@ -195,7 +195,7 @@ def bars(values: pd.DataFrame, unit: str, title: str = "") -> go.Figure:
         title=title or None,
         yaxis_title=f"[{unit}]",
         height=300,
-        margin={"l": 60, "r": 20, "t": 40 if title else 20, "b": 40},
+        margin={"l": 60, "r": 20, "t": 70 if title else 40, "b": 40},
     )
     return fig
 
@@ -229,10 +229,10 @@ def overlay(
     fig.update_layout(
         title=title or None,
         height=320,
-        margin={"l": 60, "r": 20, "t": 40 if title else 20, "b": 40},
+        margin={"l": 60, "r": 20, "t": 70 if title else 40, "b": 40},
         yaxis_title=f"{variable} [{unit}]",
         xaxis_title="time since the run's start [h]" if elapsed else f"local time ({tz or 'UTC'})",
-        legend={"orientation": "h"},
+        legend={"orientation": "h", "y": 1.0, "yanchor": "bottom", "x": 0},
         hovermode="x unified",
     )
     return fig

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import streamlit as st
 
-from app import cached, state, ui
+from app import state, ui
+from app import study as studies
 
 st.set_page_config(page_title="MPC Studio", page_icon=":material/thermostat:", layout="wide")
 state.init()
@@ -17,7 +18,7 @@ if not state.booted():
     # A new browser session (or a reload) reopens the study saved last.
     state.mark_booted()
     with ui.guard("reopening the last saved study"):
-        cached.reopen_last_study()
+        studies.reopen_last()
 
 PAGES = [
     st.Page("views/start.py", title="Start", icon=":material/home:", default=True),

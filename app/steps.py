@@ -118,12 +118,12 @@ def train(scenario: Scenario, store: Store, project: str, *, progress: Progress)
     v0, v1 = scenario.validation.period.bounds(tz)
     controls = _controls(scenario)
     x = scenario.estimation.excitation
-    u_train = excitation(grid[(grid >= e0) & (grid < e1)], controls, kind=x.kind, seed=x.seed,
-                         **x.options)  # fmt: skip
-    u_val = excitation(grid[(grid >= v0) & (grid < v1)], controls, kind=x.kind,
-                       seed=scenario.validation.seed, **x.options)  # fmt: skip
-    u = pd.concat([u_train, u_val]).sort_index()
-    u = u[~u.index.duplicated(keep="first")]
+    span = grid[(grid >= min(e0, v0)) & (grid < max(e1, v1))]
+    u = excitation(span, controls, kind=x.kind, seed=x.seed, **x.options)  # also fills any gap
+    in_val = (span >= v0) & (span < v1)
+    u_val = excitation(span[in_val], controls, kind=x.kind, seed=scenario.validation.seed,
+                       **x.options)  # fmt: skip
+    u.loc[span[in_val]] = u_val.to_numpy()
     progress(0.05, "emulating the training and validation experiments")
     with tempfile.TemporaryDirectory(prefix="mpc_studio_train_") as scratch:
         system = _runner._system(scenario, prep.inputs, Path(scratch), prep.site)

@@ -73,8 +73,24 @@ def reopen(project: str) -> None:
     saved = cached.store().scenarios(project=project)
     if saved.empty:
         raise ScenarioError(f"No study called '{project}' is saved in the store.")
-    state.set_study(cached.store().load_scenario(int(saved["scenario_id"].max())), project)
+    _open(cached.store().load_scenario(int(saved["scenario_id"].max())), project)
     state.flash(f"Study '{project}' reopened.")
+
+
+def reopen_last() -> None:
+    """Open the study saved last (a new session or a page reload); nothing on a fresh store.
+
+    Opening a study saves it, so the last saved Scenario is the one the user had open. The
+    sample the store preloads (the first row of its project) is not one the user opened.
+    """
+    saved = cached.store().scenarios()
+    if saved.empty:
+        return
+    row = saved.sort_values("scenario_id").iloc[-1]
+    sample = saved[saved["project"] == SAMPLE_PROJECT]
+    if not sample.empty and int(row["scenario_id"]) == int(sample["scenario_id"].min()):
+        return
+    state.set_study(cached.store().load_scenario(int(row["scenario_id"])), str(row["project"]))
 
 
 def save() -> int:

@@ -10,9 +10,11 @@ Run: ``python bench/bench_mpc.py [--repeats 20]``.
 from __future__ import annotations
 
 import argparse
+import itertools
 import statistics
 import time
 
+import casadi as ca
 import numpy as np
 import pandas as pd
 
@@ -50,7 +52,7 @@ def band(model, lo=294.15, hi=297.15) -> list[Constraint]:
 def thirty_zones():
     zones = [f"z{i:02d}" for i in range(30)]
     ext = {z: ("Sou" if i % 2 else "Nor") for i, z in enumerate(zones)}
-    adj = list(zip(zones[:-1], zones[1:], strict=True))
+    adj = list(itertools.pairwise(zones))
     return multizone(zones, exterior=ext, adjacency=adj, name="30 zones")
 
 
@@ -78,8 +80,10 @@ def time_resolve_fixed(problem: Problem, ex: pd.DataFrame, x0: dict, repeats: in
 
 
 def do_mpc_single_zone(model, ex: pd.DataFrame, x0: dict, repeats: int):
-    """The same single-zone cost problem in do-mpc: median make_step time [s] and objective."""
+    """The same single-zone cost problem in do-mpc: make_step times [s] and objective [$]."""
     import do_mpc
+
+    ca.GlobalOptions.setNumpyMode(-1)  # do-mpc mixes numpy and casadi; keep its behaviour
 
     Ad, Bd, Ed = model.discretize(DT)
     _, _, _, C, D, F = model.linear()
@@ -90,15 +94,17 @@ def do_mpc_single_zone(model, ex: pd.DataFrame, x0: dict, repeats: int):
     u = m.set_variable("_u", "u", (nu, 1))
     d = m.set_variable("_tvp", "d", (nd, 1))
     price = m.set_variable("_tvp", "price")  # [$/kWh]
-    m.set_rhs("x", Ad @ x + Bd @ u + Ed @ d)
-    power = (C[ip] @ x + D[ip] @ u + F[ip] @ d) / 1000.0  # [kW]
+    m.set_rhs("x", ca.DM(Ad) @ x + ca.DM(Bd) @ u + ca.DM(Ed) @ d)
+    row = slice(ip, ip + 1)
+    power = (ca.DM(C[row]) @ x + ca.DM(D[row]) @ u + ca.DM(F[row]) @ d) / 1000.0  # [kW]
+    m.set_expression("cost", price * power * DT / 3600.0)
     m.setup()
     mpc = do_mpc.controller.MPC(m)
     mpc.settings.n_horizon = N
     mpc.settings.t_step = DT
     mpc.settings.store_full_solution = False
     mpc.settings.nlpsol_opts = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": 0}
-    mpc.set_objective(lterm=price * power * DT / 3600.0, mterm=m.x["x"][0] * 0)
+    mpc.set_objective(lterm=m.aux["cost"], mterm=ca.DM(0.0))
     mpc.set_rterm(u=0)
     iz = model.states.index(f"TZon_{model.zones[0]}")
     lo = np.full((nx, 1), -np.inf)
@@ -106,13 +112,15 @@ def do_mpc_single_zone(model, ex: pd.DataFrame, x0: dict, repeats: int):
     lo[iz], hi[iz] = 294.15, 297.15
     mpc.bounds["lower", "_x", "x"] = lo
     mpc.bounds["upper", "_x", "x"] = hi
+    mpc.terminal_bounds["lower", "x"] = lo  # our problem bounds the last node too
+    mpc.terminal_bounds["upper", "x"] = hi
     mpc.bounds["lower", "_u", "u"] = np.zeros((nu, 1))
     mpc.bounds["upper", "_u", "u"] = np.ones((nu, 1))
     template = mpc.get_tvp_template()
     cols = list(model.disturbances)
 
     def tvp(t_now):
-        t = START + pd.Timedelta(seconds=float(t_now))
+        t = START + pd.Timedelta(seconds=float(np.asarray(t_now).ravel()[0]))
         idx = pd.date_range(t, periods=N + 1, freq="15min")
         dv = ex[cols].reindex(idx).to_numpy()
         pv = ex["price"].reindex(idx).to_numpy() * 3.6e6
@@ -128,7 +136,7 @@ def do_mpc_single_zone(model, ex: pd.DataFrame, x0: dict, repeats: int):
     mpc.set_initial_guess()
     times = []
     for k in range(repeats + 1):
-        mpc.t0 = k * DT  # same start times as ours (same initial state each time)
+        mpc._t0 = np.array([k * DT])  # same start times as ours (same initial state each time)
         t0 = time.perf_counter()
         mpc.make_step(xv)
         if k:
@@ -148,9 +156,12 @@ def do_mpc_single_zone(model, ex: pd.DataFrame, x0: dict, repeats: int):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20)
+    ap.add_argument("--skip-30", action="store_true", help="leave out the 30-zone case")
     args = ap.parse_args()
     cases = [("1 zone (2R2C)", two_r_two_c(zone="zon", heater="signal")),
-             ("3 zones (lbnl71t)", lbnl71t()), ("30 zones", thirty_zones())]  # fmt: skip
+             ("3 zones (lbnl71t)", lbnl71t())]  # fmt: skip
+    if not args.skip_30:
+        cases.append(("30 zones", thirty_zones()))
     results = {}
     for label, model in cases:
         ex = exogenous(model)
@@ -161,20 +172,27 @@ def main() -> None:
         times = time_resolves(problem, ex, x0, args.repeats)
         med = statistics.median(times)
         results[label] = (model, ex, x0, problem, med)
-        print(f"{label:20s} states {len(model.states):3d}  build {build * 1e3:8.1f} ms  "
-              f"median re-solve {med * 1e3:8.2f} ms  (HiGHS, {args.repeats} re-solves)")
+        print(
+            f"{label:20s} states {len(model.states):3d}  build {build * 1e3:8.1f} ms  "
+            f"median re-solve {med * 1e3:8.2f} ms  (HiGHS, {args.repeats} re-solves)"
+        )
     model, ex, x0, problem, med = results["1 zone (2R2C)"]
     ours = problem.solve(x0, ex, start=START)
     same = [time_resolve_fixed(problem, ex, x0, args.repeats)]
     dm_times, dm_obj = do_mpc_single_zone(model, ex, x0, args.repeats)
     dm_med = statistics.median(dm_times)
-    print(f"do-mpc 1 zone        median make_step {dm_med * 1e3:8.2f} ms (IPOPT)  "
-          f"objective {dm_obj:.6f} $ vs ours {ours.objective:.6f} $")
+    print(
+        f"do-mpc 1 zone        median make_step {dm_med * 1e3:8.2f} ms (IPOPT)  "
+        f"objective {dm_obj:.6f} $ vs ours {ours.objective:.6f} $"
+    )
     med_same = statistics.median(same[0])
-    print(f"ratio do-mpc / MPC Studio (1 zone, same starts and x0): {dm_med / med_same:6.1f}x  "
-          "(aim >= 4x)")
-    print(f"3 zones: {results['3 zones (lbnl71t)'][4] * 1e3:.1f} ms (aim < 20 ms); "
-          f"30 zones: {results['30 zones'][4]:.3f} s (aim < 0.3 s)")
+    print(
+        f"ratio do-mpc / MPC Studio (1 zone, same starts and x0): {dm_med / med_same:6.1f}x  "
+        "(aim >= 4x)"
+    )
+    print(f"3 zones: {results['3 zones (lbnl71t)'][4] * 1e3:.1f} ms (aim < 20 ms)")
+    if "30 zones" in results:
+        print(f"30 zones: {results['30 zones'][4]:.3f} s (aim < 0.3 s)")
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ cluster (a fixed cost a longer study amortises). The ideal speed-up is the worke
 from __future__ import annotations
 
 import argparse
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -48,23 +49,31 @@ def main() -> None:
     grid = variants(VARY)
     with tempfile.TemporaryDirectory() as tmp:
         with Store(Path(tmp) / "seq.duckdb", preload_sample=False) as store:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             for change in grid:
                 scenario = base.with_changes(change)
                 store.save_run(execute(scenario, resolve_inputs(scenario, store)))
             t_seq = time.perf_counter() - t0
+            cores_seq = (time.process_time() - c0) / t_seq
             seq_ok = int((store.runs()["status"] == "succeeded").sum())
         with Store(Path(tmp) / "par.duckdb", preload_sample=False) as store:
             t0 = time.perf_counter()
             result = run_sweep(base, VARY, store, workers=args.workers)
             t_par = time.perf_counter() - t0
             par_ok = len(result.run_ids) - len(result.failed)
+            runs = store.runs(sweep_id=result.sweep_id)
+            per_variant = (runs["finished_at"] - runs["started_at"]).dt.total_seconds().mean()
     n = len(grid)
     print(f"{n} variants of a small study (1 training day, 6 h closed loop)")
     print(
-        f"  one after the other : {t_seq:7.1f} s  ({seq_ok}/{n} succeeded, {t_seq / n:.2f} s each)"
+        f"  one after the other : {t_seq:7.1f} s  ({seq_ok}/{n} succeeded, {t_seq / n:.2f} s each, "
+        f"{cores_seq:.2f} cores busy)"
     )
-    print(f"  sweep, {args.workers} workers    : {t_par:7.1f} s  ({par_ok}/{n} succeeded)")
+    print(
+        f"  sweep, {args.workers} workers    : {t_par:7.1f} s  ({par_ok}/{n} succeeded, "
+        f"{per_variant:.2f} s each on a worker)"
+    )
+    print(f"  load average now    : {os.getloadavg()[0]:7.2f} (on {os.cpu_count()} cores)")
     print(f"  speed-up            : {t_seq / t_par:7.2f} x  (ideal {args.workers} x)")
 
 

@@ -354,18 +354,20 @@ def estimate(
 ) -> EstimationResult:
     """Fit the free parameters and the initial states of ``model`` to measured outputs.
 
-    measurements: measured outputs (e.g. ``TZon_<z>`` [K]) on a uniform UTC grid; exogenous:
-    the model's disturbances (interpolated onto that grid if needed); period: ``(start, end)``
-    of the training data; outputs: which outputs to fit; controls: the applied controls (else
-    from ``measurements`` or ``exogenous``); x0: initial states to hold fixed [K] (the others are
-    estimated); max_iter: Gauss-Newton iterations per start; max_rmse: a temperature output fitted worse than
-    this [K] raises (wrong units or mismatched data); n_starts: number of starts (> 1: Latin hypercube over the log-bounds, best kept);
-    progress: ``progress(fraction, message)``.
+    measurements: measured outputs (e.g. ``TZon_<z>`` [K]) on a uniform UTC grid, NaN where
+    missing; exogenous: the model's disturbances (interpolated linearly onto that grid if
+    needed); period: ``(start, end)`` of the training data; outputs: which outputs to fit;
+    controls: the applied controls (else taken from ``measurements`` or ``exogenous``); x0:
+    initial states to hold fixed [K] (the others are estimated); n_starts: number of starts
+    (> 1: Latin hypercube over the log-bounds, best kept); seed: of the Latin hypercube;
+    max_iter: Gauss-Newton iterations per start; max_rmse: a temperature output fitted worse
+    than this [K] raises (wrong units or mismatched data); progress: ``progress(fraction,
+    message)`` after each start.
 
     Raises :class:`EstimationError` if no start gives a finite fit or the best fit misses a
-    temperature by more than ``max_rmse``. Warns with
-    :class:`EstimationWarning` (and lists the sentences in ``.warnings``) when parameters hit
-    their bounds or the data cannot identify them.
+    temperature by more than ``max_rmse``. Warns with :class:`EstimationWarning` (and lists the
+    sentences in ``.warnings``) when the fit did not converge, parameters hit their bounds or
+    the data cannot identify them.
     """
     t0 = time.perf_counter()
     report = progress or (lambda f, m: None)
@@ -398,7 +400,7 @@ def estimate(
 
     def pfull(z):
         p = model.p.copy()
-        p[free_idx] = p_ref * np.exp(z)
+        p[free_idx] = np.clip(p_ref * np.exp(z), lo, hi)
         return p
 
     sq = max(_squarings(model, grid.dt, pfull(zs)) for zs in starts)
@@ -417,7 +419,8 @@ def estimate(
             theta, cost, J, n_jac, code = _levenberg_marquardt(prob, theta0, lb, ub, max_iter)
             iters += n_jac
             z = theta[: prob.nz]
-            if _scaled_norm_ok(model, grid.dt, pfull(z), prob.squarings):
+            accurate = _scaled_norm_ok(model, grid.dt, pfull(z), prob.squarings)
+            if accurate:
                 break
             prob = _shooting(
                 model, grid, free_idx, p_ref, fixed, _squarings(model, grid.dt, pfull(z))
@@ -429,7 +432,7 @@ def estimate(
         ok = np.isfinite(obj)
         objectives.append(obj if ok else float("nan"))
         if ok and (best is None or obj < best[0]):
-            best = (obj, theta.copy(), status, J)
+            best = (obj, theta.copy(), status, J, accurate)
         report((k + 1) / len(starts), f"start {k + 1} of {len(starts)}: {status}, MSE {obj:.3g}")
     if best is None:
         raise EstimationError(
@@ -437,7 +440,7 @@ def estimate(
             f"({sorted(set(statuses))}); check that the measurements and inputs belong together "
             "and are in base units (K, W), or try more starts"
         )
-    obj, theta, status, J = best
+    obj, theta, status, J, accurate = best
     z = theta[: prob.nz]
     p_hat = pfull(z)
     fitted = model.with_parameters({table.index[i]: p_hat[i] for i in free_idx})
@@ -456,11 +459,18 @@ def estimate(
         level = float(np.nanmean(np.where(grid.mask > 0, grid.Y, np.nan)[:, outputs.index(worst)]))
         raise EstimationError(
             f"the best fit misses {worst} by {bad_fit[worst]:.2f} K RMSE (limit {max_rmse:g} K); "
-            f"the measurements average {level:.2f}, expected kelvin (about 290); check units, "
-            "the column mapping and that the controls and weather belong to these measurements"
+            f"the measurements average {level:.2f}, expected kelvin (about 290): check the unit, "
+            "the column mapping, that the controls and weather belong to these measurements, "
+            "or pick a richer template"
         )
     rvec = np.nan_to_num(resid).ravel()
     var_p, notes = _diagnose(fitted, free_idx, z, lbz, ubz, np.asarray(J), rvec, int(nobs))
+    if not accurate:
+        notes.insert(
+            0,
+            "the fitted model is much faster than the sampling step allows to discretise "
+            "accurately; its fastest time constant is below the data's step: use finer data",
+        )
     if status == _STATUS[0]:
         notes.insert(
             0,

@@ -4,8 +4,9 @@ Conventions
 -----------
 - A :class:`Node` is a thermal capacitance [J/K]; its temperature [K] is a state named from the
   glossary (``TZon_<z>`` zone air, ``TMas_<z>`` interior mass, ``TWal_<z>`` wall layer).
-- A :class:`Link` is a resistance [K/W] between two ends. An end is a node, a parameter holding a
-  fixed temperature [K] (e.g. ground ``TGro``), or a disturbance (e.g. outdoor air ``weaTDryBul``).
+- A :class:`Link` is a resistance [K/W] between two ends. An end is a node or a disturbance
+  (e.g. outdoor air ``weaTDryBul``; a ground temperature comes as a disturbance column too), so
+  the model stays linear in (x, u, d) with no constant term.
 - A :class:`Gain` is a heat input [W] into a node: ``scale * prod(p[factors]) * signal``, where the
   signal is a control (``conHea_<z>`` 0..1 or ``QHea_<z>`` [W]) or a disturbance (``intConGai_<z>``
   [W], ``weaHGloWes`` [W/m2] times an aperture ``aSol_<z>`` [m2]...).
@@ -140,6 +141,12 @@ def check_network(net: Network, parameter_names: tuple[str, ...]) -> None:
             raise ModelError(
                 f"link '{link.resistance}' joins '{link.a}' and '{link.b}'; neither is a node"
             )
+        for end in (link.a, link.b):
+            if end in parameter_names:
+                raise ModelError(
+                    f"link '{link.resistance}' ends at parameter '{end}'; a boundary temperature "
+                    "must be a node or a disturbance (give it as an exogenous column)"
+                )
     for c, (lo, hi) in net.controls:
         if not lo <= hi:
             raise ModelError(f"control '{c}' has bounds ({lo}, {hi}); expected lo <= hi")

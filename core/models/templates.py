@@ -201,18 +201,16 @@ def multizone(
     q_max: float | Mapping[str, float] | None = None,
     name: str = "multizone",
     wall_node: bool | Sequence[str] = False,
-    ground: bool | float = False,
 ) -> RCModel:
     """Several zones, each with air and interior mass, joined by partitions ``RPar_<a>_<b>``.
 
-    exterior: zones with an exterior wall node and a window/infiltration path (a mapping
-    zone -> facade orientation or None, pairs of those, or a list of zones); windows: zone -> facade orientation of its
-    windows (solar aperture ``aSol_<z>``; defaults to ``exterior`` when that is a mapping);
-    adjacency: pairs of zones sharing a partition; area: floor area per zone [m2] (scales the
-    default guesses); q_max: heater capacity per zone [W] (default 100 W/m2); wall_node: give
-    exterior zones (True, or the listed zones) a separate wall node instead of linking their mass to outdoor air; ground:
-    link every zone's mass to a fixed ground temperature ``TGro`` [K] (True: 283.15 K, or the
-    value) through ``RGro_<z>`` (a slab on grade).
+    exterior: zones that touch outdoor air (windows and infiltration ``RInf``, envelope
+    ``RExt``): a mapping zone -> facade orientation or None, pairs of those, or a list of zones;
+    windows: zone -> facade orientation of its windows (solar aperture ``aSol_<z>``; defaults to
+    the orientations in ``exterior``); adjacency: pairs of zones sharing a partition; area:
+    floor area per zone [m2] (scales the default guesses); q_max: heater capacity per zone [W]
+    (default 100 W/m2); wall_node: give exterior zones (True, or the listed zones) a separate
+    wall node instead of linking their mass to outdoor air.
     """
     zones = tuple(zones)
     if not zones or len(set(zones)) != len(zones):
@@ -236,15 +234,6 @@ def multizone(
             _exterior(b, z, areas[z], z in walls)
         if z in win:
             _solar(b, z, _orientation(win[z], f"windows of {z}"), areas[z])
-    if ground is not False:
-        t_gro = 283.15 if ground is True else float(ground)
-        b.param(
-            "TGro", t_gro, "K", "ground temperature under the slab (fixed)", False, 250.0, 320.0
-        )
-        for z in zones:
-            b.link(
-                f"TMas_{z}", "TGro", f"RGro_{z}", 1.0 / (0.5 * areas[z]), f"zone {z} mass to ground"
-            )
     for a, c in adjacency:
         pa = min(areas[a], areas[c])
         b.link(f"TZon_{a}", f"TZon_{c}", f"RPar_{a}_{c}", 1.0 / (1.0 * pa), f"partition {a}-{c}")
@@ -264,7 +253,6 @@ def lbnl71t(
     q_max: float | Mapping[str, float] | None = None,
     area: float | Mapping[str, float] | None = None,
     wall_node: bool | Sequence[str] = ("wes", "eas"),
-    ground: bool | float = False,
 ) -> RCModel:
     """The three-zone LBNL71T-like configuration: west ``wes``, core hall ``hal``, east ``eas``.
 
@@ -284,7 +272,6 @@ def lbnl71t(
         q_max=SAMPLE_QHEAMAX if q_max is None else q_max,
         name="lbnl71t",
         wall_node=wall_node,
-        ground=ground,
     )
 
 

@@ -48,7 +48,7 @@ class ValidationResult:
 
 @dataclass(frozen=True)
 class Verdict:
-    """passed: every output meets its criteria; table: per output pass/fail; sentence: for people."""
+    """passed: every output meets its criteria; table: pass/fail per output; sentence: words."""
 
     passed: bool
     table: pd.DataFrame

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 import pandas as pd
+import scipy.sparse as sp
 
 from core.errors import InfeasibleError, OptimizationError
 from core.optimization import constraints as cons
@@ -77,6 +78,21 @@ class _Compiled:
     term_functions: ca.Function
     penalty_function: ca.Function
     relaxed: bool
+
+
+def _sparse(M: np.ndarray, rtol: float = 1e-12) -> ca.DM:
+    """``M`` as a sparse DM without entries below ``rtol`` times the largest of their row.
+
+    The exact ZOH matrices of a multizone network are dense, with entries that decay fast with
+    the distance between nodes. Dropping those under 1e-12 of their row's largest changes a
+    predicted temperature by less than 1e-12 * 400 K * (nodes) per step, far below the solver
+    tolerance, and keeps the problem sparse.
+    """
+    if M.size == 0:
+        return ca.DM(M)
+    big = np.abs(M).max(axis=1, keepdims=True)
+    keep = np.abs(M) > rtol * np.where(big > 0, big, 1.0)
+    return ca.DM(sp.csc_matrix(np.where(keep, M, 0.0)))
 
 
 def _signals(model) -> cons.Signals:
@@ -203,15 +219,15 @@ class Problem:
             *[(ca.dot(cP, X[:, k]) + ca.dot(dP, U[:, k]) + ca.dot(fP, D[:, k])) / W_PER_KW
               for k in range(N)]
         )  # fmt: skip
-        Cd, Dd, Fd = ca.DM(C), ca.DM(Dm), ca.DM(F)
+        Cd, Dd, Fd = _sparse(C), _sparse(Dm), _sparse(F)
+        Ad_, Bd_, Ed_ = _sparse(Ad), _sparse(Bd), _sparse(Ed)
 
         def node_output(k: int) -> ca.SX:
             return Cd @ X[:, k] + Dd @ U[:, min(k, N - 1)] + Fd @ D[:, k]
 
         h = Horizon(N=N, dt=dt, X=X, U=U, D=D, power=power, node_output=node_output)
         dyn = ca.vertcat(
-            *[X[:, k + 1] - (ca.DM(Ad) @ X[:, k] + ca.DM(Bd) @ U[:, k] + ca.DM(Ed) @ D[:, k])
-              for k in range(N)]
+            *[X[:, k + 1] - (Ad_ @ X[:, k] + Bd_ @ U[:, k] + Ed_ @ D[:, k]) for k in range(N)]
         )  # fmt: skip
         zeros = np.zeros(nx * N)
         h.row(cons.RowGroup("dynamics", "", "dynamics", dyn, list(range(N)),

@@ -12,6 +12,7 @@ variable) with a ``var_id``; ``timeseries`` holds ``(var_id, time, value)`` rows
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable
 
 import duckdb
@@ -177,6 +178,7 @@ def migrate(con: duckdb.DuckDBPyConnection, from_version: int) -> int:
             con.execute("UPDATE meta SET value = ? WHERE key = 'schema_version'", [str(version)])
             con.execute("COMMIT")
         except Exception:
-            con.execute("ROLLBACK")
+            with contextlib.suppress(duckdb.Error):
+                con.execute("ROLLBACK")
             raise
     return version

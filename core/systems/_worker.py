@@ -33,7 +33,8 @@ def send_message(sock: socket.socket, header: dict, arrays: tuple[np.ndarray, ..
     raw = json.dumps(head).encode("utf-8")
     sock.sendall(MAGIC + struct.pack("<I", len(raw)) + raw)
     for m in mats:
-        sock.sendall(memoryview(m).cast("B"))
+        if m.size:
+            sock.sendall(memoryview(m).cast("B"))
 
 
 def _recv_exact(sock: socket.socket, n: int) -> bytes:

@@ -16,6 +16,7 @@ at the end of every step, each output at its sample period (a multiple of the st
 
 from __future__ import annotations
 
+import logging
 import math
 import weakref
 from pathlib import Path
@@ -29,6 +30,7 @@ from core.systems.archive import binary_path, remove_tree, require_binary, safe_
 from core.systems.inspect import FMUInfo, inspect_fmu, load_model_description
 from core.systems.sandbox import SandboxLimits, SandboxWorker, new_scratch
 
+log = logging.getLogger(__name__)
 _SETTABLE_TYPES = ("Real", "Integer", "Boolean", "String")
 
 
@@ -182,6 +184,8 @@ class FMUSystem:
             self._var(name)
         self._outputs = self._resolve_outputs(outputs)
         self.epoch_setting = epoch
+        self.warnings: list[str] = []
+        """Plain sentences about settings that were overridden or ignored."""
         self.tz_offset_hours = self._tz_offset(tz_offset_hours)
         self._scratch = new_scratch()
         self._scratch_finalizer = weakref.finalize(self, remove_tree, self._scratch)
@@ -217,11 +221,22 @@ class FMUSystem:
         return resolved
 
     def _tz_offset(self, tz_offset_hours: float | None) -> float:
+        """Offset of the FMU's clock [h]: its ``timZon`` parameter (as set, else its start
+        value) when it has one, so FMU time and the FMU's own solar clock agree."""
+        fmu_value = None
         if "timZon" in self.parameters:
-            return float(self._param_value("timZon", self.parameters["timZon"])) / 3600.0
-        if "timZon" in self._vars.index and self._vars.loc["timZon", "start"] is not None:
-            return float(self._vars.loc["timZon", "start"]) / 3600.0
-        return float(tz_offset_hours or 0.0)
+            fmu_value = float(self._param_value("timZon", self.parameters["timZon"])) / 3600.0
+        elif "timZon" in self._vars.index and self._vars.loc["timZon", "start"] is not None:
+            fmu_value = float(self._vars.loc["timZon", "start"]) / 3600.0
+        if fmu_value is None:
+            return float(tz_offset_hours or 0.0)
+        if tz_offset_hours is not None and abs(float(tz_offset_hours) - fmu_value) > 1e-9:
+            self.warnings.append(
+                f"{self.label}: tz_offset_hours={tz_offset_hours:g} ignored; the FMU's timZon "
+                f"parameter says {fmu_value:g} h (set parameters={{'timZon': seconds}} to change it)"
+            )
+            log.warning(self.warnings[-1])
+        return fmu_value
 
     def _param_value(self, name: str, value):
         v = self._var(name)

@@ -127,10 +127,8 @@ def sample_fmu_path(rebuild: bool = False) -> Path:
                 fcntl.flock(lock, fcntl.LOCK_EX)
                 try:
                     if rebuild or not fmu.is_file():
+                        # builds of older sources stay: a running session may hold their path
                         build_fmu(EMULATOR_DIR, fmu)
-                        for old in cache.glob(f"{MODEL_IDENTIFIER}-*.fmu"):
-                            if old != fmu:
-                                old.unlink(missing_ok=True)  # builds of older sources
                 finally:
                     fcntl.flock(lock, fcntl.LOCK_UN)
             return fmu

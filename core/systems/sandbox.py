@@ -176,7 +176,7 @@ class SandboxWorker:
 
     def _dead(self, what: str) -> FMUError:
         # ru_maxrss from wait4 is useless here: it keeps the parent's size from before exec.
-        # self.peak is VmPeak sampled every 10 ms while the call ran; a blow-up maps memory
+        # self.peak is VmPeak sampled every 5 ms while the call ran; a blow-up maps memory
         # in chunks and touches it, so the sample sees it before the crash.
         code, _ = _reap(self.proc, timeout=2.0)
         self._finalizer()
@@ -214,7 +214,7 @@ class SandboxWorker:
                     f"{self.label}: the FMU did not return within the wall-time limit of "
                     f"{timeout:g} s while {what}; the worker was stopped"
                 )
-            ready, _, _ = select.select([self.sock], [], [], min(left, 0.01))
+            ready, _, _ = select.select([self.sock], [], [], min(left, 0.005))
             if self.info_base():
                 self.peak = max(self.peak, _vm_peak(self.proc.pid) - self.info_base())
             if ready:

@@ -57,6 +57,16 @@ def _number(page, label: str, value: str) -> None:
     _idle(page)
 
 
+def _wait_text(page, pattern, timeout_ms: int = RUN_TIMEOUT_MS) -> None:
+    """Wait for ``pattern`` on the page; fail at once with the text of an error box instead."""
+    target = page.get_by_text(pattern).first
+    error = page.locator('[data-testid="stAlertContentError"]').first
+    target.or_(error).wait_for(timeout=timeout_ms)
+    if not target.is_visible():
+        raise AssertionError(f"error box instead of {pattern!r}: {error.inner_text()}")
+    _idle(page)
+
+
 def _no_errors(page, where: str) -> None:
     errors = page.locator('[data-testid="stAlertContentError"]')
     texts = [errors.nth(i).inner_text() for i in range(errors.count())]
@@ -65,7 +75,17 @@ def _no_errors(page, where: str) -> None:
 
 
 def _shot(page, name: str) -> None:
-    page.screenshot(path=str(SHOTS / f"{name}.png"), full_page=True)
+    """Screenshot of the whole page (Streamlit scrolls inside its main block, so the viewport
+    is made as tall as that block for the shot)."""
+    height = page.evaluate(
+        "() => { const m = document.querySelector('[data-testid=\"stMain\"]');"
+        " return m ? m.scrollHeight : document.body.scrollHeight; }"
+    )
+    size = page.viewport_size
+    page.set_viewport_size({"width": size["width"], "height": min(max(height, 800), 6000)})
+    page.wait_for_timeout(400)
+    page.screenshot(path=str(SHOTS / f"{name}.png"))
+    page.set_viewport_size(size)
 
 
 def test_new_user_study(page, app_url, chicago_epw):
@@ -127,10 +147,7 @@ def test_new_user_study(page, app_url, chicago_epw):
     _upload(page, "Upload an FMU (FMI 2.0", fmu)
     page.get_by_text("ThreeZoneEmulator").first.wait_for()
     page.get_by_role("button", name="Simulate").click()
-    page.get_by_text(re.compile(r"Simulating 2 day\(s\): finished")).wait_for(
-        timeout=RUN_TIMEOUT_MS
-    )
-    _idle(page)
+    _wait_text(page, re.compile(r"Simulating 2 day\(s\): finished"))
     page.get_by_text("Emulator outputs").first.wait_for()
     _no_errors(page, "Emulator")
     _shot(page, "4_emulator")
@@ -139,11 +156,13 @@ def test_new_user_study(page, app_url, chicago_epw):
     _goto(page, "Model")
     _number(page, "Training: days", "1")
     _number(page, "Validation: days", "1")
-    page.get_by_role("button", name="Train the model").click()
-    page.get_by_text(re.compile("ready for MPC|not good enough for control")).wait_for(
-        timeout=RUN_TIMEOUT_MS
-    )
+    day = page.get_by_role("spinbutton", name="day, Validation: first day (local)")
+    day.click()
+    day.press_sequentially("06")
+    day.press("Tab")
     _idle(page)
+    page.get_by_role("button", name="Train the model").click()
+    _wait_text(page, re.compile("ready for MPC|not good enough for control"))
     page.get_by_text("Fitted parameters").wait_for()
     _no_errors(page, "Model")
     _shot(page, "5_model")
@@ -157,15 +176,12 @@ def test_new_user_study(page, app_url, chicago_epw):
         page.get_by_text(label, exact=False).first.click()
         page.get_by_role("button", name="Apply the settings").click()
         _idle(page)
-        name = page.get_by_label("Run name")
+        name = page.get_by_label("Run name", exact=True)
         name.fill(f"browser {problem} 1 day")
         name.press("Enter")
         _idle(page)
         page.get_by_role("button", name="Run closed loop for the period").click()
-        page.get_by_text(
-            re.compile(rf"Closed loop: browser {problem} 1 day: finished")
-        ).wait_for(timeout=RUN_TIMEOUT_MS)
-        _idle(page)
+        _wait_text(page, re.compile(rf"Closed loop: browser {problem} 1 day: finished"))
         page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
         page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
         _no_errors(page, f"Control ({problem})")
@@ -176,7 +192,8 @@ def test_new_user_study(page, app_url, chicago_epw):
     page.get_by_text("KPIs side by side").wait_for()
     assert page.get_by_text("browser cost 1 day").count() >= 1
     assert page.get_by_text("browser energy 1 day").count() >= 1
-    page.get_by_text("control.problem").first.wait_for()  # the differing setting is listed
+    # the differing setting is listed (grid cells are drawn on a canvas; the DOM keeps the text)
+    assert page.get_by_text("control.problem", exact=True).count() >= 1
     _no_errors(page, "Compare")
     _shot(page, "7_compare")
     assert time.time() - t0 < 180, f"the study took {time.time() - t0:.0f} s"

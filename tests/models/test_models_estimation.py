@@ -65,12 +65,13 @@ def test_noise_free_fit_from_3x_guesses_recovers_parameters_within_1pct(synth, f
 
 
 def test_noisy_fit_rmse_equals_noise_and_covariance_covers_truth(synth):
-    truth = lbnl71t()
+    truth = lbnl71t(wall_node=False)
     sigma = 0.05  # [K]
     ex, u, meas, outs, _ = _truth_data(truth, synth, noise=sigma, seed=3)
     res = estimate(_off_by_three(truth), meas, ex, (ex.index[0], ex.index[-1]), outs, u)
+    assert not res.warnings, res.warnings
     rmse = np.sqrt(np.mean(np.square(res.residuals.to_numpy())))
-    # expected sigma * sqrt((n - k)/n) = 0.991 sigma (n = 1299 residuals, k = 25 unknowns); its
+    # expected sigma * sqrt((n - k)/n) = 0.990 sigma (n = 1299 residuals, k = 25 unknowns); its
     # sampling spread is sigma/sqrt(2n) = 2 %, so +-6 % is a 3-sigma band
     assert rmse == pytest.approx(sigma * np.sqrt((1299 - 25) / 1299), rel=0.06)
     free = list(truth.free_parameters)

@@ -150,3 +150,22 @@ def test_simulate_names_missing_or_bad_columns():
         simulate(m, ex, u, 293.0)
     with pytest.raises(ModelError, match="initial state lacks"):
         simulate(m, ex.fillna(270.0), u, {"TZon_zon": 293.0})
+
+
+def test_partial_wall_nodes_and_disturbance_boundaries():
+    m = multizone(
+        ("a", "b"), exterior={"a": "Sou", "b": None}, adjacency=[("a", "b")], wall_node=("a",)
+    )
+    assert "TWal_a" in m.states and "TWal_b" not in m.states
+    # steady state with outdoor air at 284 K and no other input: every node at 284 K
+    A, _, E, *_ = m.linear()
+    d = np.zeros(E.shape[1])
+    d[m.disturbances.index("weaTDryBul")] = 284.0
+    np.testing.assert_allclose(np.linalg.solve(A, -(E @ d)), 284.0, atol=1e-9)
+    # a ground temperature is a disturbance column, not a parameter (keeps the model linear)
+    rows = [("C", True, 1e6, 1e5, 1e7, "J/K"), ("R", True, 0.01, 1e-3, 1, "K/W")]
+    net = Network(nodes=(Node("TMas_a", "C"),), links=(Link("TMas_a", "TGro", "R"),))
+    assert RCModel(net, parameter_table(rows)).disturbances == ("TGro",)
+    with_param = parameter_table([*rows, ("TGro", False, 283.0, 250.0, 320.0, "K")])
+    with pytest.raises(ModelError, match="ends at parameter 'TGro'"):
+        RCModel(net, with_param)

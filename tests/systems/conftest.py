@@ -61,9 +61,12 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean nsp) 
         for (;;) sleep(1);                           /* never returns */
 #elif MODE == 3
         for (;;) {                                   /* allocates without bound */
-            char *p = malloc(64u << 20);
-            memset(p, 1, 64u << 20);                 /* NULL when the limit hits: crash */
+            char *p = malloc(16u << 20);
+            memset(p, 1, 16u << 20);                 /* NULL when the limit hits: crash */
         }
+#elif MODE == 5
+        for (int fd = 3; fd < 64; fd++) write(fd, "MPCS\xff\xff\xff\x7f{pickle?", 17); /* forge a reply */
+        for (;;) sleep(1);
 #elif MODE == 4
         for (;;) {                                   /* allocates, checks, reports an error */
             char *p = malloc(64u << 20);
@@ -75,7 +78,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean nsp) 
     return emu_fmi2DoStep(c, t, h, nsp);
 }
 """
-HOSTILE_MODES = {"segfault": 1, "hang": 2, "memory": 3, "memory_checked": 4}
+HOSTILE_MODES = {"segfault": 1, "hang": 2, "memory": 3, "memory_checked": 4, "forged_reply": 5}
 
 
 @pytest.fixture(scope="session")

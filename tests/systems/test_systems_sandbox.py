@@ -185,6 +185,18 @@ def test_unbounded_allocation(hostile_fmus, week, mode):
     _assert_no_children()
 
 
+def test_forged_reply_from_native_code(hostile_fmus, week):
+    """Native code can write to the worker's socket; the caller reads JSON and raw floats with
+    size caps (never pickle), so a forged message is a clear error, not code execution."""
+    exo, ctl = week
+    with (
+        FMUSystem(hostile_fmus["forged_reply"], limits=SHORT) as system,
+        pytest.raises(FMUCrashError, match="sent a malformed reply"),
+    ):
+        system.simulate(START, START + pd.Timedelta(hours=2), exo, ctl)
+    _assert_no_children()
+
+
 def test_caller_carries_on_after_a_crash(hostile_fmus, emulator_fmu, week):
     exo, ctl = week
     with FMUSystem(hostile_fmus["segfault"], limits=SHORT) as bad, pytest.raises(FMUCrashError):

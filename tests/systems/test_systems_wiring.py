@@ -110,3 +110,12 @@ def test_output_sample_rates(emulator_fmu, week):
 def test_naive_start_is_rejected(emulator_fmu):
     with FMUSystem(emulator_fmu) as s, pytest.raises(Exception, match="time-zone aware"):
         s.reset(pd.Timestamp("2023-01-09"))
+
+
+def test_time_zone_comes_from_the_fmu_clock(emulator_fmu):
+    with FMUSystem(emulator_fmu, tz_offset_hours=-8) as s:
+        assert s.tz_offset_hours == -6.0  # the FMU's own solar clock uses timZon
+        assert "tz_offset_hours=-8 ignored" in s.warnings[0]
+    with FMUSystem(emulator_fmu, parameters={"timZon": -28800.0}) as s:
+        s.reset(START)
+        assert s.tz_offset_hours == -8.0 and s.epoch == pd.Timestamp("2023-01-01 08:00", tz="UTC")

@@ -1,0 +1,107 @@
+"""AppTest: Building data (loads, measured data mapping, prices, comfort) with previews."""
+
+from __future__ import annotations
+
+from app import state
+
+
+def _building(at):
+    at.switch_page("views/building.py").run()
+    assert not at.exception
+    return at
+
+
+def test_office_loads_preview_follows_the_schedule(study, h):
+    at = _building(study)
+    assert not h.errors(at)
+    fig = h.figures(at)[0]
+    conv = h.trace(fig, "intConGai_wes")
+    # Sample: wes 25 m2, 20 W/m2 peak, convective share 0.4; the busiest office hour is 0.9 of
+    # the peak (ASHRAE 90.1-style weekday profile) -> 25 * 20 * 0.4 * 0.9 = 180 W = 0.18 kW.
+    assert abs(max(conv) - 0.18) < 1e-12
+    # Nights and weekends hold 0.1 of the peak: 25 * 20 * 0.4 * 0.1 W = 0.02 kW.
+    assert abs(min(conv) - 0.02) < 1e-12
+
+
+def test_tariff_is_applied_and_previewed(study, h):
+    at = _building(study)
+    form = at.get("form")
+    assert form  # the tariff lives in a form: nothing recomputes until "Apply"
+    base = next(n for n in at.number_input if n.label == "Base price")
+    base.set_value(0.2)
+    next(b for b in at.button if b.label == "Apply the tariff").click().run()
+    assert not h.errors(at)
+    prices = at.session_state[state.SCENARIO].control.prices
+    assert prices.base == 0.2 and prices.windows == [(18.0, 21.0, 5.0)]
+    fig = next(f for f in h.figures(at) if f["layout"]["title"]["text"].startswith("Energy price"))
+    price = h.trace(fig, "price")
+    # Shown in $/kWh: the base and five times the base in the 18-21 h window.
+    assert sorted({round(p, 12) for p in price}) == [0.2, 1.0]
+
+
+def test_comfort_band_applies_to_every_zone(study, h):
+    at = _building(study)
+    lo = next(n for n in at.number_input if n.label == "Occupied, lowest")
+    lo.set_value(21.0)
+    next(b for b in at.button if b.label == "Apply the comfort band").click().run()
+    assert not h.errors(at)
+    comfort = at.session_state[state.SCENARIO].control.comfort
+    assert comfort.occupied == (21.0, 25.0)
+    fig = next(f for f in h.figures(at) if f["layout"]["title"]["text"].startswith("Comfort"))
+    low = h.trace(fig, "comfort band")
+    assert sorted(set(low)) == [16.0, 21.0]  # unoccupied and occupied lower bounds [degC]
+
+
+def test_measured_csv_with_odd_headers_is_mapped(study, h):
+    at = _building(study)
+    path = h.DATA / "measured_odd_headers.csv"
+    h.upload(at, "building.measured_csv", path)
+    key = f"building.measured.map.{h.sha12(path)}"
+    picks = {
+        1: ("TZon_wes", "degF"),
+        2: ("TZon_hal", "C"),
+        3: ("TZon_eas", "degF"),
+        4: ("PHea_wes", "kW"),
+    }
+    for i, (var, unit) in picks.items():
+        at.selectbox(key=f"{key}.{i}.var").select(var)
+        at.selectbox(key=f"{key}.{i}.unit").select(unit)
+    at.selectbox(key=f"building.measured.timefmt.{h.sha12(path)}").select("%m/%d/%Y %H:%M")
+    at.run()
+    assert not h.errors(at), h.errors(at)
+    rows = next(m for m in at.metric if m.label == "Rows read")
+    assert rows.value == "192"  # 193 data lines, one duplicate time stamp averaged
+    words = h.texts(at)
+    assert "duplicate" in words and "interpolated" in words
+    fig = next(f for f in h.figures(at) if f["layout"]["title"]["text"] == "Measured data")
+    west = h.trace(fig, "TZon_wes")
+    # First row 71.2 degF = (71.2 - 32) * 5/9 degC.
+    assert abs(west[0] - (71.2 - 32) * 5 / 9) < 1e-9
+    at.button(key="building.use_measured").click().run()
+    src = at.session_state[state.SCENARIO].sources["measured"]
+    assert src.column_map["hall air temp (C)"].variable == "TZon_hal"
+
+
+def test_unmapped_and_garbage_csv_get_sentences(study, h):
+    at = _building(study)
+    h.upload(at, "building.measured_csv", h.DATA / "prices_cents.csv")
+    # Nothing suggested for a measured-data page: the page says what to do.
+    assert any("No column is mapped" in w.value for w in at.warning)
+    h.upload(at, "building.measured_csv", h.DATA / "garbage.csv")
+    assert len(h.errors(at)) == 1 and h.errors(at)[0].startswith("garbage.csv")
+    assert not at.exception
+
+
+def test_price_csv_upload_is_read_in_base_units(study, h):
+    at = _building(study)
+    path = h.DATA / "prices_cents.csv"
+    h.upload(at, "building.prices_csv", path)
+    key = f"building.prices.map.{h.sha12(path)}"
+    assert at.selectbox(key=f"{key}.1.var").value == "price"
+    assert at.selectbox(key=f"{key}.1.unit").value == "cents/kWh"
+    assert not h.errors(at), h.errors(at)
+    fig = next(f for f in h.figures(at) if f["layout"]["title"]["text"] == "Uploaded prices")
+    # 12 and 60 cents/kWh in the file, shown in $/kWh.
+    assert sorted({round(v, 12) for v in h.trace(fig, "price")}) == [0.12, 0.6]
+    at.button(key="building.use_prices").click().run()
+    assert at.session_state[state.SCENARIO].sources["prices"].original_name == path.name
