@@ -217,6 +217,7 @@ def overlay(
     """
     base = _base(variable)
     unit = display_unit(base, temp_unit, power_unit)
+    frame = frame.dropna(how="all")  # runs aligned on a shared index: keep their own samples
     fig = go.Figure()
     elapsed = isinstance(frame.index, pd.TimedeltaIndex)
     x = frame.index.total_seconds() / 3600 if elapsed else frame.index

@@ -158,8 +158,10 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=20)
     ap.add_argument("--skip-30", action="store_true", help="leave out the 30-zone case")
     args = ap.parse_args()
-    cases = [("1 zone (2R2C)", two_r_two_c(zone="zon", heater="signal")),
-             ("3 zones (lbnl71t)", lbnl71t())]  # fmt: skip
+    cases = [
+        ("1 zone (2R2C)", two_r_two_c(zone="zon", heater="signal")),
+        ("3 zones (lbnl71t)", lbnl71t()),
+    ]
     if not args.skip_30:
         cases.append(("30 zones", thirty_zones()))
     results = {}

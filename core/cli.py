@@ -96,6 +96,8 @@ def cmd_runs(args) -> int:
     if args.json:
         _print_json(runs.to_dict(orient="records"))
     else:
+        for col in ("started_at", "finished_at"):
+            runs[col] = runs[col].dt.strftime("%Y-%m-%d %H:%M:%S")
         print(_frame_text(runs))
     return 0
 
@@ -300,6 +302,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `mpc-studio runs | head`: the reader left, that is all
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except Exception as err:
         if args.debug:
             raise

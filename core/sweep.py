@@ -110,14 +110,22 @@ def _client(scheduler: str | None, workers: int):
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
-        return Client(scheduler), None
-    cluster = LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        silence_logs=logging.ERROR,
-    )
+        try:
+            return Client(scheduler, timeout=30), None
+        except (OSError, TimeoutError) as err:
+            raise ScenarioError(f"cannot reach the Dask scheduler at {scheduler}: {err}") from None
+    try:
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+    except (OSError, RuntimeError, TimeoutError) as err:
+        raise ScenarioError(
+            f"could not start a local Dask cluster of {workers} workers: {err}"
+        ) from None
     return Client(cluster), cluster
 
 

@@ -84,6 +84,8 @@ with ui.guard("comparing the runs"):
     st.subheader("Settings")
     only_diff = st.toggle("Only the settings that differ", True, key=state.widget_key(PAGE, "d"))
     settings = table[table["section"] == "setting"]
+    differing = settings.loc[settings["differs"], "name"].tolist()
+    st.markdown("Settings that differ: " + (", ".join(f"`{n}`" for n in differing) or "none"))
     if only_diff:
         settings = settings[settings["differs"]]
     view = settings.set_index("name")[[*picked, "differs"]].rename(columns=labels)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pandas as pd
 import streamlit as st
 
-from app import cached, charts, state, steps, ui
+from app import cached, charts, results, state, steps, ui
 from app import study as studies
 
 PAGE = "control"
@@ -73,7 +73,7 @@ with c1:
     )  # fmt: skip
     if st.button("Run open loop for the day", key=state.widget_key(PAGE, "open")):
         with ui.guard("starting the open loop"):
-            trained = studies.last_training_run()
+            trained = results.last_training_run()
             if trained is None:
                 st.warning(
                     "Train a model on the **Model** page first: the open loop plans with it."
@@ -98,7 +98,7 @@ with c2:
             )  # fmt: skip
 
 job = ui.job_status("control")
-run_id = studies.last_control_run()
+run_id = results.last_control_run()
 if run_id is None:
     if job is None:
         st.info("No control run yet for this study.")
@@ -106,7 +106,7 @@ if run_id is None:
 
 st.subheader("Results")
 with ui.guard("showing the control results"):
-    info = studies.run_summary(run_id)
+    info = results.run_summary(run_id)
     st.caption(f"Run {run_id}: **{info['name']}**, finished {info['finished']}.")
     t_unit, p_unit = ui.unit_pickers(PAGE)
     if "mpc" in info["series"]:
@@ -130,11 +130,10 @@ with ui.guard("showing the control results"):
         )  # fmt: skip
         if "baseline" in info["series"]:
             base = cached.series(run_id, "baseline")
+            both = pd.DataFrame({"MPC": frame.get("PTot"), "baseline": base.get("PTot")})
             st.plotly_chart(
-                charts.timeseries(
-                    pd.DataFrame({"PTot MPC": frame.get("PTot"), "PTot baseline": base.get("PTot")}),
-                    tz=tz, power_unit=p_unit, title="Total power: MPC and baseline",
-                ),
+                charts.overlay(both, "PTot", {}, tz=tz, power_unit=p_unit,
+                               title="Total power: MPC and baseline"),
                 width="stretch", key=state.widget_key(PAGE, "ptot"),
             )  # fmt: skip
     if "open_loop" in info["series"]:
@@ -154,10 +153,10 @@ with ui.guard("showing the control results"):
                               step_columns=[*controls, "price"]),
             width="stretch", key=state.widget_key(PAGE, "plan_u"),
         )  # fmt: skip
-    kpis = studies.kpi_table(run_id)
+    kpis = results.kpi_table(run_id)
     if kpis is not None:
         st.markdown("**KPIs (BOPTEST definitions)**")
         st.dataframe(kpis, width="stretch")
-        savings = studies.savings(run_id)
+        savings = results.savings(run_id)
         if savings:
             st.success(savings)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import streamlit as st
 
-from app import cached, charts, state, steps, ui
+from app import cached, charts, results, state, steps, ui
 from app import study as studies
 from core.models import TEMPLATES
 
@@ -84,7 +84,7 @@ if st.button("Train the model", type="primary", key=state.widget_key(PAGE, "run"
         )  # fmt: skip
 
 job = ui.job_status("train")
-run_id = studies.last_training_run()
+run_id = results.last_training_run()
 if run_id is not None:
     st.subheader("Results")
     with ui.guard("showing the training results"):

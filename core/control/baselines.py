@@ -43,18 +43,23 @@ class Thermostat:
 
     def __post_init__(self) -> None:
         if self.mode not in ("pi", "hysteresis"):
-            raise DataError("unknown thermostat mode", expected="'pi' or 'hysteresis'",
-                            found=repr(self.mode))  # fmt: skip
+            raise DataError(
+                "unknown thermostat mode", expected="'pi' or 'hysteresis'", found=repr(self.mode)
+            )
         if not self.zones:
             self.zones = tuple(
-                c.removeprefix("TZonMin_") for c in self.comfort_band.columns
+                c.removeprefix("TZonMin_")
+                for c in self.comfort_band.columns
                 if c.startswith("TZonMin_")
-            )  # fmt: skip
+            )
         missing = [z for z in self.zones if f"TZonMin_{z}" not in self.comfort_band.columns]
         if missing:
-            raise DataError("the comfort band lacks a zone", column=f"TZonMin_{missing[0]}",
-                            expected="TZonMin_<zone>",
-                            found=str(list(self.comfort_band.columns)))  # fmt: skip
+            raise DataError(
+                "the comfort band lacks a zone",
+                column=f"TZonMin_{missing[0]}",
+                expected="TZonMin_<zone>",
+                found=str(list(self.comfort_band.columns)),
+            )
 
     def reset(self) -> None:
         self._integral.clear()
@@ -70,8 +75,12 @@ class Thermostat:
         for z in self.zones:
             name = f"TZon_{z}"
             if name not in measurement.index:
-                raise DataError("the thermostat needs the zone temperature", column=name,
-                                expected=name, found=str(list(measurement.index)))  # fmt: skip
+                raise DataError(
+                    "the thermostat needs the zone temperature",
+                    column=name,
+                    expected=name,
+                    found=str(list(measurement.index)),
+                )
             err = self.setpoint(t, z) - float(measurement[name])
             if self.mode == "hysteresis":
                 on = self._on.get(z, False)
@@ -106,16 +115,29 @@ class FixedSchedule:
 
     def decide(self, t: pd.Timestamp, measurement: pd.Series, dt: float) -> dict[str, float]:
         times = pd.DatetimeIndex([t])
-        return {c: float(hold(self.schedule[c], times, f"schedule of {c}")[0])
-                for c in self.schedule.columns}  # fmt: skip
+        return {
+            c: float(hold(self.schedule[c], times, f"schedule of {c}")[0])
+            for c in self.schedule.columns
+        }
 
     @classmethod
-    def daily(cls, index: pd.DatetimeIndex, controls, on_hour: float, off_hour: float,
-              level: float = 1.0, off_level: float = 0.0, tz: str | None = None) -> FixedSchedule:  # fmt: skip
+    def daily(
+        cls,
+        index: pd.DatetimeIndex,
+        controls,
+        on_hour: float,
+        off_hour: float,
+        level: float = 1.0,
+        off_level: float = 0.0,
+        tz: str | None = None,
+    ) -> FixedSchedule:
         """The same local-time window every day: ``level`` inside, ``off_level`` outside."""
         local = index.tz_convert(tz) if tz else index
         hour = np.asarray(local.hour + local.minute / 60.0, dtype=float)
-        inside = (hour >= on_hour) & (hour < off_hour) if on_hour <= off_hour else (
-            (hour >= on_hour) | (hour < off_hour))  # fmt: skip
+        inside = (
+            (hour >= on_hour) & (hour < off_hour)
+            if on_hour <= off_hour
+            else ((hour >= on_hour) | (hour < off_hour))
+        )
         values = np.where(inside, level, off_level)
         return cls(pd.DataFrame({c: values for c in controls}, index=index))

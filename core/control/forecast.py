@@ -29,8 +29,9 @@ def noise_spec(forecast_noise) -> dict[str, float]:
         spec = {"weaTDryBul": float(forecast_noise)}
     bad = {k: v for k, v in spec.items() if not (np.isfinite(v) and v >= 0)}
     if bad:
-        raise DataError("forecast noise must be >= 0", expected="std >= 0 [base units]",
-                        found=str(bad))  # fmt: skip
+        raise DataError(
+            "forecast noise must be >= 0", expected="std >= 0 [base units]", found=str(bad)
+        )
     return {k: v for k, v in spec.items() if v > 0}
 
 

@@ -82,8 +82,24 @@ class ClosedLoopResult:
         """BOPTEST KPIs of this run (:func:`core.control.kpis`); measurements only."""
         frame = self.measurements.copy()
         frame["timCon"] = self.steps["timCon"].reindex(frame.index)
-        return _kpis(frame, comfort_band, prices, area, emission_factor, step=self.step,
-                     control_times=self.steps["timCon"].to_numpy())  # fmt: skip
+        return _kpis(
+            frame,
+            comfort_band,
+            prices,
+            area,
+            emission_factor,
+            step=self.step,
+            control_times=self.steps["timCon"].to_numpy(),
+        )
+
+
+def window(frame: pd.DataFrame, t0: pd.Timestamp, t1: pd.Timestamp, margin_h: float = 3.0):
+    """Rows of ``frame`` from ``margin_h`` hours before ``t0`` to as much after ``t1`` (a cheap
+    slice, so that per-step interpolation does not touch the whole period)."""
+    margin = pd.Timedelta(hours=margin_h)
+    i0 = max(int(frame.index.searchsorted(t0 - margin, side="left")) - 1, 0)
+    i1 = int(frame.index.searchsorted(t1 + margin, side="right")) + 1
+    return frame.iloc[i0:i1]
 
 
 def _steps(start, end, step: float) -> pd.DatetimeIndex:
@@ -120,7 +136,9 @@ class _Record:
         return pd.DataFrame(self.controls)
 
 
-def _run(system, controller, exogenous, start, end, step, progress, x_init, name) -> ClosedLoopResult:  # fmt: skip
+def _run(
+    system, controller, exogenous, start, end, step, progress, x_init, name
+) -> ClosedLoopResult:
     report = progress or (lambda f, m: None)
     times = _steps(start, end, step)
     init = system.reset(times[0], x_init=x_init)
@@ -133,7 +151,7 @@ def _run(system, controller, exogenous, start, end, step, progress, x_init, name
         u, info = controller(t, meas, float(step), rec)
         info["timCon"] = time.perf_counter() - t0
         until = t + pd.Timedelta(seconds=step)
-        out = system.advance(until, exogenous, pd.DataFrame([u], index=[t]))
+        out = system.advance(until, window(exogenous, t, until), pd.DataFrame([u], index=[t]))
         if out is None or len(out) == 0:
             raise DataError(f"the system returned no measurement for {t} to {until}")
         rec.frames.append(out)
@@ -166,8 +184,9 @@ def _run(system, controller, exogenous, start, end, step, progress, x_init, name
 class _MPC:
     """The MPC controller: estimate the state, forecast, solve, keep the first control."""
 
-    def __init__(self, system, model, problem, exogenous, estimator, noise, seed, adaptive,
-                 prices, x0):  # fmt: skip
+    def __init__(
+        self, system, model, problem, exogenous, estimator, noise, seed, adaptive, prices, x0
+    ):
         self.system, self.model, self.problem = system, model, problem
         self.exogenous = exogenous
         self.estimator = estimator
@@ -204,11 +223,17 @@ class _MPC:
         ]
         missing = [o for o in outputs if o not in meas.index]
         if missing:
-            raise DataError("the system does not report a measured output the estimator needs",
-                            column=missing[0], expected=str(list(outputs)),
-                            found=str(list(meas.index)))  # fmt: skip
+            raise DataError(
+                "the system does not report a measured output the estimator needs",
+                column=missing[0],
+                expected=str(list(outputs)),
+                found=str(list(meas.index)),
+            )
         y = meas[list(outputs)].to_numpy(dtype=float)
-        d_now = forecast(self.exogenous, t, self.problem.dt, 1, self.model.disturbances)
+        ahead = t + pd.Timedelta(seconds=self.problem.dt)
+        d_now = forecast(
+            window(self.exogenous, t, ahead), t, self.problem.dt, 1, self.model.disturbances
+        )
         if self.last_u is None:
             if hasattr(kf, "reset"):
                 kf.reset(self.x_hat if self.x_hat is not None else _guess_state(self.model, meas))
@@ -227,11 +252,19 @@ class _MPC:
         if self.adaptive is not None:
             self._maybe_refit(t, rec)
         if self.last_pred:
-            self.errors += [(t, float(meas[c]) - v) for c, v in self.last_pred.items()
-                            if c in meas.index]  # fmt: skip
+            self.errors += [
+                (t, float(meas[c]) - v) for c, v in self.last_pred.items() if c in meas.index
+            ]
         x = self._estimate(t, meas)
-        fc = forecast(self.exogenous, t, self.problem.dt, self.problem.N,
-                      self.model.disturbances, self.noise, self.rng)  # fmt: skip
+        fc = forecast(
+            window(self.exogenous, t, t + pd.Timedelta(seconds=self.problem.dt * self.problem.N)),
+            t,
+            self.problem.dt,
+            self.problem.N,
+            self.model.disturbances,
+            self.noise,
+            self.rng,
+        )
         prices = self.prices
         if prices is None and "price" in self.exogenous.columns:
             prices = {"price": self.exogenous["price"]}
@@ -248,8 +281,11 @@ class _MPC:
                 self.peaks[ch.name] = max(self.peaks.get(ch.name, 0.0), p0)
         if sol.softened:
             self.warnings.extend(sol.warnings)
-        pred = {f"{c}": float(sol.outputs[c].iloc[1]) for c in sol.outputs.columns
-                if c.startswith("TZon_")}  # fmt: skip
+        pred = {
+            f"{c}": float(sol.outputs[c].iloc[1])
+            for c in sol.outputs.columns
+            if c.startswith("TZon_")
+        }
         self.last_pred = pred
         self.last_pred_state = {c: float(sol.states[c].iloc[1]) for c in self.model.states}
         info = dict(sol.stats)
@@ -272,9 +308,15 @@ class _MPC:
         errs = [e for (te, e) in self.errors if te >= meas.index[0]]
         rmse_before = float(np.sqrt(np.mean(np.square(errs)))) if errs else float("nan")
         try:
-            fit = estimate(self.model, meas[outputs], self.exogenous,
-                           (meas.index[0], meas.index[-1]), outputs, controls=ctrl,
-                           max_iter=ad.max_iter)  # fmt: skip
+            fit = estimate(
+                self.model,
+                meas[outputs],
+                self.exogenous,
+                (meas.index[0], meas.index[-1]),
+                outputs,
+                controls=ctrl,
+                max_iter=ad.max_iter,
+            )
         except MPCStudioError as err:
             self.warnings.append(f"re-estimation at {t} failed, model kept: {err}")
             return
@@ -348,19 +390,25 @@ def run_closed_loop(
     step = float(problem.dt if step is None else step)
     if x0 is None and x_init is not None and all(s in x_init for s in model.states):
         x0 = {s: float(x_init[s]) for s in model.states}
-    ctrl = _MPC(system, model, problem, exogenous, estimator, forecast_noise, seed, adaptive,
-                prices, x0)  # fmt: skip
+    ctrl = _MPC(
+        system, model, problem, exogenous, estimator, forecast_noise, seed, adaptive, prices, x0
+    )
     return _run(system, ctrl, exogenous, start, end, step, progress, x_init, "mpc")
 
 
-def run_baseline(system, controller, exogenous: pd.DataFrame, start, end, step: float,
-                 progress=None, x_init=None) -> ClosedLoopResult:  # fmt: skip
+def run_baseline(
+    system, controller, exogenous: pd.DataFrame, start, end, step: float, progress=None, x_init=None
+) -> ClosedLoopResult:
     """Run a baseline controller (``decide(t, measurement, dt)``) through the same loop."""
     controller.reset()
 
     def decide(t, meas, dt, rec):
-        return controller.decide(t, meas, dt), {"status": "baseline", "iterations": 0,
-                                                "t_solver": 0.0, "t_wall": 0.0}  # fmt: skip
+        return controller.decide(t, meas, dt), {
+            "status": "baseline",
+            "iterations": 0,
+            "t_solver": 0.0,
+            "t_wall": 0.0,
+        }
 
     name = type(controller).__name__.lower()
     return _run(system, decide, exogenous, start, end, step, progress, x_init, name)

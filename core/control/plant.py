@@ -77,13 +77,19 @@ class ModelSystem:
         d = interpolate(exogenous, times, self.model.disturbances, "exogenous data")
         missing = [c for c in self.model.controls if c not in controls.columns]
         if missing:
-            raise DataError("controls lack a column", column=missing[0],
-                            expected=f"columns {list(self.model.controls)}",
-                            found=f"columns {list(controls.columns)}")  # fmt: skip
+            raise DataError(
+                "controls lack a column",
+                column=missing[0],
+                expected=f"columns {list(self.model.controls)}",
+                found=f"columns {list(controls.columns)}",
+            )
         cpos = controls.index.searchsorted(times[:-1], side="right") - 1
         if (cpos < 0).any():
-            raise DataError("controls start after the current time", expected=f"<= {self._t}",
-                            found=str(controls.index[0]))  # fmt: skip
+            raise DataError(
+                "controls start after the current time",
+                expected=f"<= {self._t}",
+                found=str(controls.index[0]),
+            )
         U = controls.loc[:, list(self.model.controls)].to_numpy(dtype=float)[cpos]
         rows = []
         x = self._x

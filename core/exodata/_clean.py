@@ -5,6 +5,11 @@ Policies (each reported in plain sentences by the reader):
 * **Tokens.** Empty cells and ``-``, ``--``, ``N/A``, ``NA``, ``NaN``, ``null``, ``None``, ``#N/A``,
   ``missing`` are missing; ``-9999`` and ``-999`` (logger and Weather Underground codes) are
   missing; ``Calm`` is 0 (wind). ``replace=`` adds or overrides tokens (case-insensitive).
+* **Units in cells.** A number followed by a unit (``55 °F``, ``12mph``, ``45%``, ``29.92 in``
+  in an inHg column) is read as the number when that unit equals the column's mapped unit
+  (same scale and offset, e.g. ``°F`` for ``degF``, ``hPa`` for ``mbar``); a different unit
+  (``13 °C`` in a ``degF`` column) is an error naming the line and column, never converted
+  silently.
 * **Bounds.** Each glossary variable has a physical range. A value outside it by at most
   :data:`CLIP_TOLERANCE` of the range (relative humidity 100.4 %, irradiance -2 W/m2) is clipped
   to the bound; a value further out is an error of the sensor or file and becomes missing.
@@ -14,9 +19,13 @@ Policies (each reported in plain sentences by the reader):
   longer run, or a run at the start or end, stays missing and is reported with start and length.
 * **Resampling** to a regular grid ``step``: instantaneous quantities (temperatures, pressure,
   humidity, angles, lengths) are interpolated in time to the grid instants (wind direction on
-  the unit circle); rates (power, irradiance, flows, speeds, prices, control signals, gains) are
-  averaged over ``[t, t + step)`` and held when the grid is finer than the data; amounts
-  (energy, precipitation) are summed over ``[t, t + step)``.
+  the unit circle). Rates (power, irradiance, flows, speeds, prices, control signals, gains) are
+  *time-weighted* means over ``[t, t + step)`` and amounts (energy, precipitation) are summed
+  over it, with each sample standing for the interval up to the next sample (a meter's value
+  holds until it is logged again): a reading that held for 57 minutes of an hour weighs 57 times
+  one that held for a minute. An interval longer than ``max_gap`` is a gap, not a hold: the
+  sample before it stands for the typical (median) step only. An amount is spread evenly over
+  its interval, so a grid finer than the data keeps the total.
 """
 
 from __future__ import annotations
@@ -24,13 +33,18 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from core.errors import DataError
+from core.errors import DataError, UnitError
+from core.units import convert
 from core.variables import Variable
 
 NA_TOKENS = ("", "-", "--", "---", "n/a", "na", "nan", "null", "none", "#n/a", "missing", "?")
 MISSING_CODES = (-9999.0, -999.0)
 DEFAULT_REPLACE = {"calm": 0.0}
 _THOUSANDS = r"^-?\d{1,3}(,\d{3})+(\.\d+)?$"
+#: a number followed by a unit: ``55 °F``, ``12mph``, ``-3.5 degC``, ``1,234.5 kW``, ``45%``.
+_NUMBER_UNIT = r"^([-+]?(?:\d[\d.,]*|[.,]\d+)(?:[eE][-+]?\d+)?)\s*([^\d\s.,+-].*?)\s*$"
+#: units that exports write in cells for something else than pint reads (Weather Underground).
+_CELL_ALIASES = {"in": "inHg", "mb": "mbar"}
 CLIP_TOLERANCE = 0.05  # [1] of the variable's physical range
 
 _MEAN = {
@@ -67,8 +81,13 @@ def to_numbers(
     name: str,
     column: str,
     lines: np.ndarray,
+    unit: str | None = None,
 ) -> tuple[np.ndarray, int]:
-    """Strings to floats with the token policy; return the values and the count of tokens."""
+    """Strings to floats with the token policy; return the values and the count of tokens.
+
+    ``unit`` is the column's mapped unit: a cell such as ``55 °F`` is read as 55 when its unit
+    agrees with it (see the module policy); None reads bare numbers only.
+    """
     if pd.api.types.is_numeric_dtype(raw):
         values = raw.to_numpy(dtype=float)
         missing = np.isin(values, MISSING_CODES)
@@ -87,14 +106,10 @@ def to_numbers(
         if value is not None:
             values[(lower == token).to_numpy()] = float(value)
     rest = text[~is_token]
-    if decimal == ",":
-        rest = rest.str.replace(".", "", regex=False).str.replace(",", ".", regex=False)
-    else:  # thousands separators: "1,234.5"
-        grouped = rest.str.match(_THOUSANDS)
-        if grouped.any():
-            rest = rest.where(~grouped, rest.str.replace(",", "", regex=False))
-    nums = pd.to_numeric(rest, errors="coerce").to_numpy(dtype=float, copy=True)
+    nums = _parse_numbers(rest, decimal)
     bad = np.flatnonzero(np.isnan(nums) & (rest.str.lower() != "nan").to_numpy())
+    if bad.size and unit is not None:
+        bad = _strip_cell_units(rest, nums, bad, decimal, unit, name, column, lines, ~is_token)
     if bad.size:
         i = int(bad[0])
         raise DataError(
@@ -109,6 +124,53 @@ def to_numbers(
     nums[code] = np.nan
     values[~is_token] = nums
     return values, int(is_token.sum() + code.sum())
+
+
+def _parse_numbers(text: pd.Series, decimal: str) -> np.ndarray:
+    """Numbers of a text column (decimal comma or thousands separators); NaN where not one."""
+    if decimal == ",":
+        text = text.str.replace(".", "", regex=False).str.replace(",", ".", regex=False)
+    else:  # thousands separators: "1,234.5"
+        grouped = text.str.match(_THOUSANDS)
+        if grouped.any():
+            text = text.where(~grouped, text.str.replace(",", "", regex=False))
+    return pd.to_numeric(text, errors="coerce").to_numpy(dtype=float, copy=True)
+
+
+def _same_unit(written: str, mapped: str) -> bool | None:
+    """Whether a unit written in a cell is the mapped unit (same scale and offset); None when
+    the text is not a unit of the mapped quantity at all (``12 apples``)."""
+    for candidate in dict.fromkeys((written, _CELL_ALIASES.get(written.lower(), written))):
+        try:
+            zero, one = (float(convert(v, candidate, mapped)) for v in (0.0, 1.0))
+        except (UnitError, DataError, ValueError, TypeError, AttributeError):
+            continue
+        return bool(abs(zero) <= 1e-9 and abs(one - 1.0) <= 1e-9)
+    return None
+
+
+def _strip_cell_units(rest, nums, bad, decimal, unit, name, column, lines, not_token):
+    """Read ``number unit`` cells whose unit is the mapped one into ``nums`` (in place);
+    return the positions that are still not numbers; raise on a cell with another unit."""
+    parts = rest.iloc[bad].str.extract(_NUMBER_UNIT)
+    agree = {u: _same_unit(u, unit) for u in parts[1].dropna().unique()}
+    verdict = parts[1].map(agree).to_numpy(dtype=object)
+    wrong = np.flatnonzero(verdict == False)  # noqa: E712 (None means "not a unit")
+    if wrong.size:
+        pos = bad[wrong[0]]
+        raise DataError(
+            "a cell carries another unit than the one mapped to its column",
+            file=name,
+            line=int(lines[np.flatnonzero(not_token)[pos]]),
+            column=column,
+            expected=f"a number in {unit} (the mapped unit; change the column map to read "
+            f"{parts[1].iloc[wrong[0]]})",
+            found=repr(rest.iloc[pos]),
+        )
+    ok = verdict == True  # noqa: E712
+    if ok.any():
+        nums[bad[ok]] = _parse_numbers(parts[0][ok], decimal)
+    return bad[np.isnan(nums[bad])]
 
 
 def apply_bounds(values: np.ndarray, var: Variable) -> tuple[np.ndarray, int, int]:
@@ -190,14 +252,45 @@ def resample_column(
         return pd.Series(np.nan, index=grid, name=series.name)
     if method in ("interpolate", "circular"):
         return _interp_to(valid, grid, max(max_gap, step), method == "circular")
-    bins = valid.index.floor(step)
-    grouped = valid.groupby(bins)
-    agg = grouped.sum(min_count=1) if method == "sum" else grouped.mean()
-    out = agg.reindex(grid)
-    spacing = np.median(np.diff(valid.index.as_unit("ns").asi8)) if len(valid) > 1 else 0
-    if method == "mean" and spacing > step.value:  # data coarser than the grid: hold the mean
-        out = out.ffill(limit=round(spacing / step.value) - 1)
-    return out.rename(series.name)
+    values = _time_weighted(valid, grid, step, pd.Timedelta(max_gap), method == "sum")
+    return pd.Series(values, index=grid, name=series.name)
+
+
+def _time_weighted(
+    valid: pd.Series, grid: pd.DatetimeIndex, step: pd.Timedelta, max_gap: pd.Timedelta, total
+) -> np.ndarray:
+    """Time-weighted mean (or sum, ``total=True``) of held samples over ``[g, g + step)``.
+
+    Sample ``i`` holds over ``[t_i, t_i+1)``, or over the median step when that interval is
+    longer than ``max_gap``. The integral of the held signal and the covered time are piecewise
+    linear in time, so both are interpolated at the bin edges exactly.
+    """
+    t0 = valid.index[0]
+    t = (valid.index - t0).total_seconds().to_numpy(dtype=float)
+    x = valid.to_numpy(dtype=float)
+    step_s, gap_s = step.total_seconds(), max_gap.total_seconds()
+    spacing = np.diff(t)
+    typical = float(np.median(spacing)) if spacing.size else step_s
+    ends = np.empty_like(t)
+    ends[:-1] = np.where(spacing <= gap_s, t[1:], t[:-1] + np.minimum(spacing, typical))
+    ends[-1] = t[-1] + typical
+    held = ends - t
+    density = x / held if total else x
+    knots = np.empty(2 * len(t))
+    knots[0::2], knots[1::2] = t, ends
+    integral, covered = (np.concatenate([[0.0], np.cumsum(w)]) for w in (density * held, held))
+    edges = np.append((grid - t0).total_seconds().to_numpy(dtype=float), 0.0)
+    edges[-1] = edges[-2] + step_s
+    sums = []
+    for cum in (integral, covered):
+        at_knots = np.empty(2 * len(t))
+        at_knots[0::2], at_knots[1::2] = cum[:-1], cum[1:]
+        sums.append(np.diff(np.interp(edges, knots, at_knots)))
+    amount, cover = sums
+    ok = cover > 1e-9 * step_s
+    out = np.full(len(grid), np.nan)
+    out[ok] = amount[ok] if total else amount[ok] / cover[ok]
+    return out
 
 
 def _interp_to(valid: pd.Series, grid: pd.DatetimeIndex, reach: pd.Timedelta, circular: bool):

@@ -372,7 +372,9 @@ def _pipeline(
     data: dict[str, np.ndarray] = {}
     col_meta: dict[str, dict] = {}
     for col, var, unit in mapping:
-        values, n_tokens = _clean.to_numbers(table[col], decimal, replace, name, col, lines)
+        values, n_tokens = _clean.to_numbers(
+            table[col], decimal, replace, name, col, lines, unit=None if var.kind == "raw" else unit
+        )
         values, _ = to_base(values, unit, var.quantity, column=col)
         values = np.asarray(values, dtype=float)
         values, clipped, removed = _clean.apply_bounds(values, var)

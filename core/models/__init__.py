@@ -2,6 +2,7 @@
 
 from core.models.estimation import EstimationResult, EstimationWarning, estimate
 from core.models.kalman import KalmanFilter, filter_states
+from core.models.modelica import ModelicaODE, modelica_ode
 from core.models.network import Gain, Link, Network, Node, PowerOutput
 from core.models.rcmodel import RCModel, parameter_table, rk4_substeps, simulate
 from core.models.templates import (
@@ -22,6 +23,7 @@ __all__ = [
     "Gain",
     "KalmanFilter",
     "Link",
+    "ModelicaODE",
     "Network",
     "Node",
     "PowerOutput",
@@ -33,6 +35,7 @@ __all__ = [
     "estimate",
     "filter_states",
     "lbnl71t",
+    "modelica_ode",
     "multizone",
     "one_r_one_c",
     "parameter_table",

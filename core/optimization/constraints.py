@@ -159,8 +159,9 @@ def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | Non
                 raise OptimizationError(
                     f"soft constraint '{label}' needs a weight >= 0, found {constraint.weight!r}"
                 )
-        return RowGroup(label, variable, kind, expr, idx, lb, ub, weight=weight,
-                        on_intervals=on_intervals)  # fmt: skip
+        return RowGroup(
+            label, variable, kind, expr, idx, lb, ub, weight=weight, on_intervals=on_intervals
+        )
     if kind in ("dGTE", "dLTE"):
         idx = list(range(len(values) - 1))
         expr = ca.vertcat(*[values[k + 1] - values[k] for k in idx])
@@ -171,17 +172,36 @@ def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | Non
         val = _value_fn(constraint, label, times, scale=h.dt)  # [unit/s] -> [unit/step]
         n = len(idx)
         lb, ub = (val, _inf(n, 1)) if kind == "dGTE" else (_inf(n, -1), val)
-        return RowGroup(label, variable, kind, expr, [k + 1 for k in idx], lb, ub,
-                        on_intervals=on_intervals)  # fmt: skip
+        return RowGroup(
+            label, variable, kind, expr, [k + 1 for k in idx], lb, ub, on_intervals=on_intervals
+        )
     last = len(values) - 1
     if kind == "final":
         val = _value_fn(constraint, label, lambda ctx: ctx.nodes[[last]])
-        return RowGroup(label, variable, kind, values[last], [last], val, val, per_hour=False,
-                        on_intervals=on_intervals)  # fmt: skip
+        return RowGroup(
+            label,
+            variable,
+            kind,
+            values[last],
+            [last],
+            val,
+            val,
+            per_hour=False,
+            on_intervals=on_intervals,
+        )
     # cyclic
     zero = lambda ctx: np.zeros(1)  # noqa: E731
-    return RowGroup(label, variable, kind, values[last] - values[0], [last], zero, zero,
-                    per_hour=False, on_intervals=on_intervals)  # fmt: skip
+    return RowGroup(
+        label,
+        variable,
+        kind,
+        values[last] - values[0],
+        [last],
+        zero,
+        zero,
+        per_hour=False,
+        on_intervals=on_intervals,
+    )
 
 
 def labels(constraints) -> list[str]:

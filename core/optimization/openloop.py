@@ -41,6 +41,15 @@ def solve(
         raise OptimizationError(
             f"the period {t0} to {t1} is not a whole number (>= 1) of {step} s steps"
         )
-    problem = Problem(model, kind, round(n), float(step), constraints, demand_charges, solver,
-                      on_infeasible, soften_weight)  # fmt: skip
+    problem = Problem(
+        model,
+        kind,
+        round(n),
+        float(step),
+        constraints,
+        demand_charges,
+        solver,
+        on_infeasible,
+        soften_weight,
+    )
     return problem.solve(x0, exogenous, prices=prices, start=t0)

@@ -188,8 +188,17 @@ class Problem:
     # building ----------------------------------------------------------------------------------
     def with_model(self, model) -> Problem:
         """The same problem for another parameterisation of the model (rebuilt)."""
-        return Problem(model, self.kind, self.N, self.dt, self.constraints, self.demand_charges,
-                       self.solver_name, self.on_infeasible, self.soften_weight)  # fmt: skip
+        return Problem(
+            model,
+            self.kind,
+            self.N,
+            self.dt,
+            self.constraints,
+            self.demand_charges,
+            self.solver_name,
+            self.on_infeasible,
+            self.soften_weight,
+        )
 
     def _initial_values(self) -> dict:
         out = {}
@@ -216,9 +225,11 @@ class Problem:
         D = ca.SX.sym("D", nd, N + 1)
         cP, dP, fP = _power_row(model)
         power = ca.vertcat(
-            *[(ca.dot(cP, X[:, k]) + ca.dot(dP, U[:, k]) + ca.dot(fP, D[:, k])) / W_PER_KW
-              for k in range(N)]
-        )  # fmt: skip
+            *[
+                (ca.dot(cP, X[:, k]) + ca.dot(dP, U[:, k]) + ca.dot(fP, D[:, k])) / W_PER_KW
+                for k in range(N)
+            ]
+        )
         Cd, Dd, Fd = _sparse(C), _sparse(Dm), _sparse(F)
         Ad_, Bd_, Ed_ = _sparse(Ad), _sparse(Bd), _sparse(Ed)
 
@@ -228,10 +239,20 @@ class Problem:
         h = Horizon(N=N, dt=dt, X=X, U=U, D=D, power=power, node_output=node_output)
         dyn = ca.vertcat(
             *[X[:, k + 1] - (Ad_ @ X[:, k] + Bd_ @ U[:, k] + Ed_ @ D[:, k]) for k in range(N)]
-        )  # fmt: skip
+        )
         zeros = np.zeros(nx * N)
-        h.row(cons.RowGroup("dynamics", "", "dynamics", dyn, list(range(N)),
-                            lambda ctx: zeros, lambda ctx: zeros, relaxable=False))  # fmt: skip
+        h.row(
+            cons.RowGroup(
+                "dynamics",
+                "",
+                "dynamics",
+                dyn,
+                list(range(N)),
+                lambda ctx: zeros,
+                lambda ctx: zeros,
+                relaxable=False,
+            )
+        )
         for c, label in zip(self.constraints, self.labels, strict=True):
             group = cons.rows_for(h, sig, c, label)
             if group is not None:
@@ -269,8 +290,18 @@ class Problem:
         solver = self._make_solver(problem)
         terms_fn = ca.Function("terms", [w, p_all], [ca.vertcat(*term_exprs)])
         penalty_fn = ca.Function("penalty", [w, p_all], [penalty])
-        return _Compiled(solver, h.rows, h.variables, h.parameters, slacks, w.numel(),
-                         g_all.numel(), terms_fn, penalty_fn, relaxed)  # fmt: skip
+        return _Compiled(
+            solver,
+            h.rows,
+            h.variables,
+            h.parameters,
+            slacks,
+            w.numel(),
+            g_all.numel(),
+            terms_fn,
+            penalty_fn,
+            relaxed,
+        )
 
     @staticmethod
     def _slack(h: Horizon, name: str, n: int) -> ca.SX:
@@ -281,8 +312,13 @@ class Problem:
         if self.solver_name == "highs":
             opts = {"highs": {"output_flag": False}, "error_on_fail": False}
             return ca.qpsol("ocp", "highs", problem, opts)
-        opts = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
-                "error_on_fail": False, "ipopt.tol": 1e-9}  # fmt: skip
+        opts = {
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "print_time": False,
+            "error_on_fail": False,
+            "ipopt.tol": 1e-9,
+        }
         return ca.nlpsol("ocp", "ipopt", problem, opts)
 
     # solving -----------------------------------------------------------------------------------
@@ -330,8 +366,16 @@ class Problem:
             )
         return x
 
-    def solve(self, x0, forecasts: pd.DataFrame, prices=None, start=None, peaks=None,
-              bounds=None, warm: bool = True) -> Solution:  # fmt: skip
+    def solve(
+        self,
+        x0,
+        forecasts: pd.DataFrame,
+        prices=None,
+        start=None,
+        peaks=None,
+        bounds=None,
+        warm: bool = True,
+    ) -> Solution:
         """Solve from initial state ``x0`` over the horizon starting at ``start``.
 
         x0: ``{state: K}``, an array in state order (NaN = free, allowed for cyclic states) or
@@ -360,8 +404,17 @@ class Problem:
             if not soft.stats["success"]:
                 raise InfeasibleError(message)
             log.info("softened an infeasible problem: %s", message)
-            return Solution(soft.controls, soft.states, soft.outputs, soft.objective, soft.terms,
-                            soft.slack, soft.stats, softened=True, warnings=(message,))  # fmt: skip
+            return Solution(
+                soft.controls,
+                soft.states,
+                soft.outputs,
+                soft.objective,
+                soft.terms,
+                soft.slack,
+                soft.stats,
+                softened=True,
+                warnings=(message,),
+            )
         err = InfeasibleError(message)
         err.violations = where
         raise err
@@ -371,8 +424,9 @@ class Problem:
             self._relaxed = self._compile(relaxed=True)
         return self._relaxed
 
-    def _run(self, comp: _Compiled, ctx: SolveContext, obj_scale: float = 1.0,
-             warm: bool = True) -> Solution:  # fmt: skip
+    def _run(
+        self, comp: _Compiled, ctx: SolveContext, obj_scale: float = 1.0, warm: bool = True
+    ) -> Solution:
         model, N = self.model, self.N
         nx = len(model.states)
         scale, lo_u, hi_u = self._scale, self._u_lo, self._u_hi
@@ -393,8 +447,13 @@ class Problem:
         if comp.relaxed:
             pars.append(np.array([obj_scale]))
         p = np.concatenate(pars) if pars else np.zeros(0)
-        args = {"lbx": np.concatenate(lbx), "ubx": np.concatenate(ubx), "lbg": lbg, "ubg": ubg,
-                "p": p}  # fmt: skip
+        args = {
+            "lbx": np.concatenate(lbx),
+            "ubx": np.concatenate(ubx),
+            "lbg": lbg,
+            "ubg": ubg,
+            "p": p,
+        }
         if warm and self._last_w is not None and not comp.relaxed:
             args["x0"] = self._shifted(self._last_w)
         t0 = time.perf_counter()
@@ -408,9 +467,14 @@ class Problem:
             iters = int(st.get("simplex_iteration_count", 0)) + int(
                 st.get("ipm_iteration_count", 0)
             )
-        stats = {"status": status, "success": success, "solver": self.solver_name,
-                 "iterations": int(iters), "t_solver": float(st.get("t_wall_solver", t_wall)),
-                 "t_wall": t_wall}  # fmt: skip
+        stats = {
+            "status": status,
+            "success": success,
+            "solver": self.solver_name,
+            "iterations": int(iters),
+            "t_solver": float(st.get("t_wall_solver", t_wall)),
+            "t_wall": t_wall,
+        }
         w = np.asarray(res["x"]).ravel()
         if success and not comp.relaxed:
             self._last_w = w
@@ -483,12 +547,22 @@ class Problem:
             if bad.empty:
                 continue
             group = next(g for g, _, _ in self._relaxed.slacks if g.label == label)
-            where.append({"constraint": label, "description": group.description,
-                          "first": bad.index[0], "last": bad.index[-1],
-                          "max_violation": float(bad.max()), "steps": int(bad.size)})  # fmt: skip
+            where.append(
+                {
+                    "constraint": label,
+                    "description": group.description,
+                    "first": bad.index[0],
+                    "last": bad.index[-1],
+                    "max_violation": float(bad.max()),
+                    "steps": int(bad.size),
+                }
+            )
         if not where:
-            return (f"the solver reported the problem at {ctx.nodes[0]} infeasible, but relaxing "
-                    "the bounds found no violation; it may be badly scaled", [])  # fmt: skip
+            return (
+                f"the solver reported the problem at {ctx.nodes[0]} infeasible, but relaxing "
+                "the bounds found no violation; it may be badly scaled",
+                [],
+            )
         parts = [
             f"'{v['constraint']}' ({v['description']}) cannot hold from {v['first']} to "
             f"{v['last']} ({v['steps']} steps, short by up to {v['max_violation']:.3g})"

@@ -9,32 +9,23 @@ store (so a Dask worker can run it); :func:`resolve_inputs` reads the scenario's
 from __future__ import annotations
 
 import datetime as dt
-import io
 import logging
 import tempfile
 import time
 from collections.abc import Callable
-from math import gcd
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from core.errors import MPCStudioError, ScenarioError
+from core.scenario import steps
 from core.scenario.schema import BUILTIN_SAMPLE_FMU, Scenario
 from core.store.records import RunRecord, code_version, kpi_frame, metric_frame
 
 log = logging.getLogger(__name__)
 
 Progress = Callable[[float, str], None]
-
-
-def _noop(fraction: float, message: str) -> None:
-    return None
-
-
-def _scaled(progress: Progress, lo: float, hi: float) -> Progress:
-    return lambda f, m: progress(lo + (hi - lo) * min(max(float(f), 0.0), 1.0), m)
 
 
 # -- inputs -------------------------------------------------------------------------------------
@@ -71,218 +62,6 @@ def resolve_inputs(scenario: Scenario, store=None) -> dict[str, bytes]:
     return out
 
 
-# -- the pieces ---------------------------------------------------------------------------------
-
-
-def _study_span(scenario: Scenario, tz: str | None) -> tuple[pd.Timestamp, pd.Timestamp]:
-    periods = [scenario.estimation.period, scenario.validation.period, scenario.control.period]
-    bounds = [p.bounds(tz) for p in periods]
-    start = min(b[0] for b in bounds)
-    end = max(b[1] for b in bounds) + pd.Timedelta(seconds=scenario.control.horizon)
-    return start, end
-
-
-def _weather(scenario: Scenario, inputs: dict[str, bytes]):
-    from core.exodata import read_epw
-
-    name = scenario.weather.source
-    source = scenario.sources[name]
-    if source.kind != "epw":
-        raise ScenarioError(f"weather.source: only EPW weather runs end to end so far ({name})")
-    year = source.year
-    if year is None:
-        year = pd.Timestamp(scenario.estimation.period.start).year
-    buffer = io.BytesIO(inputs[name])
-    buffer.name = source.original_name or Path(source.path or name).name
-    return read_epw(buffer, year=year)
-
-
-def _site(scenario: Scenario, meta: dict) -> dict:
-    site = scenario.site
-    lat = site.latitude if site.latitude is not None else meta.get("latitude")
-    lon = site.longitude if site.longitude is not None else meta.get("longitude")
-    if lat is None or lon is None:
-        raise ScenarioError("site: latitude and longitude are unknown (not in the weather file)")
-    tz = site.tz or meta.get("tz")
-    if tz is None:
-        from core.exodata import iana_zone
-
-        tz = iana_zone(lat, lon)
-    elevation = site.elevation if site.elevation is not None else meta.get("elevation") or 0.0
-    return {"latitude": lat, "longitude": lon, "tz": tz, "elevation": elevation,
-            "tz_offset_hours": meta.get("tz_offset_hours")}  # fmt: skip
-
-
-def _grid(scenario: Scenario, tz: str | None) -> pd.DatetimeIndex:
-    step = gcd(round(scenario.system.step), round(scenario.control.step))
-    start, end = _study_span(scenario, tz)
-    return pd.date_range(start, end, freq=pd.Timedelta(seconds=step), unit="us")
-
-
-def _on_grid(frame: pd.DataFrame, grid: pd.DatetimeIndex, what: str) -> pd.DataFrame:
-    if grid[0] < frame.index[0] or grid[-1] > frame.index[-1]:
-        raise ScenarioError(
-            f"{what} covers {frame.index[0]} to {frame.index[-1]}, but the study needs "
-            f"{grid[0]} to {grid[-1]} (periods plus one horizon)"
-        )
-    numeric = frame.select_dtypes("number").dropna(axis=1, how="all")
-    union = numeric.index.union(grid)
-    out = numeric.reindex(union).interpolate(method="time", limit_area="inside").reindex(grid)
-    gaps = out.columns[out.isna().any()]
-    if len(gaps):
-        # fields the file leaves empty (albedo, precipitation...); a needed one is then reported
-        # as missing by the system or the model, by name
-        log.info("%s: dropping columns with gaps in the study period: %s", what, list(gaps))
-    return out.drop(columns=gaps)
-
-
-def _exogenous(scenario: Scenario, weather: pd.DataFrame, site: dict, grid) -> pd.DataFrame:
-    from core.exodata import derive_weather, office_loads, time_of_use
-    from core.units import convert
-
-    wea = derive_weather(weather, site["latitude"], site["longitude"], site["elevation"])
-    exo = _on_grid(wea, grid, "the weather")
-    loads = scenario.loads
-    if loads.kind == "office":
-        gains = office_loads(grid, loads.zone_areas, loads.peak_w_m2, tuple(loads.split),
-                             tz=site["tz"])  # fmt: skip
-        exo = exo.join(gains)
-    elif loads.kind == "source":
-        raise ScenarioError("loads.kind: CSV loads do not run end to end yet; use 'office'")
-    prices = scenario.control.prices
-    base = float(convert(prices.base, prices.unit, "$/J"))
-    windows = [tuple(w) for w in prices.windows]
-    tariff = time_of_use(grid, base, windows, tz=site["tz"], weekdays_only=prices.weekdays_only)
-    return exo.join(tariff)
-
-
-def _comfort(scenario: Scenario, grid, tz):
-    from core.exodata import comfort_band
-    from core.units import convert
-
-    c = scenario.control.comfort
-    occupied = tuple(float(convert(v, c.unit, "K")) for v in c.occupied)
-    unoccupied = tuple(float(convert(v, c.unit, "K")) for v in c.unoccupied)
-    return comfort_band(grid, scenario.zones(), occupied, unoccupied, tuple(c.schedule), tz)
-
-
-def _constraints(scenario: Scenario, band: pd.DataFrame) -> list:
-    from core.exodata import Constraint, comfort_constraints
-    from core.units import convert
-    from core.variables import base_unit_of
-
-    out = comfort_constraints(band, scenario.control.comfort.soft_weight)
-    for i, spec in enumerate(scenario.control.constraints):
-        value = spec.value
-        if value is not None and spec.unit:
-            target = base_unit_of(spec.variable)
-            if spec.kind in ("dGTE", "dLTE"):
-                target = f"{target}/s"
-            try:
-                value = float(convert(value, spec.unit, target))
-            except MPCStudioError as err:
-                raise ScenarioError(f"control.constraints.{i}.unit: {err}") from None
-        out.append(Constraint(spec.variable, spec.kind, value, spec.weight))
-    return out
-
-
-def _demand_charges(scenario: Scenario, tz) -> list:
-    from core.exodata import DemandCharge
-    from core.units import convert
-
-    return [
-        DemandCharge(float(convert(d.price, d.unit, "$/W")), d.start_hour, d.end_hour, tz, d.name)
-        for d in scenario.control.prices.demand_charges
-    ]
-
-
-def _model(scenario: Scenario, inputs: dict[str, bytes]):
-    from core.models import TEMPLATES
-    from core.units import convert
-
-    spec = scenario.model
-    if spec.template not in TEMPLATES:
-        raise ScenarioError(
-            f"model.template: unknown template {spec.template!r} "
-            f"(expected one of {', '.join(TEMPLATES)})"
-        )
-    try:
-        model = TEMPLATES[spec.template].build(**spec.options)
-    except TypeError as err:
-        raise ScenarioError(f"model.options: {err}") from None
-    table = model.parameters.copy()
-    if spec.parameters_source:
-        from core.exodata import read_parameters
-
-        buffer = io.BytesIO(inputs[spec.parameters_source])
-        buffer.name = spec.parameters_source
-        given = read_parameters(buffer)
-        for name in given.index:
-            if name in table.index:
-                table.loc[name, ["Free", "Value", "Minimum", "Maximum"]] = given.loc[
-                    name, ["Free", "Value", "Minimum", "Maximum"]
-                ]
-    for i, row in enumerate(spec.parameters):
-        if row.name not in table.index:
-            raise ScenarioError(
-                f"model.parameters.{i}.name: {row.name!r} is not a parameter of "
-                f"{spec.template} (it has {', '.join(table.index)})"
-            )
-        unit = table.at[row.name, "Unit"]
-        for field, column in (("value", "Value"), ("minimum", "Minimum"), ("maximum", "Maximum")):
-            value = getattr(row, field)
-            if value is not None:
-                table.at[row.name, column] = (
-                    float(convert(value, row.unit, unit)) if row.unit else float(value)
-                )
-        if row.free is not None:
-            table.at[row.name, "Free"] = bool(row.free)
-    return model.with_table(table)
-
-
-def _system(scenario: Scenario, inputs: dict[str, bytes], scratch: Path, site: dict):
-    from core.systems import FMUSystem
-
-    spec = scenario.system
-    if spec.kind != "fmu":
-        raise ScenarioError("system.kind: only FMU systems run end to end so far")
-    path = scratch / "system.fmu"
-    path.write_bytes(inputs[spec.source])
-    kwargs = {}
-    if site.get("tz_offset_hours") is not None:
-        kwargs["tz_offset_hours"] = site["tz_offset_hours"]
-    step = gcd(round(spec.step), round(scenario.control.step))
-    return FMUSystem(path, inputs_map=spec.inputs_map, outputs=spec.outputs,
-                     parameters=spec.parameters or None, step=step, **kwargs)  # fmt: skip
-
-
-def _initial_state(scenario: Scenario) -> dict[str, float]:
-    """``{TZon_<z>: K}`` at the start of the closed loops (the same for MPC and baseline)."""
-    from core.units import convert
-
-    comfort = scenario.control.comfort
-    value = scenario.control.initial_temperature
-    if value is None:
-        value = 0.5 * (comfort.occupied[0] + comfort.occupied[1])
-    kelvin = float(convert(value, comfort.unit, "K"))
-    return {f"TZon_{z}": kelvin for z in scenario.zones()}
-
-
-def _validation_frame(check) -> pd.DataFrame:
-    """Measured outputs as is and the model's predictions as ``pred:<output>``."""
-    series = getattr(check, "series", None) or {}
-    parts = []
-    if "measured" in series:
-        parts.append(series["measured"])
-    if "predicted" in series:
-        parts.append(series["predicted"].add_prefix("pred:"))
-    return _numeric(pd.concat(parts, axis=1)) if parts else pd.DataFrame()
-
-
-def _numeric(frame: pd.DataFrame) -> pd.DataFrame:
-    return frame.select_dtypes(include=["number", "bool"]).astype(float)
-
-
 # -- the study ----------------------------------------------------------------------------------
 
 
@@ -297,7 +76,7 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     from core.optimization import Problem
     from core.systems import excitation
 
-    report = progress or _noop
+    report = progress or steps.noop
     started = dt.datetime.now(dt.UTC)
     t_start = time.perf_counter()
     timings: dict[str, float] = {}
@@ -308,12 +87,12 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
         return now
 
     report(0.0, "reading the weather")
-    weather, meta = _weather(scenario, inputs)
-    site = _site(scenario, meta)
+    weather, meta = steps.read_weather(scenario, inputs)
+    site = steps.site_of(scenario, meta)
     tz = site["tz"]
-    grid = _grid(scenario, tz)
-    exo = _exogenous(scenario, weather, site, grid)
-    band = _comfort(scenario, grid, tz)
+    grid = steps.study_grid(scenario, tz)
+    exo = steps.exogenous(scenario, weather, site, grid)
+    band = steps.comfort(scenario, grid, tz)
     area = sum(scenario.loads.zone_areas.values())
     if not area > 0:
         raise ScenarioError("loads.zone_areas: the KPIs need the floor area of each zone [m2]")
@@ -326,7 +105,7 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     ctl_step = scenario.control.step
 
     with tempfile.TemporaryDirectory(prefix="mpc_studio_run_") as scratch:
-        system = _system(scenario, inputs, Path(scratch), site)
+        system = steps.build_system(scenario, inputs, Path(scratch), site)
         with system:
             report(0.05, "emulating the training and validation experiments")
             x = scenario.estimation.excitation
@@ -343,10 +122,10 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
             t = lap("experiment", t)
 
             report(0.25, "estimating the model parameters")
-            model = _model(scenario, inputs)
+            model = steps.build_model(scenario, inputs)
             outputs = list(scenario.estimation.outputs)
             fit = estimate(model, measured, exo, (e0, e1), outputs, controls=u_exp,
-                           progress=_scaled(report, 0.25, 0.45),
+                           progress=steps.scaled(report, 0.25, 0.45),
                            **scenario.estimation.options)  # fmt: skip
             t = lap("estimation", t)
             report(0.45, "validating on the held-out period")
@@ -358,20 +137,20 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
 
             report(0.5, "building the MPC problem")
             n_horizon = round(scenario.control.horizon / ctl_step)
-            constraints = _constraints(scenario, band)
+            constraints = steps.constraints(scenario, band)
             problem = Problem(fit.model, scenario.control.problem, n_horizon, ctl_step,
-                              constraints, _demand_charges(scenario, tz),
+                              constraints, steps.demand_charges(scenario, tz),
                               **scenario.control.options)  # fmt: skip
             estimator = None
             if scenario.control.estimator == "kalman":
                 from core.models import KalmanFilter
 
                 estimator = KalmanFilter(fit.model, ctl_step)
-            x_init = _initial_state(scenario)
+            x_init = steps.initial_state(scenario)
             report(0.52, "running the MPC closed loop")
             mpc = run_closed_loop(system, fit.model, problem, exo, c0, c1, ctl_step, estimator,
                                   forecast_noise=scenario.control.forecast_noise,
-                                  progress=_scaled(report, 0.52, 0.85),
+                                  progress=steps.scaled(report, 0.52, 0.85),
                                   x_init=x_init)  # fmt: skip
             t = lap("mpc", t)
             results = {"mpc": mpc}
@@ -379,7 +158,7 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
                 report(0.85, "running the thermostat baseline")
                 thermostat = Thermostat(band, **scenario.control.baseline.options)
                 results["baseline"] = run_baseline(system, thermostat, exo, c0, c1, ctl_step,
-                                                   progress=_scaled(report, 0.85, 0.97),
+                                                   progress=steps.scaled(report, 0.85, 0.97),
                                                    x_init=x_init)  # fmt: skip
                 t = lap("baseline", t)
 
@@ -388,12 +167,12 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     kpis = {name: r.kpis(band, prices, area) for name, r in results.items()}
     kpis = {c: {k: v for k, v in values.items() if v is not None} for c, values in kpis.items()}
     timeseries = {
-        "experiment": _numeric(measured.join(u_exp, how="left", rsuffix="_applied")),
-        "validation": _validation_frame(check),
-        "exogenous": _numeric(exo.join(band).loc[c0:c1]),
+        "experiment": steps.numeric(measured.join(u_exp, how="left", rsuffix="_applied")),
+        "validation": steps.validation_frame(check),
+        "exogenous": steps.numeric(exo.join(band).loc[c0:c1]),
     }
     for name, r in results.items():
-        timeseries[name] = _numeric(r.to_frame())
+        timeseries[name] = steps.numeric(r.to_frame())
     timeseries = {k: v for k, v in timeseries.items() if v.shape[1]}
     stats = {
         "estimation": {
@@ -409,14 +188,14 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
         "total_s": time.perf_counter() - t_start,
     }
     for name, r in results.items():
-        steps = r.steps
+        table = r.steps
         stats[name] = {
-            "steps": len(steps),
-            "statuses": {str(k): int(v) for k, v in steps["status"].value_counts().items()}
-            if "status" in steps
+            "steps": len(table),
+            "statuses": {str(k): int(v) for k, v in table["status"].value_counts().items()}
+            if "status" in table
             else {},
-            "iterations": int(np.nansum(steps["iterations"])) if "iterations" in steps else 0,
-            "t_solver_s": float(np.nansum(steps["t_solver"])) if "t_solver" in steps else 0.0,
+            "iterations": int(np.nansum(table["iterations"])) if "iterations" in table else 0,
+            "t_solver_s": float(np.nansum(table["t_solver"])) if "t_solver" in table else 0.0,
             "warnings": [str(w) for w in r.warnings],
         }
     report(1.0, "done")
@@ -465,7 +244,7 @@ def run(
     as a failed run with its error sentence, then the error is raised again (unless
     ``raise_on_failure`` is False: then the failed run's id is returned).
     """
-    report = progress or _noop
+    report = progress or steps.noop
     started = dt.datetime.now(dt.UTC)
     project = project or scenario.name
     scenario_id = store.save_scenario(scenario, project=project)
@@ -484,3 +263,10 @@ def run(
     record.project, record.scenario_id = project, scenario_id
     record.name = name or scenario.name
     return store.save_run(record)
+
+
+# Early names of the step functions (app code was written against them); use core.scenario.steps.
+_weather, _site, _grid = steps.read_weather, steps.site_of, steps.study_grid
+_exogenous, _comfort, _constraints = steps.exogenous, steps.comfort, steps.constraints
+_demand_charges, _model, _system = steps.demand_charges, steps.build_model, steps.build_system
+_numeric, _scaled = steps.numeric, steps.scaled

@@ -84,7 +84,8 @@ def _rows(store, run_ids: list[int]) -> list[dict]:
         rows.append(row)
 
     infos = {rid: store.run_info(rid) for rid in run_ids}
-    for key, unit in (("name", ""), ("status", ""), ("code_version", ""), ("duration", "s")):
+    facts = (("name", ""), ("status", ""), ("error", ""), ("code_version", ""), ("duration", "s"))
+    for key, unit in facts:
         values = {}
         for rid, info in infos.items():
             if key == "duration":

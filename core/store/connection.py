@@ -49,6 +49,11 @@ def _translate_open_error(path: Path, err: duckdb.Error) -> StoreError:
             f"store is in use by another process{who}: {path}. Close the other MPC Studio "
             "(app, CLI or sweep) or choose another store with --db / MPC_STUDIO_DB."
         )
+    if "different configuration" in text:
+        return StoreError(
+            f"store {path} is already open in this process with other settings "
+            "(read-only and writable at once); use the open Store"
+        )
     if "not a valid DuckDB database" in text:
         return StoreCorruptError(f"{path} is not an MPC Studio store: it is not a DuckDB database")
     if isinstance(err, duckdb.IOException) and "permission" in text.lower():

@@ -87,7 +87,11 @@ class Store:
         if self.created and preload_sample:
             from core.store.sample import preload_sample as _preload
 
-            _preload(self)
+            try:
+                _preload(self)
+            except BaseException:
+                self.close()
+                raise
 
     # -- plumbing ---------------------------------------------------------------------------
 

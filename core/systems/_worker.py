@@ -159,20 +159,33 @@ def _close(a: float, b: float) -> bool:
     return abs(a - b) <= 1e-9 * max(1.0, abs(a), abs(b))
 
 
+#: FMI type names of each version for the three value groups the protocol carries.
+_GROUPS = {
+    2: {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean"},
+    3: {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"},
+}
+
+
 class _Session:
-    """One FMU instance inside the worker."""
+    """One FMU instance inside the worker (FMI 2.0 or 3.0, co-simulation or model exchange)."""
 
     def __init__(self, cmd: dict) -> None:
-        from fmpy.fmi2 import FMU2Model, FMU2Slave
-
         self.me = cmd["interface"] == "me"
-        cls = FMU2Model if self.me else FMU2Slave
-        self.fmu = cls(
+        self.fmi = int(cmd.get("fmi", 2))
+        kwargs = dict(
             guid=cmd["guid"],
             unzipDirectory=cmd["unzipdir"],
             modelIdentifier=cmd["model_identifier"],
             instanceName=cmd.get("instance_name", "instance"),
         )
+        if self.fmi == 3:
+            from fmpy.fmi3 import FMU3Model, FMU3Slave
+
+            self.fmu = (FMU3Model if self.me else FMU3Slave)(**kwargs)
+        else:
+            from fmpy.fmi2 import FMU2Model, FMU2Slave
+
+            self.fmu = (FMU2Model if self.me else FMU2Slave)(**kwargs)
         self.fmu.instantiate(loggingOn=False)
         self.nx = int(cmd.get("nx", 0))
         self.nz = int(cmd.get("nz", 0))
@@ -181,44 +194,50 @@ class _Session:
         self.next_event = None
         self.time = 0.0
 
+    def _accessor(self, kind: str, verb: str):
+        """fmpy's ``setReal``/``getFloat64``... for a type name of either FMI version."""
+        if kind == "Enumeration":
+            kind = "Int64" if self.fmi == 3 else "Integer"
+        return getattr(self.fmu, verb + kind)
+
     def _set(self, typed: list) -> None:
-        setters = {
-            "Real": self.fmu.setReal,
-            "Integer": self.fmu.setInteger,
-            "Boolean": self.fmu.setBoolean,
-            "String": self.fmu.setString,
-        }
         for kind, vr, value in typed:
             if kind == "Boolean":
                 value = bool(value)
-            elif kind == "Integer":
+            elif kind.startswith(("Int", "UInt")) or kind == "Enumeration":
                 value = int(value)
-            setters[kind]([vr], [value])
+            self._accessor(kind, "set")([vr], [value])
 
     def _get(self, out: dict):
         import numpy as np
 
         row = np.empty(len(out["Real"]) + len(out["Integer"]) + len(out["Boolean"]))
         k = 0
-        for kind, getter in (
-            ("Real", self.fmu.getReal),
-            ("Integer", self.fmu.getInteger),
-            ("Boolean", self.fmu.getBoolean),
-        ):
-            vrs = out[kind]
+        for group, kind in _GROUPS[self.fmi].items():
+            vrs = out[group]
             if vrs:
-                row[k : k + len(vrs)] = getter(vrs)
+                row[k : k + len(vrs)] = self._accessor(kind, "get")(vrs)
                 k += len(vrs)
         return row
+
+    def _discrete_states(self):
+        """FMI 2.0 ``newDiscreteStates`` / FMI 3.0 ``updateDiscreteStates`` (same 6 results)."""
+        if self.fmi == 3:
+            return self.fmu.updateDiscreteStates()
+        return self.fmu.newDiscreteStates()
 
     def init(self, cmd: dict, u0) -> object:
         fmu = self.fmu
         self.time = float(cmd["t0"])
-        fmu.setupExperiment(startTime=self.time)
+        if self.fmi == 2:
+            fmu.setupExperiment(startTime=self.time)
         self._set(cmd["parameters"])
-        fmu.enterInitializationMode()
+        if self.fmi == 3:
+            fmu.enterInitializationMode(startTime=self.time)
+        else:
+            fmu.enterInitializationMode()
         if cmd["input_vrs"]:
-            fmu.setReal(cmd["input_vrs"], list(u0[0]))
+            self._accessor(_GROUPS[self.fmi]["Real"], "set")(cmd["input_vrs"], list(u0[0]))
         fmu.exitInitializationMode()
         if self.me:
             self._event_iteration(self.time, "during initialization")
@@ -230,7 +249,7 @@ class _Session:
                 nz=self.nz,
                 get_x=fmu.getContinuousStates,
                 set_x=fmu.setContinuousStates,
-                get_dx=fmu.getDerivatives,
+                get_dx=fmu.getContinuousStateDerivatives if self.fmi == 3 else fmu.getDerivatives,
                 get_z=fmu.getEventIndicators,
                 get_nominals=fmu.getNominalsOfContinuousStates,
                 set_time=fmu.setTime,
@@ -239,49 +258,79 @@ class _Session:
                 relativeTolerance=self.rtol,
                 maxNumSteps=100000,
             )
+        # an FMI 3.0 co-simulation FMU instantiated without event mode is in Step Mode now
         return self._get(cmd["outputs"])
+
+    def _real_io(self, in_vrs: list, real_out: list):
+        """Set-inputs and get-outputs closures over preallocated C arrays (fmpy's
+        ``setReal``/``getReal`` build new ctypes arrays from lists on every call, which
+        dominates a year of 10-minute steps)."""
+        import ctypes
+
+        fmu = self.fmu
+        vr_in = (ctypes.c_uint32 * len(in_vrs))(*in_vrs)
+        vr_out = (ctypes.c_uint32 * len(real_out))(*real_out)
+        dbl = ctypes.POINTER(ctypes.c_double)
+        m, p = len(in_vrs), len(real_out)
+        if self.fmi == 3:
+            set_c, get_c = fmu.fmi3SetFloat64, fmu.fmi3GetFloat64
+
+            def set_in(row):
+                set_c(fmu.component, vr_in, m, row.ctypes.data_as(dbl), m)
+
+            def get_out(row):
+                get_c(fmu.component, vr_out, p, row.ctypes.data_as(dbl), p)
+
+        else:
+            set_c, get_c = fmu.fmi2SetReal, fmu.fmi2GetReal
+
+            def set_in(row):
+                set_c(fmu.component, vr_in, m, row.ctypes.data_as(dbl))
+
+            def get_out(row):
+                get_c(fmu.component, vr_out, p, row.ctypes.data_as(dbl))
+
+        return set_in, get_out
+
+    def _cs_step(self, t: float, h: float) -> None:
+        if self.fmi == 3:
+            _, terminate, _, _ = self.fmu.doStep(t, h)
+            if terminate:
+                raise RuntimeError(f"the FMU requested termination at t = {t + h} s")
+        else:
+            self.fmu.fmi2DoStep(self.fmu.component, t, h, 1)
 
     def run(self, cmd: dict, U):
         """Step ``n`` times; inputs ``U[k]`` held over step k; outputs after each step."""
-        import ctypes
-
         import numpy as np
 
         t0, h, n = float(cmd["t0"]), float(cmd["h"]), int(cmd["n"])
         in_vrs, out = cmd["input_vrs"], cmd["outputs"]
         n_out = len(out["Real"]) + len(out["Integer"]) + len(out["Boolean"])
         Y = np.empty((n, n_out))
-        fmu = self.fmu
-        # Real inputs and outputs go through preallocated C arrays (fmpy's setReal/getReal build
-        # new ctypes arrays from lists on every call, which dominates a year of 10-min steps).
-        vr_type = ctypes.c_uint32
-        m = len(in_vrs)
-        vr_in = (vr_type * m)(*in_vrs)
-        U = np.ascontiguousarray(U, dtype=np.float64) if m else None
-        real_out = out["Real"]
-        only_real = len(real_out) == n_out
-        vr_out = (vr_type * len(real_out))(*real_out)
-        dbl = ctypes.POINTER(ctypes.c_double)
+        U = np.ascontiguousarray(U, dtype=np.float64) if in_vrs else None
+        only_real = len(out["Real"]) == n_out
+        set_in, get_out = self._real_io(in_vrs, out["Real"])
         for k in range(n):
             t = t0 + k * h
-            if m:
-                fmu.fmi2SetReal(fmu.component, vr_in, m, U[k].ctypes.data_as(dbl))
+            if in_vrs:
+                set_in(U[k])
             if self.me:
                 self._me_step(t, t + h)
             else:
-                fmu.fmi2DoStep(fmu.component, t, h, 1)
+                self._cs_step(t, h)
             if only_real:
-                fmu.fmi2GetReal(fmu.component, vr_out, len(real_out), Y[k].ctypes.data_as(dbl))
+                get_out(Y[k])
             else:
                 Y[k] = self._get(out)
         self.time = t0 + n * h
         return Y
 
     def _event_iteration(self, t: float, where: str) -> None:
-        """FMI 2.0 event iteration; remembers the next time event."""
+        """FMI event iteration; remembers the next time event."""
         more = True
         while more:
-            more, terminate, _, _, defined, next_time = self.fmu.newDiscreteStates()
+            more, terminate, _, _, defined, next_time = self._discrete_states()
             if terminate:
                 raise RuntimeError(f"the FMU requested termination {where} (t = {t} s)")
         self.next_event = next_time if defined else None
@@ -331,6 +380,7 @@ def worker_main(argv: list[str]) -> int:
     faulthandler.enable()
     # load fmpy and CVode before the address-space limit
     import fmpy.fmi2
+    import fmpy.fmi3
     import fmpy.sundials  # noqa: F401
 
     fd, memory_bytes, file_bytes = (int(a) for a in argv[:3])

@@ -106,6 +106,13 @@ def h():
     from types import SimpleNamespace
 
     return SimpleNamespace(
-        upload=upload, sha12=sha12, errors=errors, texts=texts, figures=figures, finish=finish, trace=trace,
-        new_session=new_session, DATA=DATA,
+        upload=upload,
+        sha12=sha12,
+        errors=errors,
+        texts=texts,
+        figures=figures,
+        finish=finish,
+        trace=trace,
+        new_session=new_session,
+        DATA=DATA,
     )

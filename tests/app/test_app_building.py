@@ -59,7 +59,7 @@ def test_measured_csv_with_odd_headers_is_mapped(study, h):
     key = f"building.measured.map.{h.sha12(path)}"
     picks = {
         1: ("TZon_wes", "degF"),
-        2: ("TZon_hal", "C"),
+        2: ("TZon_hal", "degC"),
         3: ("TZon_eas", "degF"),
         4: ("PHea_wes", "kW"),
     }

@@ -102,7 +102,7 @@ def test_weather_csv_is_mapped_read_and_used(study, h):
     assert at.selectbox(key=f"{key}.1.var").value == "weaTDryBul"
     assert at.selectbox(key=f"{key}.2.var").value == "weaHGloHor"
     assert at.selectbox(key=f"{key}.2.unit").value == "W/m2"
-    at.selectbox(key="site.tz.{}".format(h.sha12(path))).select("America/Chicago").run()
+    at.selectbox(key=f"site.tz.{h.sha12(path)}").select("America/Chicago").run()
     assert not h.errors(at), h.errors(at)
     at.button(key="site.use_csv").click().run()
     sc = at.session_state[state.SCENARIO]
@@ -111,7 +111,7 @@ def test_weather_csv_is_mapped_read_and_used(study, h):
     fig = h.figures(at)[0]
     tdry = h.trace(fig, "weaTDryBul")
     # The file holds 20 + 8 sin(...) degF, i.e. 12..28 degF = -11.1..-2.2 degC.
-    assert -11.2 < min(tdry) and max(tdry) < -2.1
+    assert min(tdry) > -11.2 and max(tdry) < -2.1
 
 
 def test_garbage_csv_gets_a_sentence(study, h):

@@ -192,8 +192,7 @@ def test_new_user_study(page, app_url, chicago_epw):
     page.get_by_text("KPIs side by side").wait_for()
     assert page.get_by_text("browser cost 1 day").count() >= 1
     assert page.get_by_text("browser energy 1 day").count() >= 1
-    # the differing setting is listed (grid cells are drawn on a canvas; the DOM keeps the text)
-    assert page.get_by_text("control.problem", exact=True).count() >= 1
+    page.get_by_text(re.compile(r"Settings that differ: .*control\.problem")).wait_for()
     _no_errors(page, "Compare")
     _shot(page, "7_compare")
     assert time.time() - t0 < 180, f"the study took {time.time() - t0:.0f} s"

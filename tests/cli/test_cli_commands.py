@@ -174,3 +174,15 @@ def test_run_prints_the_run_id_kpis_and_metrics(tmp_path, chicago_epw, capsys):
     assert {m["output"] for m in out["metrics"]} == {"TZon_wes", "TZon_hal", "TZon_eas"}
     with Store(db) as store:
         assert store.run_info(1)["project"] == "tiny study"
+
+
+def test_sweep_records_failed_variants_and_exits_non_zero(db, capsys):
+    scenario = SAMPLE_DATA / "sample_study.json"
+    argv = ["sweep", str(scenario), "--vary", "control.horizon=-1h,0", "--db", str(db), "--json"]
+    assert main(argv) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert [r["status"] for r in out["runs"]] == ["failed", "failed"]
+    assert [r["control.horizon"] for r in out["runs"]] == ["-1h", 0]
+    assert "a duration must be positive" in out["runs"][0]["error"]
+    assert main(["sweep", str(scenario), "--vary", "control.horizon", "--db", str(db)]) == 1
+    assert capsys.readouterr().err.startswith("error: --vary 'control.horizon': expected")

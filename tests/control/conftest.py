@@ -39,5 +39,12 @@ def sample_study(chicago_epw):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # bound hits are reported in fit.warnings
         fit = estimate(lbnl71t(q_max=Q_MAX), meas, ex, TRAIN, outputs, controls=u_train)
-    return SimpleNamespace(exogenous=ex, fmu=fmu, model=fit.model, fit=fit, tz=TZ,
-                           zones=tuple(ZONE_AREAS), area=sum(ZONE_AREAS.values()))  # fmt: skip
+    return SimpleNamespace(
+        exogenous=ex,
+        fmu=fmu,
+        model=fit.model,
+        fit=fit,
+        tz=TZ,
+        zones=tuple(ZONE_AREAS),
+        area=sum(ZONE_AREAS.values()),
+    )

@@ -15,8 +15,11 @@ J_PER_KWH = 3.6e6
 def _frame():
     idx = pd.date_range("2017-01-02 00:00", periods=3, freq="30min", tz="UTC")
     return pd.DataFrame(
-        {"TZon_a": [292.0, 293.0, 296.0], "TZon_b": [294.0, 294.0, 294.0],
-         "PTot": [1000.0, 2000.0, 3000.0]},  # fmt: skip
+        {
+            "TZon_a": [292.0, 293.0, 296.0],
+            "TZon_b": [294.0, 294.0, 294.0],
+            "PTot": [1000.0, 2000.0, 3000.0],
+        },
         index=idx,
     )
 
@@ -31,8 +34,15 @@ def _band(index):
 def test_kpis_by_hand():
     f = _frame()
     price = pd.Series([0.1, 0.3, 0.3], index=f.index) / J_PER_KWH  # [$/J]
-    out = kpis(f, _band(f.index), price, area=10.0, emission_factor=0.5 / J_PER_KWH,
-               step=900.0, control_times=[1.0, 3.0])  # fmt: skip
+    out = kpis(
+        f,
+        _band(f.index),
+        price,
+        area=10.0,
+        emission_factor=0.5 / J_PER_KWH,
+        step=900.0,
+        control_times=[1.0, 3.0],
+    )
     # zone a: deviations 1, 0, 1 K at 30-min spacing -> (0.5 + 0.5) * 0.5 h = 0.5 K.h; b: 0
     assert thermal_discomfort(f, _band(f.index)) == {"a": pytest.approx(0.5), "b": 0.0}
     assert out["tdis_tot"] == pytest.approx(0.25)  # per zone

@@ -28,8 +28,11 @@ def _setup(days=2.0):
     idx = pd.date_range(START, START + pd.Timedelta(days=days + 1.5), freq="15min")
     t = (idx - idx[0]).total_seconds().to_numpy()
     ex = pd.DataFrame(
-        {"weaTDryBul": 268.15 + 5 * np.sin(2 * np.pi * (t / 86400 - 0.4)),
-         "intConGai_zon": 0.0, "intRadGai_zon": 0.0},  # fmt: skip
+        {
+            "weaTDryBul": 268.15 + 5 * np.sin(2 * np.pi * (t / 86400 - 0.4)),
+            "intConGai_zon": 0.0,
+            "intRadGai_zon": 0.0,
+        },
         index=idx,
     ).join(time_of_use(idx, 0.1 / 3.6e6, [(18, 21, 5.0)], TZ))
     band = comfort_band(idx, ["zon"], (295.15, 298.15), (289.15, 303.15), (8, 18), TZ)
@@ -44,9 +47,17 @@ def test_mpc_on_its_own_model_predicts_exactly_and_beats_thermostat():
     seen = []
     # plant sampled at the control step: its zero-order hold then equals the model's, so the
     # one-step predictions must match the plant to solver precision (1e-6 K)
-    exact = run_closed_loop(ModelSystem(m, x0, output_step=900.0), m, problem, ex, START,
-                            START + pd.Timedelta("6h"), estimator="plant", x_init=x0,
-                            progress=lambda f, msg: seen.append(f))  # fmt: skip
+    exact = run_closed_loop(
+        ModelSystem(m, x0, output_step=900.0),
+        m,
+        problem,
+        ex,
+        START,
+        START + pd.Timedelta("6h"),
+        estimator="plant",
+        x_init=x0,
+        progress=lambda f, msg: seen.append(f),
+    )
     assert len(exact.controls) == 24 and len(exact.steps) == 24
     assert seen[-1] == pytest.approx(1.0) and np.all(np.diff(seen) > 0)
     assert exact.steps["err:TZon_zon"].abs().max() < 1e-6
@@ -54,10 +65,25 @@ def test_mpc_on_its_own_model_predicts_exactly_and_beats_thermostat():
     frame = exact.to_frame()
     assert {"TZon_zon", "PTot", "conHea_zon", "timCon", "pred:TZon_zon"} <= set(frame.columns)
     # KPIs integrate samples by the trapezoidal rule: sample the plant every minute
-    res = run_closed_loop(ModelSystem(m, x0, output_step=60.0), m, problem, ex, START, end,
-                          estimator="plant", x_init=x0)  # fmt: skip
-    base = run_baseline(ModelSystem(m, x0, output_step=60.0), Thermostat(band, offset=0.3),
-                        ex, START, end, 300.0, x_init=x0)  # fmt: skip
+    res = run_closed_loop(
+        ModelSystem(m, x0, output_step=60.0),
+        m,
+        problem,
+        ex,
+        START,
+        end,
+        estimator="plant",
+        x_init=x0,
+    )
+    base = run_baseline(
+        ModelSystem(m, x0, output_step=60.0),
+        Thermostat(band, offset=0.3),
+        ex,
+        START,
+        end,
+        300.0,
+        x_init=x0,
+    )
     k_mpc = res.kpis(band, ex["price"], area=40.0)
     k_base = base.kpis(band, ex["price"], area=40.0)
     assert k_mpc["cost_tot"] < k_base["cost_tot"]
@@ -68,8 +94,15 @@ def test_mpc_on_its_own_model_predicts_exactly_and_beats_thermostat():
 
 def test_thermostat_tracks_set_point():
     m, ex, band, x0 = _setup(days=1.0)
-    res = run_baseline(ModelSystem(m, x0, output_step=300.0), Thermostat(band, offset=0.5), ex,
-                       START, START + pd.Timedelta(days=1), 300.0, x_init=x0)  # fmt: skip
+    res = run_baseline(
+        ModelSystem(m, x0, output_step=300.0),
+        Thermostat(band, offset=0.5),
+        ex,
+        START,
+        START + pd.Timedelta(days=1),
+        300.0,
+        x_init=x0,
+    )
     T = res.measurements["TZon_zon"]
     sp = band["TZonMin_zon"].reindex(T.index, method="ffill") + 0.5
     occupied = (sp > 295.0) & (T.index >= START + pd.Timedelta("4h"))
@@ -77,18 +110,31 @@ def test_thermostat_tracks_set_point():
     # except in the first hour after the set point steps up at 08:00
     settled = occupied & ((T.index.hour >= 15) | (T.index.hour < 0))
     assert (T[settled] - sp[settled]).abs().max() < 0.3
-    hyst = run_baseline(ModelSystem(m, x0, output_step=300.0),
-                        Thermostat(band, mode="hysteresis", deadband=1.0), ex,
-                        START, START + pd.Timedelta(days=1), 300.0, x_init=x0)  # fmt: skip
+    hyst = run_baseline(
+        ModelSystem(m, x0, output_step=300.0),
+        Thermostat(band, mode="hysteresis", deadband=1.0),
+        ex,
+        START,
+        START + pd.Timedelta(days=1),
+        300.0,
+        x_init=x0,
+    )
     u = hyst.controls["conHea_zon"]
     assert set(np.unique(u)) <= {0.0, 1.0}
 
 
 def test_fixed_schedule_applies_its_controls():
-    m, ex, band, x0 = _setup(days=1.0)
+    m, ex, _, x0 = _setup(days=1.0)
     sched = FixedSchedule.daily(ex.index, ["conHea_zon"], 6.0, 18.0, level=0.4, tz=TZ)
-    res = run_baseline(ModelSystem(m, x0, output_step=900.0), sched, ex, START,
-                       START + pd.Timedelta(days=1), 900.0, x_init=x0)  # fmt: skip
+    res = run_baseline(
+        ModelSystem(m, x0, output_step=900.0),
+        sched,
+        ex,
+        START,
+        START + pd.Timedelta(days=1),
+        900.0,
+        x_init=x0,
+    )
     local_hour = res.controls.index.tz_convert(TZ).hour
     u = res.controls["conHea_zon"].to_numpy()
     np.testing.assert_array_equal(u, np.where((local_hour >= 6) & (local_hour < 18), 0.4, 0.0))
@@ -109,8 +155,10 @@ def test_noisy_forecasts_are_seeded_and_start_exact():
     assert a["weaTDryBul"].iloc[0] == true["weaTDryBul"].iloc[0]
     # std at 24 h lead over many draws is the requested 2 K (500 draws: +-7 % at 2 sigma)
     rng = np.random.default_rng(0)
-    ends = [forecast(ex, START, 900.0, 96, cols, {"weaTDryBul": 2.0}, rng)["weaTDryBul"].iloc[-1]
-            for _ in range(500)]  # fmt: skip
+    ends = [
+        forecast(ex, START, 900.0, 96, cols, {"weaTDryBul": 2.0}, rng)["weaTDryBul"].iloc[-1]
+        for _ in range(500)
+    ]
     assert np.std(np.array(ends) - true["weaTDryBul"].iloc[-1]) == pytest.approx(2.0, rel=0.1)
 
 
@@ -118,7 +166,15 @@ def test_loop_input_errors():
     m, ex, band, x0 = _setup(days=1.0)
     problem = Problem(m, "cost", 8, 900.0, comfort_constraints(band))
     with pytest.raises(DataError, match="no time zone"):
-        run_closed_loop(ModelSystem(m, x0), m, problem, ex, "2017-01-02", "2017-01-03",
-                        estimator="plant", x_init=x0)  # fmt: skip
+        run_closed_loop(
+            ModelSystem(m, x0),
+            m,
+            problem,
+            ex,
+            "2017-01-02",
+            "2017-01-03",
+            estimator="plant",
+            x_init=x0,
+        )
     with pytest.raises(DataError, match="comfort band"):
         Thermostat(band.drop(columns="TZonMin_zon"), zones=("zon",))

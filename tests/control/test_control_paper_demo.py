@@ -21,9 +21,12 @@ DAY = (pd.Timestamp("2017-01-02 06:00", tz="UTC"), pd.Timestamp("2017-01-03 06:0
 def _constraints(model, zones):
     out = []
     for z in zones:
-        out += [Constraint(f"TZon_{z}", "GTE", 295.15), Constraint(f"TZon_{z}", "LTE", 298.15),
-                Constraint(f"TZon_{z}", "dLTE", 2.0 / 3600.0),
-                Constraint(f"TZon_{z}", "dGTE", -2.0 / 3600.0)]  # fmt: skip
+        out += [
+            Constraint(f"TZon_{z}", "GTE", 295.15),
+            Constraint(f"TZon_{z}", "LTE", 298.15),
+            Constraint(f"TZon_{z}", "dLTE", 2.0 / 3600.0),
+            Constraint(f"TZon_{z}", "dGTE", -2.0 / 3600.0),
+        ]
     return out + [Constraint(s, "cyclic") for s in model.states]
 
 

@@ -148,12 +148,12 @@ def test_resample_mean_for_power_interpolation_for_temperature():
     # 08:00 UTC lies 4/60 h after the 07:56 sample (48.9 F) toward 08:56 (48.0 F)
     t = fine.at[pd.Timestamp("2023-03-12 08:00", tz="UTC"), "weaTDryBul"]
     assert t == pytest.approx(f_to_k(48.9 + (48.0 - 48.9) * 4 / 60), abs=1e-9)
-    # wind speed is a rate: the mean over [t, t + 30 min), held when the data are coarser
-    # (hourly) than the grid. The 08:56 sample (4.6 mph) fills [08:30, 09:00) and is held
-    # over [09:00, 09:30), which has no sample of its own.
+    # wind speed is a rate: the time-weighted mean over [t, t + 30 min), each sample holding
+    # until the next. [08:30, 09:00) is 26 min of the 07:56 sample (5.8 mph) and 4 min of the
+    # 08:56 sample (4.6 mph); [09:00, 09:30), with no sample of its own, is all 4.6 mph.
     mph = 0.44704
     assert fine.at[pd.Timestamp("2023-03-12 08:30", tz="UTC"), "weaWinSpe"] == pytest.approx(
-        4.6 * mph
+        (26 * 5.8 + 4 * 4.6) / 30 * mph, abs=1e-12
     )
     assert fine.at[pd.Timestamp("2023-03-12 09:00", tz="UTC"), "weaWinSpe"] == pytest.approx(
         4.6 * mph

@@ -202,3 +202,16 @@ def test_parameter_table_roundtrips_through_mpcpy_csv(tmp_path, synth):
     np.testing.assert_allclose(
         back.loc[free, "Covariance"], res.parameters.loc[free, "Covariance"], rtol=1e-9
     )
+
+
+def test_hourly_weather_is_interpolated_and_gaps_are_named(synth):
+    truth = two_r_two_c()
+    ex, u, meas, outs, _ = _truth_data(truth, synth, days=2)
+    hourly = ex.iloc[::6]  # the 10-minute truth sampled hourly, as an EPW would give it
+    res = estimate(truth, meas, hourly, (ex.index[0], ex.index[-1]), outs, u)
+    # hourly samples turn the office-hour steps of the gains into one-hour ramps and smooth the
+    # outdoor random walk: the fit then misses by ~0.07 K; 0.1 K bounds that input error
+    assert max(res.rmse.values()) < 0.1
+    short = hourly.loc[: ex.index[150]]
+    with pytest.raises(DataError, match="do not cover the period"):
+        estimate(truth, meas, short, (ex.index[0], ex.index[-1]), outs, u)

@@ -23,7 +23,7 @@ def simple_rc():
 
 def ambient(step: float, days: float = 1.0, start="2017-01-01") -> pd.DataFrame:
     """278.15 + 10 sin(2 pi t / 86400) [K] on a grid of ``step`` [s] (UTC)."""
-    n = int(round(days * 86400 / step))
+    n = round(days * 86400 / step)
     idx = pd.date_range(start, periods=n + 1, freq=pd.Timedelta(seconds=step), tz="UTC")
     t = (idx - idx[0]).total_seconds().to_numpy()
     return pd.DataFrame({"weaTDryBul": 278.15 + 10.0 * np.sin(2 * np.pi * t / 86400)}, index=idx)

@@ -21,12 +21,19 @@ def _zone_model():
 
 
 def _weather(days=2.0, step=900.0):
-    idx = pd.date_range("2017-01-02 06:00", periods=int(days * 86400 / step) + 1,
-                        freq=pd.Timedelta(seconds=step), tz="UTC")  # fmt: skip
+    idx = pd.date_range(
+        "2017-01-02 06:00",
+        periods=int(days * 86400 / step) + 1,
+        freq=pd.Timedelta(seconds=step),
+        tz="UTC",
+    )
     t = (idx - idx[0]).total_seconds().to_numpy()
     return pd.DataFrame(
-        {"weaTDryBul": 268.15 + 5 * np.sin(2 * np.pi * (t / 86400 - 0.4)),
-         "intConGai_zon": 0.0, "intRadGai_zon": 0.0},  # fmt: skip
+        {
+            "weaTDryBul": 268.15 + 5 * np.sin(2 * np.pi * (t / 86400 - 0.4)),
+            "intConGai_zon": 0.0,
+            "intRadGai_zon": 0.0,
+        },
         index=idx,
     )
 

@@ -31,8 +31,9 @@ def analytic_energy() -> float:
         return T[0] - 293.0
 
     hit.terminal = True
-    coast = solve_ivp(lambda t, T: (_ta(t) - T) / (R * C), (0, DAY), [295.0], events=hit,
-                      rtol=1e-10, atol=1e-10)  # fmt: skip
+    coast = solve_ivp(
+        lambda t, T: (_ta(t) - T) / (R * C), (0, DAY), [295.0], events=hit, rtol=1e-10, atol=1e-10
+    )
     t1 = float(coast.t_events[0][0])
     w = 2 * np.pi / DAY
     # integral of (293 - 278.15 - 10 sin(w t)) / R from t1 to DAY
@@ -45,8 +46,9 @@ BAND = [Constraint("TZon_zon", "GTE", 293.0), Constraint("TZon_zon", "LTE", 298.
 @pytest.mark.parametrize("step", [900.0, 300.0])
 def test_simple_rc_energy_matches_published_optimum(simple_model, ambient_weather, step):
     ex = ambient_weather(step)
-    sol = solve(simple_model, ex.index[0], ex.index[-1], step, ex, BAND, "energy",
-                x0={"TZon_zon": 295.0})  # fmt: skip
+    sol = solve(
+        simple_model, ex.index[0], ex.index[-1], step, ex, BAND, "energy", x0={"TZon_zon": 295.0}
+    )
     assert sol.stats["success"] and sol.stats["solver"] == "highs"
     # 128.104 MJ is MPCPy's published optimum; the issue asks for 0.5 %.
     assert sol.objective == pytest.approx(128.104e6, rel=5e-3)
@@ -68,8 +70,9 @@ def test_ipopt_agrees_with_highs(simple_model, ambient_weather):
     ex = ambient_weather(900.0)
     kw = dict(x0={"TZon_zon": 295.0})
     lp = solve(simple_model, ex.index[0], ex.index[-1], 900.0, ex, BAND, "energy", **kw)
-    nlp = solve(simple_model, ex.index[0], ex.index[-1], 900.0, ex, BAND, "energy",
-                solver="ipopt", **kw)  # fmt: skip
+    nlp = solve(
+        simple_model, ex.index[0], ex.index[-1], 900.0, ex, BAND, "energy", solver="ipopt", **kw
+    )
     assert nlp.stats["solver"] == "ipopt" and nlp.stats["success"]
     # interior point stops at tol 1e-9 on the scaled problem: 1e-6 relative on the objective
     assert nlp.objective == pytest.approx(lp.objective, rel=1e-6)
@@ -101,10 +104,14 @@ def test_rate_limit_gives_ramp_ending_at_band_step(simple_model, ambient_weather
     step = 900.0
     ex = ambient_weather(step)
     lo = pd.Series(np.where(ex.index.hour < 8, 293.0, 296.0), index=ex.index)
-    cons = [Constraint("TZon_zon", "GTE", lo), Constraint("TZon_zon", "LTE", 298.0),
-            Constraint("TZon_zon", "dLTE", 1.0 / 3600.0)]  # fmt: skip
-    sol = solve(simple_model, ex.index[0], ex.index[-1], step, ex, cons, "energy",
-                x0={"TZon_zon": 293.0})  # fmt: skip
+    cons = [
+        Constraint("TZon_zon", "GTE", lo),
+        Constraint("TZon_zon", "LTE", 298.0),
+        Constraint("TZon_zon", "dLTE", 1.0 / 3600.0),
+    ]
+    sol = solve(
+        simple_model, ex.index[0], ex.index[-1], step, ex, cons, "energy", x0={"TZon_zon": 293.0}
+    )
     T = sol.states["TZon_zon"]
     assert (T.diff().dropna() <= 0.25 + 1e-7).all()  # 1 K/h over 15 min
     day = ex.index[0]
@@ -117,12 +124,20 @@ def test_rate_limit_gives_ramp_ending_at_band_step(simple_model, ambient_weather
 def test_final_and_cyclic(simple_model, ambient_weather):
     ex = ambient_weather(900.0)
     start, end = ex.index[0], ex.index[-1]
-    fin = solve(simple_model, start, end, 900.0, ex,
-                [*BAND, Constraint("TZon_zon", "final", 297.0)], "energy",
-                x0={"TZon_zon": 295.0})  # fmt: skip
+    fin = solve(
+        simple_model,
+        start,
+        end,
+        900.0,
+        ex,
+        [*BAND, Constraint("TZon_zon", "final", 297.0)],
+        "energy",
+        x0={"TZon_zon": 295.0},
+    )
     assert fin.states["TZon_zon"].iloc[-1] == pytest.approx(297.0, abs=1e-7)
-    cyc = solve(simple_model, start, end, 900.0, ex, [*BAND, Constraint("TZon_zon", "cyclic")],
-                "energy")  # free initial state, end = start
+    cyc = solve(
+        simple_model, start, end, 900.0, ex, [*BAND, Constraint("TZon_zon", "cyclic")], "energy"
+    )  # free initial state, end = start
     T = cyc.states["TZon_zon"]
     assert T.iloc[-1] == pytest.approx(T.iloc[0], abs=1e-7)
     # the free start is chosen on the lower bound: 293 K all day is the periodic optimum
@@ -146,8 +161,9 @@ def test_infeasible_names_constraint_and_hours(simple_model, ambient_weather):
     assert where["last"] <= day + pd.Timedelta("22h15min")
     assert where["first"] <= day + pd.Timedelta("18h") <= where["last"]
     # the option to soften: the same problem returns a flagged solution with the slack used
-    soft = Problem(simple_model, "energy", 96, 900.0, cons, on_infeasible="soften",
-                   soften_weight=1e4).solve({"TZon_zon": 295.0}, ex)  # fmt: skip
+    soft = Problem(
+        simple_model, "energy", 96, 900.0, cons, on_infeasible="soften", soften_weight=1e4
+    ).solve({"TZon_zon": 295.0}, ex)
     assert soft.softened and soft.warnings and "TZon_zon GTE" in soft.warnings[0]
     assert soft.controls["QHea_zon"].max() <= 2000.0 + 1e-6
     used = soft.slack["TZon_zon GTE"]

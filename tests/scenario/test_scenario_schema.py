@@ -22,7 +22,7 @@ def sample_dict() -> dict:
 def test_sample_study_validates_and_round_trips():
     scenario = Scenario.load(SAMPLE)
     assert scenario.schema_version == SCHEMA_VERSION
-    assert scenario.control.horizon == 86400.0 and scenario.control.step == 900.0
+    assert scenario.control.horizon == 86400.0 and scenario.control.step == 1800.0
     assert scenario.system.step == 600.0
     assert scenario.zones() == ["wes", "hal", "eas"]
     again = Scenario.from_json(scenario.to_json())

@@ -63,3 +63,19 @@ def test_sweep_on_two_workers(tiny_scenario, tmp_path):
     # scaling every price by 3 scales the MPC objective by 3 without moving its optimum, so the
     # MPC's cost triples too (up to the solver's tolerance: 1 %)
     assert dear[("mpc", "cost_tot")] == pytest.approx(3 * cheap[("mpc", "cost_tot")], rel=1e-2)
+
+
+def test_sweep_on_a_running_scheduler(tiny_scenario, tmp_path):
+    """A scheduler address (as for a real cluster): workers that can only see shipped bytes."""
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        with Store(tmp_path / "s.duckdb", preload_sample=False) as store:
+            result = run_sweep(
+                tiny_scenario, {"model.template": ["9R9C"]}, store, scheduler=address
+            )
+            info = store.run_info(result.run_ids[0])
+    # the variant reached the worker (its emulator ran there) and failed on the template name
+    assert info["status"] == "failed" and "unknown template '9R9C'" in info["error"]
+    assert info["variant"] == {"model.template": "9R9C"} and info["sweep_id"] == result.sweep_id

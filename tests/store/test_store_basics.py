@@ -132,3 +132,12 @@ def test_read_only_store(tmp_path, record_factory):
         assert ro.run_info(rid)["name"] == "run 0"
         with pytest.raises(StoreError, match="read-only"):
             ro.save_run(record_factory(1))
+
+
+def test_same_process_shares_the_file(tmp_path, record_factory):
+    path = tmp_path / "s.duckdb"
+    with Store(path, preload_sample=False) as a, Store(path, preload_sample=False) as b:
+        rid = a.save_run(record_factory(0))
+        assert b.run_info(rid)["name"] == "run 0"  # one database, two handles
+        with pytest.raises(StoreError, match="already open in this process with other settings"):
+            Store(path, read_only=True)

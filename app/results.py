@@ -1,0 +1,94 @@
+"""Results of the open study read back from the store: last runs, KPI table, savings."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from app import cached, state
+from app import study as studies
+
+KPI_LABELS = {
+    "tdis_tot": "thermal discomfort",
+    "ener_tot": "energy",
+    "cost_tot": "operational cost",
+    "emis_tot": "emissions",
+    "pele_tot": "peak electric power",
+    "time_rat_tot": "computation time ratio",
+}
+
+
+def last_training_run() -> int | None:
+    """The study's newest successful training run, or ``None``."""
+    from app.steps import TRAINING
+
+    runs = cached.runs()
+    if runs.empty:
+        return None
+    mine = runs[
+        (runs["project"] == state.study_name())
+        & runs["name"].str.startswith(f"{TRAINING}:")
+        & (runs["status"] == "succeeded")
+    ]
+    return int(mine["run_id"].max()) if not mine.empty else None
+
+
+def last_control_run() -> int | None:
+    """The study's newest successful run that is not a model training."""
+    from app.steps import TRAINING
+
+    runs = cached.runs()
+    if runs.empty:
+        return None
+    mine = runs[
+        (runs["project"] == state.study_name())
+        & ~runs["name"].str.startswith(f"{TRAINING}:")
+        & (runs["status"] == "succeeded")
+    ]
+    return int(mine["run_id"].max()) if not mine.empty else None
+
+
+def run_summary(run_id: int) -> dict:
+    info = cached.store().run_info(run_id)
+    return {
+        "name": info["name"],
+        "finished": str(info.get("finished_at") or "")[:16],
+        "series": cached.store().series_names(run_id),
+    }
+
+
+def kpi_table(run_id: int) -> pd.DataFrame | None:
+    """KPIs with MPC and baseline side by side and the saving of MPC [%]."""
+    long = cached.kpis(run_id)
+    if long.empty:
+        return None
+    wide = long.pivot_table(index=["kpi", "unit"], columns="controller", values="value")
+    wide = wide.reset_index()
+    wide.insert(0, "KPI", [KPI_LABELS.get(k, k) for k in wide["kpi"]])
+    if {"mpc", "baseline"} <= set(wide.columns):
+        base = wide["baseline"].where((wide["baseline"] != 0) & (wide["kpi"] != "time_rat_tot"))
+        wide["MPC saving [%]"] = (1 - wide["mpc"] / base) * 100
+    return wide.set_index("KPI").rename(columns={"mpc": "MPC", "baseline": "baseline"})
+
+
+def savings(run_id: int) -> str | None:
+    """A sentence with the money and energy MPC saves against the baseline, or ``None``."""
+    long = cached.kpis(run_id)
+    if long.empty or not {"mpc", "baseline"} <= set(long["controller"]):
+        return None
+    k = long.pivot_table(index="kpi", columns="controller", values="value")
+    area = sum(studies.scenario().loads.zone_areas.values())
+    parts = []
+    if "cost_tot" in k.index and k.at["cost_tot", "baseline"]:
+        saved = (k.at["cost_tot", "baseline"] - k.at["cost_tot", "mpc"]) * area
+        pct = saved / (k.at["cost_tot", "baseline"] * area) * 100
+        word = "saves" if saved >= 0 else "costs"
+        parts.append(f"MPC {word} ${abs(saved):.2f} ({abs(pct):.1f} %) on energy bills")
+    if "ener_tot" in k.index and k.at["ener_tot", "baseline"]:
+        pct = (1 - k.at["ener_tot", "mpc"] / k.at["ener_tot", "baseline"]) * 100
+        parts.append(f"uses {abs(pct):.1f} % {'less' if pct >= 0 else 'more'} energy")
+    if "tdis_tot" in k.index:
+        parts.append(
+            f"discomfort {k.at['tdis_tot', 'mpc']:.2f} K.h/zone against "
+            f"{k.at['tdis_tot', 'baseline']:.2f} for the baseline"
+        )
+    return ("Over the period, " + ", ".join(parts) + ".") if parts else None
