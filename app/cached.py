@@ -266,10 +266,11 @@ def kpis(run_id: int) -> pd.DataFrame:
 @st.cache_data(show_spinner=False, max_entries=16)
 def parameter_table(scenario_json: str) -> pd.DataFrame:
     """The parameter table of a Scenario's model (template + overrides), with descriptions."""
-    from core.scenario import Scenario, runner
+    from core.scenario import Scenario
+    from core.scenario.steps import build_model
 
     scenario = Scenario.from_json(scenario_json)
-    table = runner._model(scenario, {}).describe()
+    table = build_model(scenario, {}).describe()
     cols = ["Value", "Minimum", "Maximum", "Free", "Unit", "Description"]
     return table[[c for c in cols if c in table.columns]]
 

@@ -7,6 +7,7 @@ the site's time zone. Nothing is computed beyond that.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 
 import pandas as pd
@@ -143,10 +144,11 @@ def timeseries(
     for i, unit in enumerate(rows, start=1):
         fig.update_yaxes(title_text=f"[{unit}]", row=i, col=1)
     fig.update_xaxes(title_text=f"local time ({tz or 'UTC'})", row=max(len(rows), 1), col=1)
+    legend_rows = math.ceil(len(fig.data) / 5)
     fig.update_layout(
         title=title or None,
-        height=max(height_per_row * max(len(rows), 1), 260),
-        margin={"l": 60, "r": 20, "t": 70 if title else 40, "b": 40},
+        height=max(height_per_row * max(len(rows), 1), 260) + 22 * legend_rows,
+        margin={"l": 60, "r": 20, "t": (45 if title else 15) + 22 * legend_rows, "b": 40},
         legend={"orientation": "h", "y": 1.0, "yanchor": "bottom", "x": 0},
         hovermode="x unified",
     )

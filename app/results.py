@@ -32,19 +32,25 @@ def last_training_run() -> int | None:
     return int(mine["run_id"].max()) if not mine.empty else None
 
 
-def last_control_run() -> int | None:
-    """The study's newest successful run that is not a model training."""
+def control_runs() -> dict[int, str]:
+    """``{run id: name}`` of the study's successful runs that are not trainings, newest first."""
     from app.steps import TRAINING
 
     runs = cached.runs()
     if runs.empty:
-        return None
+        return {}
     mine = runs[
         (runs["project"] == state.study_name())
         & ~runs["name"].str.startswith(f"{TRAINING}:")
         & (runs["status"] == "succeeded")
-    ]
-    return int(mine["run_id"].max()) if not mine.empty else None
+    ].sort_values("run_id", ascending=False)
+    return {int(r): str(n) for r, n in zip(mine["run_id"], mine["name"], strict=True)}
+
+
+def last_control_run() -> int | None:
+    """The study's newest successful run that is not a model training."""
+    found = control_runs()
+    return next(iter(found)) if found else None
 
 
 def run_summary(run_id: int) -> dict:

@@ -19,7 +19,6 @@ STUDY = "study_name"  # the name it is saved under in the store
 TEMP_UNIT = "display_temperature_unit"  # "degC" | "degF"
 POWER_UNIT = "display_power_unit"  # "kW" | "kBtuh"
 JOB_IDS = "job_ids"  # {kind: job id} started from this session
-DRAFT = "draft"  # {name: value}: per-page working data not yet in the Scenario
 FLASH = "flash"  # one message shown once on the next run (e.g. after a save)
 BOOTED = "booted"  # the session has tried to reopen the last study
 
@@ -43,7 +42,6 @@ def init() -> None:
     ss.setdefault(TEMP_UNIT, TEMP_UNITS[0])
     ss.setdefault(POWER_UNIT, POWER_UNITS[0])
     ss.setdefault(JOB_IDS, {})
-    ss.setdefault(DRAFT, {})
     ss.setdefault(FLASH, None)
     ss.setdefault(BOOTED, False)
 
@@ -58,14 +56,13 @@ def study_name() -> str | None:
 
 
 def set_study(scenario_obj: Any, name: str | None) -> None:
-    """Make ``scenario_obj`` the study being edited (saved as ``name``); clears page drafts."""
+    """Make ``scenario_obj`` the study being edited (saved as ``name``)."""
     st.session_state[SCENARIO] = scenario_obj
     st.session_state[STUDY] = name
-    st.session_state[DRAFT] = {}
 
 
 def update_scenario(scenario_obj: Any) -> None:
-    """Replace the edited Scenario without touching drafts (a step stored its result)."""
+    """Replace the edited Scenario (after a validated change)."""
     st.session_state[SCENARIO] = scenario_obj
 
 
@@ -83,19 +80,6 @@ def temp_unit() -> str:
 
 def power_unit() -> str:
     return st.session_state.get(POWER_UNIT, POWER_UNITS[0])
-
-
-def draft(name: str, default: Any = None) -> Any:
-    """Working data of a page (e.g. a column map being edited) that is not in the Scenario yet."""
-    return st.session_state[DRAFT].get(name, default)
-
-
-def set_draft(name: str, value: Any) -> None:
-    st.session_state[DRAFT][name] = value
-
-
-def drop_draft(name: str) -> None:
-    st.session_state[DRAFT].pop(name, None)
 
 
 def job_id(kind: str) -> str | None:

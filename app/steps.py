@@ -3,9 +3,8 @@
 Each function takes the Scenario and the store, calls core, reports ``progress(fraction,
 message)`` and lands its result in the store (a dataset or a run), returning its id. The input
 preparation (weather on the study grid, loads, tariff, comfort band, model from its template,
-the FMU system) is the runner's: :mod:`core.scenario.runner` has it as private helpers only, so
-this module calls them through :func:`_prepare` until core offers them publicly (see the report).
-The closed loop is :func:`core.scenario.run` as is.
+the FMU system) is :mod:`core.scenario.steps`, the same functions the runner uses. The closed
+loop is :func:`core.scenario.run` as is.
 """
 
 from __future__ import annotations
@@ -21,7 +20,7 @@ import pandas as pd
 from core.errors import ScenarioError
 from core.scenario import Scenario, resolve_inputs
 from core.scenario import run as run_scenario
-from core.scenario import runner as _runner
+from core.scenario import steps as study
 from core.store import RunRecord, Store, code_version, metric_frame
 
 Progress = Callable[[float, str], None]
@@ -48,11 +47,11 @@ class Prepared:
 
 def _prepare(scenario: Scenario, store: Store) -> Prepared:
     inputs = resolve_inputs(scenario, store)
-    weather, meta = _runner._weather(scenario, inputs)
-    site = _runner._site(scenario, meta)
-    grid = _runner._grid(scenario, site["tz"])
-    exo = _runner._exogenous(scenario, weather, site, grid)
-    band = _runner._comfort(scenario, grid, site["tz"])
+    weather, meta = study.read_weather(scenario, inputs)
+    site = study.site_of(scenario, meta)
+    grid = study.study_grid(scenario, site["tz"])
+    exo = study.exogenous(scenario, weather, site, grid)
+    band = study.comfort(scenario, grid, site["tz"])
     return Prepared(inputs, site, exo, band)
 
 
@@ -87,17 +86,17 @@ def emulate(
         u = pd.DataFrame({c: float(signal) for c in controls}, index=index)
     progress(0.1, "starting the emulator")
     with tempfile.TemporaryDirectory(prefix="mpc_studio_emulate_") as scratch:
-        system = _runner._system(scenario, prep.inputs, Path(scratch), prep.site)
+        system = study.build_system(scenario, prep.inputs, Path(scratch), prep.site)
         with system:
             progress(0.2, f"simulating {len(index)} steps")
             stop = min(pd.Timestamp(end), grid[-1])
             out = system.simulate(index[0], stop, prep.exogenous, u, step=scenario.system.step)
-    frame = out.join(u, how="left", rsuffix="_applied")
+    frame = out.join(u, how="left", suffixes=("", "_applied"))
     progress(0.95, "saving the simulation")
     meta = {"start": str(index[0]), "end": str(index[-1]), "signal": signal}
     name = f"emulation {index[0].tz_convert(prep.tz):%Y-%m-%d} ({signal})"
     return store.save_dataset(
-        name, _runner._numeric(frame), project=project, kind=EMULATION, metadata=meta
+        name, study.numeric(frame), project=project, kind=EMULATION, metadata=meta
     )
 
 
@@ -126,26 +125,27 @@ def train(scenario: Scenario, store: Store, project: str, *, progress: Progress)
     u.loc[span[in_val]] = u_val.to_numpy()
     progress(0.05, "emulating the training and validation experiments")
     with tempfile.TemporaryDirectory(prefix="mpc_studio_train_") as scratch:
-        system = _runner._system(scenario, prep.inputs, Path(scratch), prep.site)
+        system = study.build_system(scenario, prep.inputs, Path(scratch), prep.site)
         with system:
             measured = system.simulate(min(e0, v0), max(e1, v1), exo, u, step=scenario.system.step)
     progress(0.3, "estimating the model parameters")
-    model = _runner._model(scenario, prep.inputs)
+    model = study.build_model(scenario, prep.inputs)
     outputs = list(scenario.estimation.outputs)
     fit = estimate(model, measured, exo, (e0, e1), outputs, controls=u,
-                   progress=_runner._scaled(progress, 0.3, 0.9),
+                   progress=study.scaled(progress, 0.3, 0.9),
                    **scenario.estimation.options)  # fmt: skip
     progress(0.9, "validating on the held-out period")
     x0 = fit.x_end if v0 == e1 else None  # validation right after training: start where it ended
     u_end = u.reindex(u.index.union([v1]), method="ffill")  # controls held to the period's end
     check = validate(fit.model, measured, exo, (v0, v1), outputs, x0=x0, controls=u_end)
     series = {
-        "experiment": _runner._numeric(measured.join(u, how="left", rsuffix="_applied")),
-        "validation_measured": _runner._numeric(check.series["measured"]),
-        "validation_predicted": _runner._numeric(check.series["predicted"]),
+        "experiment": study.numeric(measured.join(u, how="left", suffixes=("", "_applied"))),
+        "validation_measured": study.numeric(check.series["measured"]),
+        "validation_predicted": study.numeric(check.series["predicted"]),
+        "validation": study.validation_frame(check),
     }
     if getattr(fit, "predicted", None) is not None:
-        series["training_predicted"] = _runner._numeric(fit.predicted)
+        series["training_predicted"] = study.numeric(fit.predicted)
     progress(0.97, "saving the trained model")
     record = RunRecord(
         name=f"{TRAINING}: {scenario.model.template}",
@@ -185,16 +185,16 @@ def open_loop(
     started = dt.datetime.now(dt.UTC)
     progress(0.05, "preparing the inputs")
     prep = _prepare(scenario, store)
-    model = _runner._model(scenario, prep.inputs).with_table(store.parameters(training_run))
+    model = study.build_model(scenario, prep.inputs).with_table(store.parameters(training_run))
     stats = store.run_info(training_run).get("solver_stats") or {}
     x0 = (stats.get("estimation") or {}).get("x_end")
     start = pd.Timestamp(day_start)
     end = start + pd.Timedelta(days=1)
-    constraints = _runner._constraints(scenario, prep.band)
+    constraints = study.constraints(scenario, prep.band)
     progress(0.3, "solving the optimal control problem")
     sol = solve(model, start, end, scenario.control.step, prep.exogenous, constraints,
                 kind=scenario.control.problem, x0=x0,
-                demand_charges=_runner._demand_charges(scenario, prep.tz),
+                demand_charges=study.demand_charges(scenario, prep.tz),
                 on_infeasible="soften")  # fmt: skip
     frame = sol.to_frame().join(prep.exogenous[["price"]], how="left").join(prep.band, how="left")
     progress(0.95, "saving the plan")
@@ -207,7 +207,7 @@ def open_loop(
         code_version=code_version(),
         solver_stats={"open_loop": {k: _plain(v) for k, v in sol.stats.items()},
                       "objective": float(sol.objective), "softened": bool(sol.softened)},
-        timeseries={"open_loop": _runner._numeric(frame)},
+        timeseries={"open_loop": study.numeric(frame)},
     )  # fmt: skip
     return store.save_run(record)
 

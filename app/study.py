@@ -574,3 +574,16 @@ def set_price_source(sha: str, name: str, chosen) -> None:
 def price_label() -> str | None:
     src = scenario().sources.get(PRICE_SOURCE)
     return None if src is None else str(src.original_name)
+
+
+CONSTRAINTS_SOURCE = "constraints"
+
+
+def set_constraints_source(sha: str, name: str, chosen) -> None:
+    """Keep a mapped CSV of comfort bounds with the study (source ``constraints``)."""
+    change({f"sources.{CONSTRAINTS_SOURCE}": _csv_source(sha, name, chosen)})
+
+
+def constraints_label() -> str | None:
+    src = scenario().sources.get(CONSTRAINTS_SOURCE)
+    return None if src is None else str(src.original_name)

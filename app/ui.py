@@ -35,13 +35,6 @@ def guard(what: str) -> Iterator[None]:
         )
 
 
-def call(what: str, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
-    """``fn(*args, **kwargs)`` under :func:`guard`; ``None`` if it failed (the error is shown)."""
-    with guard(what):
-        return fn(*args, **kwargs)
-    return None
-
-
 def upload_note(kinds: str) -> str:
     """The help line under an uploader: accepted files and the size limit."""
     return f"{kinds}; at most {state.MAX_UPLOAD_MB} MB per file."

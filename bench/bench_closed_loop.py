@@ -100,16 +100,18 @@ def run(ex, fmu, model, days: float, horizon: int = 96):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--days", type=float, default=14.0)
+    ap.add_argument("--horizon", type=int, default=96, help="MPC horizon [15-min steps]")
     args = ap.parse_args()
     t0 = time.perf_counter()
     ex, fmu, model = setup()
     print(f"setup (weather, 3-day emulation, model fit): {time.perf_counter() - t0:.1f} s")
-    mpc, base, band, t_mpc, t_base = run(ex, fmu, model, args.days)
+    mpc, base, band, t_mpc, t_base = run(ex, fmu, model, args.days, args.horizon)
     area = sum(AREAS.values())
     km = mpc.kpis(band, ex["price"], area)
     kb = base.kpis(band, ex["price"], area)
     print(
-        f"{args.days:g}-day closed loop: MPC {t_mpc:.1f} s ({len(mpc.steps)} steps, "
+        f"{args.days:g}-day closed loop, horizon {args.horizon}: MPC {t_mpc:.1f} s "
+        f"({len(mpc.steps)} steps, "
         f"median solve {mpc.steps['t_wall'].median() * 1e3:.1f} ms), thermostat {t_base:.1f} s; "
         f"ratio MPC / thermostat {t_mpc / t_base:.2f} (aim: MPC under 60 s)"
     )

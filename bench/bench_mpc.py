@@ -68,19 +68,8 @@ def time_resolves(problem: Problem, ex: pd.DataFrame, x0: dict, repeats: int) ->
     return times
 
 
-def time_resolve_fixed(problem: Problem, ex: pd.DataFrame, x0: dict, repeats: int) -> list:
-    """Like do-mpc's loop below: same initial state, start moved one step each time [s]."""
-    times = []
-    for k in range(repeats + 1):
-        t0 = time.perf_counter()
-        problem.solve(x0, ex, start=START + pd.Timedelta(seconds=k * DT))
-        if k:
-            times.append(time.perf_counter() - t0)
-    return times
-
-
-def do_mpc_single_zone(model, ex: pd.DataFrame, x0: dict, repeats: int):
-    """The same single-zone cost problem in do-mpc: make_step times [s] and objective [$]."""
+def do_mpc_single_zone(model, ex: pd.DataFrame, x0: dict):
+    """The same single-zone cost problem in do-mpc: a timed ``step(k)`` and the objective [$]."""
     import do_mpc
 
     ca.GlobalOptions.setNumpyMode(-1)  # do-mpc mixes numpy and casadi; keep its behaviour
@@ -134,23 +123,24 @@ def do_mpc_single_zone(model, ex: pd.DataFrame, x0: dict, repeats: int):
     xv = np.array([x0[s] for s in model.states]).reshape(-1, 1)
     mpc.x0 = xv
     mpc.set_initial_guess()
-    times = []
-    for k in range(repeats + 1):
-        mpc._t0 = np.array([k * DT])  # same start times as ours (same initial state each time)
+
+    def step(k: int) -> float:
+        """Wall time of one do-mpc solve from start ``k`` steps after START [s]."""
+        mpc._t0 = np.array([k * DT])
         t0 = time.perf_counter()
         mpc.make_step(xv)
-        if k:
-            times.append(time.perf_counter() - t0)
-        if k == 0:  # objective of the first solve, recomputed from do-mpc's trajectories
-            tv = tvp(0.0)
-            cost = 0.0
-            for j in range(N):
-                xj = np.asarray(mpc.opt_x_num["_x", j, 0]).ravel()
-                uj = np.asarray(mpc.opt_x_num["_u", j, 0]).ravel()
-                dj = np.asarray(tv["_tvp", j, "d"]).ravel()
-                pj = float(C[ip] @ xj + D[ip] @ uj + F[ip] @ dj) / 1000.0
-                cost += float(tv["_tvp", j, "price"]) * pj * DT / 3600.0
-    return times, cost
+        return time.perf_counter() - t0
+
+    step(0)  # objective of the first solve, recomputed from do-mpc's trajectories
+    tv = tvp(0.0)
+    cost = 0.0
+    for j in range(N):
+        xj = np.asarray(mpc.opt_x_num["_x", j, 0]).ravel()
+        uj = np.asarray(mpc.opt_x_num["_u", j, 0]).ravel()
+        dj = np.asarray(tv["_tvp", j, "d"]).ravel()
+        pj = float(C[ip] @ xj + D[ip] @ uj + F[ip] @ dj) / 1000.0
+        cost += float(tv["_tvp", j, "price"]) * pj * DT / 3600.0
+    return step, cost
 
 
 def main() -> None:
@@ -180,18 +170,19 @@ def main() -> None:
         )
     model, ex, x0, problem, med = results["1 zone (2R2C)"]
     ours = problem.solve(x0, ex, start=START)
-    same = [time_resolve_fixed(problem, ex, x0, args.repeats)]
-    dm_times, dm_obj = do_mpc_single_zone(model, ex, x0, args.repeats)
-    dm_med = statistics.median(dm_times)
+    dm_step, dm_obj = do_mpc_single_zone(model, ex, x0)
+    t_ours, t_dm = [], []
+    for k in range(1, args.repeats + 1):  # interleaved, so both see the same machine load
+        t0 = time.perf_counter()
+        problem.solve(x0, ex, start=START + pd.Timedelta(seconds=k * DT))
+        t_ours.append(time.perf_counter() - t0)
+        t_dm.append(dm_step(k))
+    m_ours, m_dm = statistics.median(t_ours), statistics.median(t_dm)
     print(
-        f"do-mpc 1 zone        median make_step {dm_med * 1e3:8.2f} ms (IPOPT)  "
-        f"objective {dm_obj:.6f} $ vs ours {ours.objective:.6f} $"
+        f"1 zone, same x0 and starts: do-mpc (IPOPT) {m_dm * 1e3:.2f} ms, ours (HiGHS) "
+        f"{m_ours * 1e3:.2f} ms; objective do-mpc {dm_obj:.6f} $ vs ours {ours.objective:.6f} $"
     )
-    med_same = statistics.median(same[0])
-    print(
-        f"ratio do-mpc / MPC Studio (1 zone, same starts and x0): {dm_med / med_same:6.1f}x  "
-        "(aim >= 4x)"
-    )
+    print(f"ratio do-mpc / MPC Studio (1 zone): {m_dm / m_ours:6.1f}x  (aim >= 4x)")
     print(f"3 zones: {results['3 zones (lbnl71t)'][4] * 1e3:.1f} ms (aim < 20 ms)")
     if "30 zones" in results:
         print(f"30 zones: {results['30 zones'][4]:.3f} s (aim < 0.3 s)")

@@ -111,7 +111,7 @@ def _client(scheduler: str | None, workers: int):
 
     if scheduler:
         try:
-            return Client(scheduler, timeout=30), None
+            return Client(scheduler, timeout=10), None
         except (OSError, TimeoutError) as err:
             raise ScenarioError(f"cannot reach the Dask scheduler at {scheduler}: {err}") from None
     try:

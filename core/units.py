@@ -11,7 +11,7 @@ Conventions:
 - ``Btu`` is the International Table British thermal unit (1055.05585262 J), as in ASHRAE;
   ``Btuh`` is Btu per hour.
 - ``inwg`` (inch of water gauge) is the conventional 4 degC water column, 249.0889 Pa.
-- ``inHg`` is the inch of mercury at 0 degC, 3386.389 Pa.
+- ``inHg`` is pint's inch of mercury (3386.389 Pa); ``inH2O``, ``inWC`` mean ``inwg``.
 - ``hp`` is the mechanical horsepower, 745.6999 W.
 - ``sf``/``cf`` are square and cubic feet; ``cfm`` is cubic feet per minute.
 - ``$``, ``USD`` and ``dollar`` are one currency unit; ``cents`` is 0.01 $. No exchange rates.
@@ -41,8 +41,7 @@ ureg.define("MBtu = 1e6 * Btu")
 ureg.define("sf = foot ** 2")
 ureg.define("cf = foot ** 3")
 ureg.define("cfm = foot ** 3 / minute")
-ureg.define("inwg = 249.0889 * pascal = inWC = inH2O")
-ureg.define("inHg = 3386.389 * pascal")
+ureg.define("inwg = 249.0889 * pascal = inWC")
 ureg.define("fc = lumen / foot ** 2 = footcandle_")
 ureg.define("nt = candela / meter ** 2 = nit_")
 ureg.define("ton_refrigeration = 12000 * Btu / hour = TR")
@@ -92,6 +91,8 @@ _ALIASES: dict[str, str] = {
     "in wg": "inwg",
     "in. w.g.": "inwg",
     "in h2o": "inwg",
+    "inh2o": "inwg",
+    "inwc": "inwg",
     "mph": "mph",
     "kph": "km/h",
     "kmh": "km/h",

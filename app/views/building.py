@@ -268,3 +268,38 @@ with comfort_tab:
             key=state.widget_key(PAGE, "comfort_plot"),
         )
         st.caption(f"The same band applies to every zone ({', '.join(zones)}).")
+    with st.expander("Upload constraints (CSV)", expanded=studies.constraints_label() is not None):
+        upload = st.file_uploader(
+            "Upload comfort bounds per zone (CSV)", type=["csv", "txt"],
+            key=state.widget_key(PAGE, "constraints_csv"), help=ui.upload_note("CSV"),
+        )  # fmt: skip
+        st.caption(ui.upload_note("CSV with a time column and TZonMin_<zone> / TZonMax_<zone>"))
+        if upload is not None:
+            with ui.guard(f"reading {upload.name}"):
+                sha, name = cached.put_upload(upload, "csv")
+                chosen = mapping.mapping_ui(
+                    PAGE + ".constraints", sha, name, zones=zones, site=studies.site(),
+                    kinds=("constraint",),
+                )  # fmt: skip
+                if chosen is not None:
+                    frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
+                    mapping.issues_ui(meta, "constraints CSV")
+                    pairs = [(f"TZonMin_{z}", f"TZonMax_{z}") for z in zones
+                             if f"TZonMin_{z}" in frame and f"TZonMax_{z}" in frame]  # fmt: skip
+                    st.plotly_chart(
+                        charts.timeseries(frame, [c for c in frame.columns
+                                                  if c not in {x for p in pairs for x in p}],
+                                          band=pairs[:1], tz=tz, temp_unit=t_unit,
+                                          title="Uploaded constraints"),
+                        width="stretch", key=state.widget_key(PAGE, "constraints_plot"),
+                    )  # fmt: skip
+                    if st.button("Keep these constraints with the study",
+                                 key=state.widget_key(PAGE, "use_constraints")):  # fmt: skip
+                        studies.set_constraints_source(sha, name, chosen)
+                        st.toast("Constraints kept with the study.")
+        kept = studies.constraints_label()
+        if kept:
+            st.caption(
+                f"Kept with the study: {kept}. The closed loop uses the band above (the runner "
+                "takes set points, not a bound series, so far)."
+            )

@@ -98,13 +98,19 @@ with c2:
             )  # fmt: skip
 
 job = ui.job_status("control")
-run_id = results.last_control_run()
-if run_id is None:
+saved = results.control_runs()
+if not saved:
     if job is None:
         st.info("No control run yet for this study.")
     st.stop()
 
 st.subheader("Results")
+run_id = st.selectbox(
+    "Run",
+    list(saved),
+    format_func=lambda r: f"{r}: {saved[r]}",
+    key=state.widget_key(PAGE, f"run.{next(iter(saved))}"),  # a new run shows first
+)
 with ui.guard("showing the control results"):
     info = results.run_summary(run_id)
     st.caption(f"Run {run_id}: **{info['name']}**, finished {info['finished']}.")

@@ -56,7 +56,7 @@ with ui.guard("inspecting the FMU"):
 if info is None:
     st.stop()
 
-c1, c2, c3, c4 = st.columns(4)
+c1, c2, c3, c4 = st.columns([3, 1, 1, 1])
 c1.metric("Model", info.model_name)
 c2.metric("FMI", info.fmi_version)
 c3.metric("Inputs", len(info.inputs))

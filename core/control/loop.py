@@ -68,7 +68,7 @@ class ClosedLoopResult:
         """Measurements with the held controls and per-step statistics on one UTC index."""
         index = self.measurements.index.union(self.controls.index)
         frame = self.measurements.reindex(index)
-        ctrl = self.controls.reindex(index, method="ffill").add_prefix("")
+        ctrl = self.controls.reindex(index, method="ffill")
         for c in ctrl.columns:
             if c not in frame.columns:
                 frame[c] = ctrl[c]

@@ -42,9 +42,9 @@ MISSING_CODES = (-9999.0, -999.0)
 DEFAULT_REPLACE = {"calm": 0.0}
 _THOUSANDS = r"^-?\d{1,3}(,\d{3})+(\.\d+)?$"
 #: a number followed by a unit: ``55 °F``, ``12mph``, ``-3.5 degC``, ``1,234.5 kW``, ``45%``.
-_NUMBER_UNIT = r"^([-+]?(?:\d[\d.,]*|[.,]\d+)(?:[eE][-+]?\d+)?)\s*([^\d\s.,+-].*?)\s*$"
+NUMBER_UNIT = r"^([-+]?(?:\d[\d.,]*|[.,]\d+)(?:[eE][-+]?\d+)?)\s*([^\d\s.,+-].*?)\s*$"
 #: units that exports write in cells for something else than pint reads (Weather Underground).
-_CELL_ALIASES = {"in": "inHg", "mb": "mbar"}
+CELL_ALIASES = {"in": "inHg", "mb": "mbar"}
 CLIP_TOLERANCE = 0.05  # [1] of the variable's physical range
 
 _MEAN = {
@@ -140,7 +140,7 @@ def _parse_numbers(text: pd.Series, decimal: str) -> np.ndarray:
 def _same_unit(written: str, mapped: str) -> bool | None:
     """Whether a unit written in a cell is the mapped unit (same scale and offset); None when
     the text is not a unit of the mapped quantity at all (``12 apples``)."""
-    for candidate in dict.fromkeys((written, _CELL_ALIASES.get(written.lower(), written))):
+    for candidate in dict.fromkeys((written, CELL_ALIASES.get(written.lower(), written))):
         try:
             zero, one = (float(convert(v, candidate, mapped)) for v in (0.0, 1.0))
         except (UnitError, DataError, ValueError, TypeError, AttributeError):
@@ -152,7 +152,7 @@ def _same_unit(written: str, mapped: str) -> bool | None:
 def _strip_cell_units(rest, nums, bad, decimal, unit, name, column, lines, not_token):
     """Read ``number unit`` cells whose unit is the mapped one into ``nums`` (in place);
     return the positions that are still not numbers; raise on a cell with another unit."""
-    parts = rest.iloc[bad].str.extract(_NUMBER_UNIT)
+    parts = rest.iloc[bad].str.extract(NUMBER_UNIT)
     agree = {u: _same_unit(u, unit) for u in parts[1].dropna().unique()}
     verdict = parts[1].map(agree).to_numpy(dtype=object)
     wrong = np.flatnonzero(verdict == False)  # noqa: E712 (None means "not a unit")

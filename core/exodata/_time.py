@@ -25,18 +25,14 @@ def check_utc_index(index, what: str = "index") -> pd.DatetimeIndex:
     return index.tz_convert("UTC")
 
 
-def check_tz(tz: str | None) -> str:
-    """Validate an IANA time-zone name (``None`` means UTC)."""
+def check_tz(tz: str | None, expected: str = "an IANA name such as 'America/Chicago'") -> str:
+    """Validate an IANA time-zone name (``None`` means UTC); ``expected`` words the error."""
     if tz is None:
         return "UTC"
     try:
         pd.Timestamp("2001-01-01", tz=tz)
     except Exception:
-        raise DataError(
-            "unknown time zone",
-            expected="an IANA name such as 'America/Chicago'",
-            found=repr(tz),
-        ) from None
+        raise DataError("unknown time zone", expected=expected, found=repr(tz)) from None
     return tz
 
 
@@ -44,7 +40,7 @@ def local_clock(index: pd.DatetimeIndex, tz: str | None) -> tuple[np.ndarray, np
     """Local hour of day as a float [h] (e.g. 18.5) and weekday (Monday 0) of each instant."""
     local = check_utc_index(index).tz_convert(check_tz(tz))
     hours = local.hour + local.minute / 60.0 + local.second / 3600.0
-    return np.asarray(hours, float), np.asarray(local.weekday, int)
+    return np.asarray(hours, float), np.asarray(local.day_of_week, int)
 
 
 def in_window(hours: np.ndarray, start_h: float, end_h: float) -> np.ndarray:

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from core.errors import DataError
+from core.exodata._time import check_tz
 from core.exodata.epw import iana_zone
 
 _TIME_NAMES = re.compile(
@@ -137,15 +138,9 @@ def resolve_tz(tz, latitude=None, longitude=None):
         sign = -1 if m.group(1) == "-" else 1
         delta = dt.timedelta(hours=int(m.group(2)), minutes=int(m.group(3) or 0))
         return dt.timezone(sign * delta)
-    try:
-        pd.Timestamp("2001-01-01", tz=text)
-    except Exception:
-        raise DataError(
-            "unknown time zone",
-            expected="an IANA name such as 'America/Chicago', 'UTC-6' or 'from_geography'",
-            found=repr(text),
-        ) from None
-    return text
+    return check_tz(
+        text, expected="an IANA name such as 'America/Chicago', 'UTC-6' or 'from_geography'"
+    )
 
 
 def parse_times(

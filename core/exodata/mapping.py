@@ -1,8 +1,8 @@
 """Propose a column map (variable and unit per column) from column names and sample values.
 
 The proposal is a starting point the UI shows for the user to confirm, never applied silently.
-A unit written in the name (``TemperatureF``, ``Wind SpeedMPH``, ``Power [kW]``, ``T (°C)``) wins;
-otherwise the unit is judged from the values (relative humidity 0..100 is percent, 0..1 is a
+A unit written in the name (``TemperatureF``, ``Wind SpeedMPH``, ``Power [kW]``, ``T (°C)``) wins,
+then one written in most cells (``55 °F``, ``12 mph``); otherwise the unit is judged from the values (relative humidity 0..100 is percent, 0..1 is a
 fraction; temperatures above 200 are kelvin, above 45 Fahrenheit, else Celsius; pressure near 30
 is inHg, near 1000 hPa, near 100 kPa, near 100000 Pa).
 """
@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from core.errors import UnitError
-from core.exodata._clean import DEFAULT_REPLACE, NA_TOKENS
+from core.exodata._clean import CELL_ALIASES, DEFAULT_REPLACE, NA_TOKENS, NUMBER_UNIT
 from core.exodata._timeparse import _TIME_NAMES, _TIME_PREFIX
 from core.units import base_unit, parse_unit
 from core.variables import GLOSSARY, is_known
@@ -75,6 +75,7 @@ _PATTERNS: tuple[tuple[str, str | None], ...] = (
 
 
 _CANONICAL = {"f": "degF", "°f": "degF", "c": "degC", "°c": "degC", "k": "K", "%": "percent"}
+_CANONICAL |= {"°": "deg", "mph": "mph", "kw": "kW", "w": "W"}
 
 
 def _normalise(name: str) -> str:
@@ -106,8 +107,10 @@ def _split_unit(name: str) -> tuple[str, str | None]:
 
 
 def _numbers(values) -> np.ndarray:
-    series = pd.Series(list(values) if values is not None else [], dtype=object)
-    nums = pd.to_numeric(series.astype(str).str.replace(",", ".", regex=False), errors="coerce")
+    series = pd.Series(list(values) if values is not None else [], dtype=object).astype(str)
+    number = series.str.strip().str.extract(NUMBER_UNIT)[0]  # "55 °F" -> "55"
+    series = number.where(number.notna(), series)
+    nums = pd.to_numeric(series.str.replace(",", ".", regex=False), errors="coerce")
     nums = nums.to_numpy(dtype=float)
     return nums[np.isfinite(nums) & ~np.isin(nums, (-9999.0, -999.0))]
 
@@ -119,6 +122,20 @@ def _mostly_text(values) -> bool:
     if not cells:
         return False
     return _numbers(cells).size < 0.5 * len(cells)
+
+
+def _unit_in_cells(values) -> str | None:
+    """The unit most cells write after their number (``55 °F`` -> ``degF``), if most do."""
+    cells = pd.Series([str(v).strip() for v in values or []], dtype=object)
+    written = cells.str.extract(NUMBER_UNIT)[1].dropna()
+    if written.empty or len(written) < 0.5 * len(cells):
+        return None
+    unit = str(written.mode().iloc[0])
+    try:
+        parse_unit(unit)
+    except UnitError:
+        return None
+    return _CANONICAL.get(unit.lower(), unit)
 
 
 def _unit_from_values(variable: str, nums: np.ndarray) -> str | None:
@@ -198,6 +215,10 @@ def suggest_mapping(columns, sample=None) -> dict[str, tuple[str | None, str | N
                     variable = "PTot"  # an unnamed power column: the building's meter
             except UnitError:
                 pass
+        if variable is not None and unit is None:
+            unit = _unit_in_cells(values)
+            if unit is not None and variable.split("_")[0] == "weaPAtm":
+                unit = CELL_ALIASES.get(unit, unit)  # Weather Underground's "in" is inHg
         if variable is not None and unit is None:
             unit = _unit_from_values(variable, nums)
         if variable is not None:

@@ -15,6 +15,7 @@ import pandas as pd
 
 from core.errors import DataError, UnitError
 from core.exodata._source import PathOrBuffer, read_text
+from core.exodata.tabular import _parse_table
 from core.units import base_unit, convert
 
 COLUMNS = ("Name", "Free", "Value", "Minimum", "Maximum", "Covariance", "Unit")
@@ -66,13 +67,10 @@ def read_parameters(path_or_buffer: PathOrBuffer | pd.DataFrame) -> pd.DataFrame
         table = path_or_buffer.reset_index() if "Name" not in path_or_buffer else path_or_buffer
         table = table.astype(str).replace({"nan": "", "None": ""})
         name = "<DataFrame>"
-        line0 = 1
+        lines = np.arange(len(table)) + 1  # "line" = row number for a DataFrame
     else:
         text, name, _ = read_text(path_or_buffer)
-        table = pd.read_csv(
-            io.StringIO(text), dtype=str, keep_default_na=False, skipinitialspace=True
-        )
-        line0 = 2
+        table, lines, _, _ = _parse_table(text, name, ",", ".")
     table.columns = [str(c).strip() for c in table.columns]
     lower = {c.lower(): c for c in table.columns}
     missing = [c for c in COLUMNS if c.lower() not in lower]
@@ -88,7 +86,7 @@ def read_parameters(path_or_buffer: PathOrBuffer | pd.DataFrame) -> pd.DataFrame
     rows = []
     seen: dict[str, int] = {}
     for i, rec in enumerate(table.to_dict("records")):
-        line = line0 + i
+        line = int(lines[i])
         get = {c: str(rec[lower[c.lower()]]).strip() for c in COLUMNS}
         pname = get["Name"]
         if not pname:

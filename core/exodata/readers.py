@@ -27,10 +27,21 @@ def _name(source) -> str:
     return "<DataFrame>" if isinstance(source, pd.DataFrame) else source_name(source)
 
 
+def _lookup(source, column, variable):
+    """The glossary entry of ``variable``; an unknown name names the file and the column."""
+    try:
+        return lookup(variable)
+    except DataError as exc:
+        raise DataError(
+            exc.message, file=_name(source), column=str(column), expected=exc.expected,
+            found=exc.found,
+        ) from None  # fmt: skip
+
+
 def _check_kind(source, column_map, allowed, what: str, test) -> None:
     for col, spec in column_map.items():
         variable = spec if isinstance(spec, str) else spec[0]
-        var = lookup(variable)
+        var = _lookup(source, col, variable)
         if not test(var):
             raise DataError(
                 f"column '{col}' is mapped to {variable}, which is not {what}",
@@ -118,7 +129,7 @@ def read_constraints(
                 expected=", ".join(k for k in KINDS if k != "cyclic"),
                 found=repr(kind),
             )
-        var = lookup(variable)
+        var = _lookup(source, col, variable)
         if kind in ("dGTE", "dLTE"):
             target, unit_text = f"{var.unit}/s", f"a rate unit such as {var.unit}/h"
         else:
@@ -145,7 +156,11 @@ def read_constraints(
             valid = series.dropna()
             if valid.empty:
                 raise DataError(
-                    "a constraint column has no values", column=str(col), expected="numbers"
+                    f"a constraint column has no values for its {kind} value",
+                    file=meta["file"],
+                    column=str(col),
+                    expected="at least one number",
+                    found=f"{len(series)} empty cells",
                 )
             value = float(valid.iloc[0] if kind == "initial" else valid.iloc[-1])
         else:

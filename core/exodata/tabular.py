@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import io
 import re
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -174,10 +175,35 @@ def _parse_table(text: str, name: str, delimiter: str | None, decimal: str | Non
             expected=f"{m.group(1)} fields separated by {delim!r}",
             found=f"{m.group(3)} fields",
         ) from None
+    if not isinstance(table.index, pd.RangeIndex):  # rows have more fields than the header
+        _check_extra_fields(numbered, delim, name)
+        with warnings.catch_warnings():  # "loss of data": only empty trailing fields, checked
+            warnings.simplefilter("ignore", pd.errors.ParserWarning)
+            table = pd.read_csv(
+                io.StringIO(body), sep=delim, dtype=str, keep_default_na=False,
+                skipinitialspace=True, engine="c", index_col=False,
+            )  # fmt: skip
     table.columns = [str(c).strip() for c in table.columns]
     lines = np.array([i for i, _ in numbered[1 : len(table) + 1]])
     dec = decimal or _sniff_decimal(table, delim)
     return table, lines, delim, dec
+
+
+def _check_extra_fields(numbered: list[tuple[int, str]], delim: str, name: str) -> None:
+    """Pandas turns the first column into an index when every data row has more fields than
+    the header. Empty extra fields (a delimiter at the end of each row) are dropped; a real
+    value beyond the header is an error at its line."""
+    rows = csv.reader((ln for _, ln in numbered), delimiter=delim)
+    n_header = len(next(rows))
+    for (line, _), row in zip(numbered[1:], rows, strict=False):
+        if len(row) > n_header and any(f.strip() for f in row[n_header:]):
+            raise DataError(
+                "wrong number of fields in a row",
+                file=name,
+                line=line,
+                expected=f"{n_header} fields separated by {delim!r}, as in the header",
+                found=f"{len(row)} fields",
+            )
 
 
 def _check_kind(text: str, name: str) -> None:
@@ -203,11 +229,14 @@ def _check_kind(text: str, name: str) -> None:
 def _sniff_delimiter(sample: list[str], name: str) -> str:
     best, best_score = None, 0
     for d in _DELIMITERS:
-        counts = [len(row) for row in csv.reader(sample, delimiter=d)]
-        if counts[0] < 2:
+        rows = list(csv.reader(sample, delimiter=d))
+        width = len(rows[0])
+        if width < 2:
             continue
-        consistent = sum(c == counts[0] for c in counts) / len(counts)
-        score = consistent * counts[0]
+        # a row fits the header with as many fields, or more that are empty (trailing delimiter)
+        fits = [len(r) == width or not "".join(r[width:]).strip() for r in rows]
+        consistent = sum(fits) / len(rows)
+        score = consistent * width
         if consistent > 0.5 and score > best_score:
             best, best_score = d, score
     if best is None:
@@ -239,32 +268,31 @@ def _raw_variable(column: str) -> Variable:
     return Variable(column, "ratio", "1", f"raw column {column}", "raw")
 
 
+def _require_column(col, columns: list[str], name: str, what: str) -> None:
+    """Raise :class:`DataError` (header line, the column, the columns there are) unless
+    ``col`` is one of ``columns``."""
+    if col not in columns:
+        raise DataError(
+            f"{what} is not in the file",
+            file=name,
+            line=1,
+            column=str(col),
+            expected="one of " + ", ".join(repr(c) for c in columns),
+            found="no such column",
+        )
+
+
 def _resolve_map(column_map: ColumnMap, columns: list[str], name: str, raw_columns=()):
     out: list[tuple[str, Variable, str]] = []
     for col in raw_columns:
-        if col not in columns:
-            raise DataError(
-                "a column is not in the file",
-                file=name,
-                line=1,
-                column=str(col),
-                expected="one of " + ", ".join(repr(c) for c in columns),
-                found="no such column",
-            )
+        _require_column(col, columns, name, "a column")
         out.append((col, _raw_variable(col), "1"))
     lower = {c.lower(): c for c in columns}
     seen: dict[str, str] = {}
     for col, spec in column_map.items():
         actual = col if col in columns else lower.get(str(col).strip().lower())
         if actual is None:
-            raise DataError(
-                "a mapped column is not in the file",
-                file=name,
-                line=1,
-                column=str(col),
-                expected="one of " + ", ".join(repr(c) for c in columns),
-                found="no such column",
-            )
+            _require_column(col, columns, name, "a mapped column")
         variable, unit = (spec, None) if isinstance(spec, str) else tuple(spec)
         try:
             var = lookup(variable)
@@ -322,15 +350,7 @@ def _pipeline(
         time_column = pair if pair else _timeparse.find_time_column(columns, name, sample)
     if isinstance(time_column, tuple | list):  # separate date and time columns
         for col in time_column:
-            if col not in columns:
-                raise DataError(
-                    "the time column is not in the file",
-                    file=name,
-                    line=1,
-                    column=str(col),
-                    expected="one of " + ", ".join(repr(c) for c in columns),
-                    found="no such column",
-                )
+            _require_column(col, columns, name, "the time column")
         date_col, clock_col = time_column
         table = table.copy()
         table["__time__"] = (
@@ -343,16 +363,13 @@ def _pipeline(
         tcol = "__time__"
     else:
         tcol = time_column
-    if tcol not in columns:
+    _require_column(tcol, columns, name, "the time column")
+    try:
+        zone = _timeparse.resolve_tz(tz, latitude, longitude)
+    except DataError as exc:
         raise DataError(
-            "the time column is not in the file",
-            file=name,
-            line=1,
-            column=tcol,
-            expected="one of " + ", ".join(repr(c) for c in columns),
-            found="no such column",
-        )
-    zone = _timeparse.resolve_tz(tz, latitude, longitude)
+            exc.message, file=name, column=tcol, expected=exc.expected, found=exc.found
+        ) from None
     if zone is None:
         guess = _timeparse.zone_from_column_name(tcol)
         if guess is not None:

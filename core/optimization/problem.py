@@ -22,6 +22,8 @@ import scipy.sparse as sp
 
 from core.errors import InfeasibleError, OptimizationError
 from core.optimization import constraints as cons
+from core.optimization.highs import HighsLP
+from core.optimization.highs import available as highs_available
 from core.optimization.series import horizon_nodes, interpolate
 from core.optimization.terms import W_PER_KW, Horizon, SolveContext, objective_terms
 from core.variables import base_unit_of
@@ -308,7 +310,9 @@ class Problem:
         zero, inf = np.zeros(n), np.full(n, np.inf)
         return h.variable(name, n, lambda ctx: zero, lambda ctx: inf)
 
-    def _make_solver(self, problem: dict) -> ca.Function:
+    def _make_solver(self, problem: dict):
+        if self.solver_name == "highs" and highs_available():
+            return HighsLP(problem)  # hot-started re-solves
         if self.solver_name == "highs":
             opts = {"highs": {"output_flag": False}, "error_on_fail": False}
             return ca.qpsol("ocp", "highs", problem, opts)
@@ -454,25 +458,32 @@ class Problem:
             "ubg": ubg,
             "p": p,
         }
-        if warm and self._last_w is not None and not comp.relaxed:
-            args["x0"] = self._shifted(self._last_w)
         t0 = time.perf_counter()
-        res = comp.solver(**args)
-        t_wall = time.perf_counter() - t0
-        st = comp.solver.stats()
-        status = str(st.get("return_status", ""))
-        success = bool(st.get("success", False))
-        iters = st.get("simplex_iteration_count", st.get("iter_count", -1))
-        if self.solver_name == "highs":
-            iters = int(st.get("simplex_iteration_count", 0)) + int(
-                st.get("ipm_iteration_count", 0)
-            )
+        if isinstance(comp.solver, HighsLP):
+            res = comp.solver(**args)
+            t_wall = time.perf_counter() - t0
+            status, success = res["status"], res["success"]
+            iters, t_solver = res["iterations"], res["t_solver"]
+        else:
+            if warm and self._last_w is not None and not comp.relaxed:
+                args["x0"] = self._shifted(self._last_w)
+            res = comp.solver(**args)
+            t_wall = time.perf_counter() - t0
+            st = comp.solver.stats()
+            status = str(st.get("return_status", ""))
+            success = bool(st.get("success", False))
+            iters = int(st.get("iter_count", st.get("simplex_iteration_count", -1)))
+            if self.solver_name == "highs":
+                iters = int(st.get("simplex_iteration_count", 0)) + int(
+                    st.get("ipm_iteration_count", 0)
+                )
+            t_solver = float(st.get("t_wall_solver", st.get("t_wall_total", t_wall)))
         stats = {
             "status": status,
             "success": success,
             "solver": self.solver_name,
             "iterations": int(iters),
-            "t_solver": float(st.get("t_wall_solver", t_wall)),
+            "t_solver": float(t_solver),
             "t_wall": t_wall,
         }
         w = np.asarray(res["x"]).ravel()

@@ -88,7 +88,9 @@ def interpolate(frame: pd.DataFrame, times: pd.DatetimeIndex, columns, what: str
             found=f"columns {list(frame.columns)}",
         )
     _check_cover(frame.index, times, what, hold=False)
-    sub = frame.loc[:, columns].astype(float)
+    i0 = max(int(frame.index.searchsorted(times[0], side="right")) - 1, 0)
+    i1 = int(frame.index.searchsorted(times[-1], side="left")) + 1
+    sub = frame.iloc[i0:i1].loc[:, columns].astype(float)  # only the rows around the horizon
     values = sub.to_numpy()
     bad = ~np.isfinite(values)
     if bad.any():

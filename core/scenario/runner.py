@@ -65,6 +65,20 @@ def resolve_inputs(scenario: Scenario, store=None) -> dict[str, bytes]:
 # -- the study ----------------------------------------------------------------------------------
 
 
+def _with_options(fn, where: str):
+    """``fn`` whose unknown keyword arguments (a Scenario's ``options``) raise ScenarioError."""
+
+    def call(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except TypeError as err:
+            if "keyword argument" not in str(err):
+                raise
+            raise ScenarioError(f"{where}: {err}") from None
+
+    return call
+
+
 def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | None = None):
     """Run the study and return its :class:`~core.store.RunRecord` (nothing is stored).
 
@@ -91,7 +105,7 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     site = steps.site_of(scenario, meta)
     tz = site["tz"]
     grid = steps.study_grid(scenario, tz)
-    exo = steps.exogenous(scenario, weather, site, grid)
+    exo = steps.exogenous(scenario, weather, site, grid, inputs)
     band = steps.comfort(scenario, grid, tz)
     area = sum(scenario.loads.zone_areas.values())
     if not area > 0:
@@ -104,6 +118,7 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     sys_step = scenario.system.step
     ctl_step = scenario.control.step
 
+    model = steps.build_model(scenario, inputs)  # a bad template fails before the emulator runs
     with tempfile.TemporaryDirectory(prefix="mpc_studio_run_") as scratch:
         system = steps.build_system(scenario, inputs, Path(scratch), site)
         with system:
@@ -112,9 +127,10 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
             # controls must cover each period's end too (zero-order hold onto the end sample)
             train_index = grid[(grid >= e0) & (grid <= e1)]
             val_index = grid[(grid >= v0) & (grid <= v1)]
-            u_train = excitation(train_index, controls, kind=x.kind, seed=x.seed, **x.options)
-            u_val = excitation(val_index, controls, kind=x.kind, seed=scenario.validation.seed,
-                               **x.options)  # fmt: skip
+            excite = _with_options(excitation, "estimation.excitation.options")
+            u_train = excite(train_index, controls, kind=x.kind, seed=x.seed, **x.options)
+            u_val = excite(val_index, controls, kind=x.kind, seed=scenario.validation.seed,
+                           **x.options)  # fmt: skip
             u_exp = pd.concat([u_train, u_val]).sort_index()
             u_exp = u_exp[~u_exp.index.duplicated(keep="last")]
             e_start, e_end = min(e0, v0), max(e1, v1)
@@ -122,11 +138,11 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
             t = lap("experiment", t)
 
             report(0.25, "estimating the model parameters")
-            model = steps.build_model(scenario, inputs)
             outputs = list(scenario.estimation.outputs)
-            fit = estimate(model, measured, exo, (e0, e1), outputs, controls=u_exp,
-                           progress=steps.scaled(report, 0.25, 0.45),
-                           **scenario.estimation.options)  # fmt: skip
+            fit = _with_options(estimate, "estimation.options")(
+                model, measured, exo, (e0, e1), outputs, controls=u_exp,
+                progress=steps.scaled(report, 0.25, 0.45), **scenario.estimation.options,
+            )  # fmt: skip
             t = lap("estimation", t)
             report(0.45, "validating on the held-out period")
             # the validation day follows the training days: start it from the fitted end state
@@ -138,9 +154,10 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
             report(0.5, "building the MPC problem")
             n_horizon = round(scenario.control.horizon / ctl_step)
             constraints = steps.constraints(scenario, band)
-            problem = Problem(fit.model, scenario.control.problem, n_horizon, ctl_step,
-                              constraints, steps.demand_charges(scenario, tz),
-                              **scenario.control.options)  # fmt: skip
+            problem = _with_options(Problem, "control.options")(
+                fit.model, scenario.control.problem, n_horizon, ctl_step, constraints,
+                steps.demand_charges(scenario, tz), **scenario.control.options,
+            )  # fmt: skip
             estimator = None
             if scenario.control.estimator == "kalman":
                 from core.models import KalmanFilter
@@ -156,7 +173,8 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
             results = {"mpc": mpc}
             if scenario.control.baseline.kind == "thermostat":
                 report(0.85, "running the thermostat baseline")
-                thermostat = Thermostat(band, **scenario.control.baseline.options)
+                make = _with_options(Thermostat, "control.baseline.options")
+                thermostat = make(band, **scenario.control.baseline.options)
                 results["baseline"] = run_baseline(system, thermostat, exo, c0, c1, ctl_step,
                                                    progress=steps.scaled(report, 0.85, 0.97),
                                                    x_init=x_init)  # fmt: skip

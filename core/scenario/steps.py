@@ -34,6 +34,7 @@ def scaled(progress: Progress, lo: float, hi: float) -> Progress:
 
 
 def study_span(scenario: Scenario, tz: str | None) -> tuple[pd.Timestamp, pd.Timestamp]:
+    """UTC ``(start, end)`` covering every period of the study plus one horizon."""
     periods = [scenario.estimation.period, scenario.validation.period, scenario.control.period]
     bounds = [p.bounds(tz) for p in periods]
     start = min(b[0] for b in bounds)
@@ -41,13 +42,34 @@ def study_span(scenario: Scenario, tz: str | None) -> tuple[pd.Timestamp, pd.Tim
     return start, end
 
 
+def read_csv_source(scenario: Scenario, inputs: dict[str, bytes], name: str):
+    """Read CSV source ``name`` with its column map: ``(frame, metadata)`` (UTC, base units)."""
+    from core.exodata import read_csv
+
+    source = scenario.sources[name]
+    buffer = io.BytesIO(inputs[name])
+    buffer.name = source.original_name or Path(source.path or name).name
+    column_map = {col: (spec.variable, spec.unit) for col, spec in source.column_map.items()}
+    return read_csv(
+        buffer,
+        column_map,
+        time_column=source.time_column,
+        time_format=source.time_format,
+        tz=source.tz or scenario.site.tz,
+        latitude=scenario.site.latitude,
+        longitude=scenario.site.longitude,
+    )
+
+
 def read_weather(scenario: Scenario, inputs: dict[str, bytes]):
+    """The weather source as ``(frame, metadata)``: an EPW (its header gives the site) or a CSV
+    with a column map (then ``site`` must give latitude and longitude)."""
     from core.exodata import read_epw
 
     name = scenario.weather.source
     source = scenario.sources[name]
-    if source.kind != "epw":
-        raise ScenarioError(f"weather.source: only EPW weather runs end to end so far ({name})")
+    if source.kind == "csv":
+        return read_csv_source(scenario, inputs, name)
     year = source.year
     if year is None:
         year = pd.Timestamp(scenario.estimation.period.start).year
@@ -57,6 +79,8 @@ def read_weather(scenario: Scenario, inputs: dict[str, bytes]):
 
 
 def site_of(scenario: Scenario, meta: dict) -> dict:
+    """``latitude longitude tz elevation tz_offset_hours`` from the Scenario, else the weather
+    header (the time zone from geography when neither names it)."""
     site = scenario.site
     lat = site.latitude if site.latitude is not None else meta.get("latitude")
     lon = site.longitude if site.longitude is not None else meta.get("longitude")
@@ -73,12 +97,14 @@ def site_of(scenario: Scenario, meta: dict) -> dict:
 
 
 def study_grid(scenario: Scenario, tz: str | None) -> pd.DatetimeIndex:
+    """The study's UTC time grid: a step that divides both the sample and the control step."""
     step = gcd(round(scenario.system.step), round(scenario.control.step))
     start, end = study_span(scenario, tz)
     return pd.date_range(start, end, freq=pd.Timedelta(seconds=step), unit="us")
 
 
 def on_grid(frame: pd.DataFrame, grid: pd.DatetimeIndex, what: str) -> pd.DataFrame:
+    """``frame`` interpolated (in time) onto ``grid``; raises if it does not cover the grid."""
     if grid[0] < frame.index[0] or grid[-1] > frame.index[-1]:
         raise ScenarioError(
             f"{what} covers {frame.index[0]} to {frame.index[-1]}, but the study needs "
@@ -95,7 +121,11 @@ def on_grid(frame: pd.DataFrame, grid: pd.DatetimeIndex, what: str) -> pd.DataFr
     return out.drop(columns=gaps)
 
 
-def exogenous(scenario: Scenario, weather: pd.DataFrame, site: dict, grid) -> pd.DataFrame:
+def exogenous(
+    scenario: Scenario, weather: pd.DataFrame, site: dict, grid, inputs: dict | None = None
+) -> pd.DataFrame:
+    """Weather (with solar position and facade irradiance), internal gains and the energy price
+    on ``grid`` [base units]; ``inputs`` (the source bytes) are needed for CSV loads."""
     from core.exodata import derive_weather, office_loads, time_of_use
     from core.units import convert
 
@@ -107,7 +137,10 @@ def exogenous(scenario: Scenario, weather: pd.DataFrame, site: dict, grid) -> pd
                              tz=site["tz"])  # fmt: skip
         exo = exo.join(gains)
     elif loads.kind == "source":
-        raise ScenarioError("loads.kind: CSV loads do not run end to end yet; use 'office'")
+        if inputs is None:
+            raise ScenarioError("loads.source: CSV loads need the input files (inputs=...)")
+        gains, _ = read_csv_source(scenario, inputs, loads.source)
+        exo = exo.join(on_grid(gains, grid, f"the loads ({loads.source})"))
     prices = scenario.control.prices
     base = float(convert(prices.base, prices.unit, "$/J"))
     windows = [tuple(w) for w in prices.windows]
@@ -116,6 +149,7 @@ def exogenous(scenario: Scenario, weather: pd.DataFrame, site: dict, grid) -> pd
 
 
 def comfort(scenario: Scenario, grid, tz):
+    """The comfort band ``TZonMin_<z> TZonMax_<z>`` [K] on ``grid``."""
     from core.exodata import comfort_band
     from core.units import convert
 
@@ -126,6 +160,7 @@ def comfort(scenario: Scenario, grid, tz):
 
 
 def constraints(scenario: Scenario, band: pd.DataFrame) -> list:
+    """Comfort constraints (soft when ``comfort.soft_weight``) plus the extra ones, base units."""
     from core.exodata import Constraint, comfort_constraints
     from core.units import convert
     from core.variables import base_unit_of
@@ -146,6 +181,7 @@ def constraints(scenario: Scenario, band: pd.DataFrame) -> list:
 
 
 def demand_charges(scenario: Scenario, tz) -> list:
+    """The tariff's demand charges as :class:`core.exodata.DemandCharge` [$/W]."""
     from core.exodata import DemandCharge
     from core.units import convert
 
@@ -156,6 +192,7 @@ def demand_charges(scenario: Scenario, tz) -> list:
 
 
 def build_model(scenario: Scenario, inputs: dict[str, bytes]):
+    """The RC model: the template with its options, then the parameter overrides."""
     from core.models import TEMPLATES
     from core.units import convert
 
@@ -200,6 +237,7 @@ def build_model(scenario: Scenario, inputs: dict[str, bytes]):
 
 
 def build_system(scenario: Scenario, inputs: dict[str, bytes], scratch: Path, site: dict):
+    """The emulator as an :class:`core.systems.FMUSystem` (its file written in ``scratch``)."""
     from core.systems import FMUSystem
 
     spec = scenario.system
@@ -239,4 +277,5 @@ def validation_frame(check) -> pd.DataFrame:
 
 
 def numeric(frame: pd.DataFrame) -> pd.DataFrame:
+    """The numeric columns of ``frame`` as float (what the store keeps)."""
     return frame.select_dtypes(include=["number", "bool"]).astype(float)

@@ -96,26 +96,28 @@ def _rows(store, run_ids: list[int]) -> list[dict]:
             else:
                 values[rid] = info[key]
         add("run", key, unit, values)
-    kpis = {rid: store.kpis(rid) for rid in run_ids}
-    seen: dict[tuple[str, str], str] = {}
-    for frame in kpis.values():
-        for c, k, u in frame[["controller", "kpi", "unit"]].itertuples(index=False):
-            seen.setdefault((c, k), u or "")
-    for (c, k), unit in seen.items():
-        values = {}
-        for rid, frame in kpis.items():
-            hit = frame[(frame["controller"] == c) & (frame["kpi"] == k)]["value"]
-            values[rid] = float(hit.iloc[0]) if len(hit) else None
-        add("kpi", f"{c}/{k}", unit, values)
-    metrics = {rid: store.metrics(rid) for rid in run_ids}
-    names = dict.fromkeys(
-        (o, m) for f in metrics.values() for o, m in f[["output", "metric"]].itertuples(index=False)
+    ids = [int(r) for r in run_ids]
+    kpis = store.query(
+        "SELECT run_id, controller, kpi, value, unit FROM kpis "
+        "WHERE list_contains(?, run_id) ORDER BY rowid",
+        [ids],
     )
-    for o, m in names:
-        values = {}
-        for rid, frame in metrics.items():
-            hit = frame[(frame["output"] == o) & (frame["metric"] == m)]["value"]
-            values[rid] = float(hit.iloc[0]) if len(hit) else None
+    table: dict[tuple[str, str], dict[int, float]] = {}
+    units: dict[tuple[str, str], str] = {}
+    for rid, c, k, v, u in kpis.itertuples(index=False):
+        table.setdefault((c, k), {})[int(rid)] = None if pd.isna(v) else float(v)
+        units.setdefault((c, k), u or "")
+    for (c, k), values in table.items():
+        add("kpi", f"{c}/{k}", units[(c, k)], values)
+    metrics = store.query(
+        "SELECT run_id, output, metric, value FROM metrics "
+        "WHERE list_contains(?, run_id) ORDER BY rowid",
+        [ids],
+    )
+    table = {}
+    for rid, o, m, v in metrics.itertuples(index=False):
+        table.setdefault((o, m), {})[int(rid)] = None if pd.isna(v) else float(v)
+    for (o, m), values in table.items():
         add("metric", f"{o}/{m}", "", values)
     settings = {}
     for rid, info in infos.items():

@@ -81,7 +81,7 @@ class Store:
         self.read_only = read_only
         self._con, self.created = open_store(self.path, read_only=read_only)
         self._local = threading.local()
-        self._cursors: list[duckdb.DuckDBPyConnection] = []
+        self._cursors: list[tuple[threading.Thread, duckdb.DuckDBPyConnection]] = []
         self._lock = threading.RLock()
         self._closed = False
         if self.created and preload_sample:
@@ -101,8 +101,14 @@ class Store:
         cur = getattr(self._local, "cursor", None)
         if cur is None:
             with self._lock:
+                # close the cursors of threads that have ended (Streamlit starts a thread per
+                # rerun), so a long-lived app does not pile up connections
+                for thread, old in [c for c in self._cursors if not c[0].is_alive()]:
+                    with contextlib.suppress(duckdb.Error):
+                        old.close()
+                    self._cursors.remove((thread, old))
                 cur = self._con.cursor()
-                self._cursors.append(cur)
+                self._cursors.append((threading.current_thread(), cur))
             self._local.cursor = cur
         return cur
 
@@ -146,7 +152,7 @@ class Store:
             if self._closed:
                 return
             self._closed = True
-            for cur in self._cursors:
+            for _, cur in self._cursors:
                 with contextlib.suppress(duckdb.Error):
                     cur.close()
             self._con.close()

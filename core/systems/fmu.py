@@ -31,7 +31,17 @@ from core.systems.inspect import FMUInfo, inspect_fmu, load_model_description
 from core.systems.sandbox import SandboxLimits, SandboxWorker, new_scratch
 
 log = logging.getLogger(__name__)
-_SETTABLE_TYPES = ("Real", "Integer", "Boolean", "String")
+#: FMI 2.0 and 3.0 type names a parameter or start value may have.
+_SETTABLE_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration", "Float64", "Float32")
+_SETTABLE_TYPES += tuple(f"{u}Int{b}" for u in ("", "U") for b in (8, 16, 32, 64))
+#: The value group of an output type per FMI version (the worker reads Real, then Integer,
+#: then Boolean values).
+_OUTPUT_GROUPS = {
+    2: {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean"},
+    3: {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean"},
+}
+#: Type names of real-valued inputs (the values wired from data).
+_REAL_TYPES = ("Real", "Float64")
 
 
 def _utc(ts, what: str) -> pd.Timestamp:
@@ -105,8 +115,9 @@ class FMUSystem:
 
     Parameters
     ----------
-    path: the ``.fmu`` file (FMI 2.0, Co-Simulation and/or Model Exchange, binary for this
-        platform).
+    path: the ``.fmu`` file (FMI 2.0 or 3.0, Co-Simulation and/or Model Exchange, binary for
+        this platform). FMI 3.0 inputs and outputs are Float64 (outputs may also be Int32 or
+        Boolean); arrays, clocks and Scheduled Execution are not supported.
     inputs_map: ``{fmu_input: data_column}`` where names differ; ``None`` as a column leaves
         that input at its start value.
     outputs: FMU variables to return (default: all outputs). A list of names, or a mapping
@@ -148,10 +159,11 @@ class FMUSystem:
         self.limits = limits
         self.info: FMUInfo = inspect_fmu(self.path, limits.archive)
         self.label = self.path.name
-        if not self.info.fmi_version.startswith("2."):
+        self.fmi = int(self.info.fmi_version.split(".")[0]) if self.info.fmi_version else 0
+        if self.fmi not in (2, 3):
             raise FMUError(
-                f"{self.label}: simulation supports FMI 2.0 (found FMI {self.info.fmi_version}); "
-                "inspect_fmu can still read it"
+                f"{self.label}: simulation supports FMI 2.0 and 3.0 (found FMI "
+                f"{self.info.fmi_version}); inspect_fmu can still read it"
             )
         if interface is None:
             interface = "cs" if self.info.co_simulation else "me"
@@ -164,9 +176,10 @@ class FMUSystem:
         self.model_identifier = self.info.model_identifiers[interface]
         import fmpy
 
+        platform = fmpy.platform_tuple if self.fmi == 3 else fmpy.platform
         self._binary = require_binary(
             self.path,
-            [binary_path(fmpy.platform, self.model_identifier, fmpy.sharedLibraryExtension)],
+            [binary_path(platform, self.model_identifier, fmpy.sharedLibraryExtension)],
         )
         md = load_model_description(self.path, limits.archive)
         self._nx = int(md.numberOfContinuousStates or 0)
@@ -212,10 +225,10 @@ class FMUSystem:
         resolved = []
         for name, period in items:
             v = self._var(name)
-            if v["type"] not in ("Real", "Integer", "Boolean"):
+            if v["type"] not in _OUTPUT_GROUPS[self.fmi]:
                 raise FMUError(
-                    f"{self.label}: output {name!r} has type {v['type']}; "
-                    "expected Real, Integer or Boolean"
+                    f"{self.label}: output {name!r} has type {v['type']}; expected one of "
+                    + ", ".join(_OUTPUT_GROUPS[self.fmi])
                 )
             resolved.append((name, self.outputs_map.get(name, name), period))
         return resolved
@@ -268,7 +281,7 @@ class FMUSystem:
         if v["type"] not in _SETTABLE_TYPES:
             raise FMUError(f"{self.label}: cannot set {name!r} of type {v['type']}")
         value = self._param_value(name, value)
-        if v["type"] == "Real":
+        if v["type"] in ("Real", "Float64", "Float32"):
             value = float(value)
         return [v["type"], int(v["value_reference"]), value]
 
@@ -277,7 +290,7 @@ class FMUSystem:
         wiring, missing = [], []
         for name in self.info.inputs:
             v = self._vars.loc[name]
-            if v["type"] != "Real":
+            if v["type"] not in _REAL_TYPES:
                 continue
             col = self.inputs_map.get(name, name)
             if col is None:
@@ -378,8 +391,9 @@ class FMUSystem:
         order = []
         for name, _, _ in self._outputs:
             v = self._vars.loc[name]
-            out[v["type"]].append(int(v["value_reference"]))
-            order.append((v["type"], name))
+            group = _OUTPUT_GROUPS[self.fmi][v["type"]]
+            out[group].append(int(v["value_reference"]))
+            order.append((group, name))
         # the worker returns Real, then Integer, then Boolean columns
         cols = [n for kind in ("Real", "Integer", "Boolean") for (k, n) in order if k == kind]
         rows, times = [], []
@@ -418,6 +432,7 @@ class FMUSystem:
             {
                 "op": "load",
                 "interface": self.interface,
+                "fmi": self.fmi,
                 "guid": self.info.guid,
                 "unzipdir": str(self._unzipdir),
                 "model_identifier": self.model_identifier,

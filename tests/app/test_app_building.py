@@ -87,8 +87,9 @@ def test_unmapped_and_garbage_csv_get_sentences(study, h):
     h.upload(at, "building.measured_csv", h.DATA / "prices_cents.csv")
     # Nothing suggested for a measured-data page: the page says what to do.
     assert any("No column is mapped" in w.value for w in at.warning)
-    h.upload(at, "building.measured_csv", h.DATA / "garbage.csv")
-    assert len(h.errors(at)) == 1 and h.errors(at)[0].startswith("garbage.csv")
+    h.upload(at, "building.measured_csv", h.DATA / "zipped_by_mistake.csv")
+    assert len(h.errors(at)) == 1
+    assert h.errors(at)[0].startswith("zipped_by_mistake.csv, line 1: this is not a text table")
     assert not at.exception
 
 
@@ -105,3 +106,20 @@ def test_price_csv_upload_is_read_in_base_units(study, h):
     assert sorted({round(v, 12) for v in h.trace(fig, "price")}) == [0.12, 0.6]
     at.button(key="building.use_prices").click().run()
     assert at.session_state[state.SCENARIO].sources["prices"].original_name == path.name
+
+
+def test_constraints_csv_is_mapped_and_previewed(study, h):
+    at = _building(study)
+    path = h.DATA / "comfort_bounds_degC.csv"
+    h.upload(at, "building.constraints_csv", path)
+    key = f"building.constraints.map.{h.sha12(path)}"
+    assert at.selectbox(key=f"{key}.1.var").value == "TZonMin_wes"
+    at.selectbox(key=f"{key}.1.unit").select("degC")
+    at.selectbox(key=f"{key}.2.unit").select("degC")
+    at.run()
+    assert not h.errors(at), h.errors(at)
+    fig = next(f for f in h.figures(at) if f["layout"]["title"]["text"] == "Uploaded constraints")
+    # The file's bounds in degC come back unchanged through K and the display conversion.
+    assert sorted({round(v, 9) for v in h.trace(fig, "comfort band")}) == [15.0, 21.0]
+    at.button(key="building.use_constraints").click().run()
+    assert at.session_state[state.SCENARIO].sources["constraints"].original_name == path.name

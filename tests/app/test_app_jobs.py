@@ -134,3 +134,43 @@ def test_active_id_cannot_be_reused_and_unknown_id_is_a_sentence():
         jobs.wait("nope", 1)
     jobs.forget("same")
     assert jobs.get("same") is None
+
+
+def _page_with_a_job():
+    """A page that starts a gated job and shows its state with app.ui.job_status."""
+    import threading
+
+    import streamlit as st
+
+    from app import state, ui
+
+    state.init()
+    gate = st.session_state.setdefault("gate", threading.Event())
+
+    def work(*, progress):
+        progress(0.4, "two fifths")
+        gate.wait(10)
+        return 42
+
+    if st.button("go", key="go"):
+        ui.start_job("demo", "Demo job", work)
+    ui.job_status("demo", poll_s=0.2)
+
+
+def test_job_status_shows_progress_then_the_result():
+    from streamlit.testing.v1 import AppTest
+
+    at = AppTest.from_function(_page_with_a_job, default_timeout=30).run()
+    assert not at.get("progress")
+    at.button(key="go").click().run()
+    deadline = time.time() + 5
+    while jobs.latest("demo").fraction < 0.4 and time.time() < deadline:
+        time.sleep(0.01)
+    at.run()
+    bar = at.get("progress")[0]
+    assert bar.proto.value == 40 and "two fifths" in bar.proto.text
+    at.session_state["gate"].set()
+    assert jobs.wait(jobs.latest("demo").id, 5).result == 42
+    at.run()
+    assert at.success[0].value.startswith("Demo job: finished in")
+    assert not at.get("progress")

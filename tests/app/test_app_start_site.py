@@ -44,6 +44,20 @@ def test_start_explains_and_opens_studies(app, h):
     assert again.session_state[state.SCENARIO].name == "Office B"
 
 
+def test_sample_study_fills_every_page(app, h):
+    at = app
+    at.button(key="start.sample").click().run()
+    for page in ("site", "building", "emulator", "model", "control", "compare"):
+        at.switch_page(f"views/{page}.py").run()
+        assert not at.exception, page
+        assert not h.errors(at), (page, h.errors(at))
+    at.switch_page("views/site.py").run()
+    assert {m.label: m.value for m in at.metric}["Time zone"] == "America/Chicago"
+    assert h.figures(at), "the sample's weather is previewed"
+    at.switch_page("views/control.py").run()
+    assert at.radio(key="control.problem").value == "cost"  # the sample's problem
+
+
 def test_pages_without_a_study_say_what_to_do(app):
     for page in ("site", "building", "emulator", "model", "control"):
         app.switch_page(f"views/{page}.py").run()
@@ -114,12 +128,20 @@ def test_weather_csv_is_mapped_read_and_used(study, h):
     assert min(tdry) > -11.2 and max(tdry) < -2.1
 
 
-def test_garbage_csv_gets_a_sentence(study, h):
+def test_binary_and_epw_files_as_csv_get_sentences(study, h, chicago_epw):
     at = study
     at.radio(key="site.kind").set_value("Weather CSV").run()
-    h.upload(at, "site.csv", h.DATA / "garbage.csv")
+    h.upload(at, "site.csv", h.DATA / "zipped_by_mistake.csv")
+    assert h.errors(at) == [
+        "zipped_by_mistake.csv, line 1: this is not a text table (expected a CSV text file, "
+        "found binary content (a ZIP archive, e.g. an FMU))"
+    ]
+    at.file_uploader(key="site.csv").set_value(
+        ("weather.csv", chicago_epw.read_bytes(), "text/csv")
+    )
+    at.run()
     assert len(h.errors(at)) == 1
-    assert h.errors(at)[0].startswith("garbage.csv")
+    assert h.errors(at)[0].startswith("weather.csv, line 1: this is an EPW weather file")
     assert not at.exception
 
 

@@ -58,7 +58,7 @@ def test_bad_fmu_gets_a_sentence(study, h):
     at = study
     at.switch_page("views/emulator.py").run()
     at.radio(key="emulator.which").set_value("Upload an FMU").run()
-    path = h.DATA / "garbage.csv"
+    path = h.DATA / "measured_odd_headers.csv"  # a text file renamed .fmu
     at.file_uploader(key="emulator.fmu").set_value(
         ("broken.fmu", path.read_bytes(), "application/octet-stream")
     )
@@ -75,12 +75,21 @@ def test_model_control_compare(study, h, store_path):
     assert h.finish(at, "train").status == "done"
     assert not h.errors(at), h.errors(at)
     verdict = [s.value for s in [*at.success, *at.warning] if "control" in s.value]
-    assert verdict and ("ready for MPC" in verdict[0] or "not good enough" in verdict[0])
+    assert len(verdict) == 1
     assert len(h.figures(at)) == 3  # measured vs predicted per zone
 
     shown = next(d.value for d in at.dataframe if "RMSE [K]" in d.value.columns)
     assert sorted(shown.index) == ["TZon_eas", "TZon_hal", "TZon_wes"]
     assert list(shown.columns) == ["RMSE [K]", "CV(RMSE) [%]", "NMBE [%]", "RMSE 24 h ahead [K]"]
+    # The verdict agrees with the table: ready for MPC iff every zone has RMSE <= 0.5 K and
+    # meets ASHRAE Guideline 14 hourly (CV(RMSE) <= 30 %, |NMBE| <= 10 %).
+    ready = bool(
+        (shown["RMSE [K]"] <= 0.5).all()
+        and (shown["CV(RMSE) [%]"] <= 30).all()
+        and (shown["NMBE [%]"].abs() <= 10).all()
+    )
+    assert ("ready for MPC" in verdict[0]) == ready
+    assert ("not good enough for control" in verdict[0]) == (not ready)
     fig = h.figures(at)[0]
     measured = np.array(h.trace(fig, "measured"))
     predicted = np.array(h.trace(fig, "predicted"))

@@ -196,3 +196,27 @@ def test_new_user_study(page, app_url, chicago_epw):
     _no_errors(page, "Compare")
     _shot(page, "7_compare")
     assert time.time() - t0 < 180, f"the study took {time.time() - t0:.0f} s"
+
+
+def test_dark_theme_reopens_the_study_and_is_readable(browser, app_url):
+    """A new session (system dark theme) reopens the last study; charts keep their units."""
+    context = browser.new_context(viewport={"width": 1400, "height": 1000}, color_scheme="dark")
+    page = context.new_page()
+    page.set_default_timeout(30_000)
+    try:
+        page.goto(f"{app_url}/site")
+        page.get_by_role("heading", name="Site and weather").wait_for()
+        _idle(page)
+        page.get_by_text("Study: Browser study").wait_for()  # reopened from the store
+        page.locator(".js-plotly-plot").first.wait_for()
+        background = page.evaluate(
+            "() => getComputedStyle(document.querySelector('[data-testid=\"stApp\"]'))"
+            ".backgroundColor"
+        )
+        r, g, b = (int(v) for v in re.findall(r"\d+", background)[:3])
+        assert r + g + b < 150, background  # a dark background
+        assert page.get_by_text("[degC]").count() >= 1  # axis units drawn in the chart
+        _no_errors(page, "Site and weather (dark)")
+        _shot(page, "8_site_dark")
+    finally:
+        context.close()

@@ -178,3 +178,31 @@ def test_loop_input_errors():
         )
     with pytest.raises(DataError, match="comfort band"):
         Thermostat(band.drop(columns="TZonMin_zon"), zones=("zon",))
+
+
+def test_noisy_forecast_runs_are_reproducible():
+    m, ex, band, x0 = _setup(days=1.0)
+    problem = Problem(m, "cost", 48, 900.0, comfort_constraints(band))
+    end = START + pd.Timedelta("3h")
+
+    def run(seed, noise=3.0):
+        return run_closed_loop(
+            ModelSystem(m, x0, output_step=900.0),
+            m,
+            problem,
+            ex,
+            START,
+            end,
+            estimator="plant",
+            forecast_noise=noise,
+            seed=seed,
+            x_init=x0,
+        )
+
+    a, b, c, exact = run(1), run(1), run(2), run(1, noise=0.0)
+    pd.testing.assert_frame_equal(a.steps[["objective"]], b.steps[["objective"]])
+    # each step plans with its own noisy outdoor forecast: the planned costs differ by seed
+    assert not np.allclose(a.steps["objective"], c.steps["objective"], rtol=1e-6)
+    assert not np.allclose(a.steps["objective"], exact.steps["objective"], rtol=1e-6)
+    # the first interval uses the measured present (no noise at lead 0): still exact
+    assert a.steps["err:TZon_zon"].abs().max() < 1e-6

@@ -9,7 +9,14 @@ import pandas as pd
 import pytest
 
 from core.errors import DataError
-from core.exodata import read_csv
+from core.exodata import (
+    peek_csv,
+    read_constraints,
+    read_csv,
+    read_internal_loads,
+    read_parameters,
+    suggest_mapping,
+)
 
 
 def f_to_k(f):
@@ -129,3 +136,65 @@ def test_a_long_gap_is_not_held_over():
     assert meta["gaps"] == [
         {"variable": "PTot", "start": pd.Timestamp("2023-01-01 03:00", tz="UTC"), "hours": 4.0}
     ]
+
+
+# ---------------------------------------------------------------------------- table shape
+
+
+def test_a_delimiter_at_the_end_of_every_row_does_not_shift_the_columns():
+    """Pandas would make the time column an index and read the temperatures as times."""
+    rows = ["2023-01-01 00:00,1,", "2023-01-01 01:00,2,"]
+    df, _ = read_csv(csv(rows, "Time,T"), {"T": ("weaTDryBul", "degC")}, tz="UTC")
+    assert df.index[0] == pd.Timestamp("2023-01-01 00:00", tz="UTC")
+    assert df["weaTDryBul"].tolist() == pytest.approx([274.15, 275.15], abs=1e-12)
+
+
+def test_a_value_beyond_the_header_is_an_error_at_its_line():
+    text = "Name,Free,Value,Minimum,Maximum,Covariance,Unit\nR,True,1,0,2,,K/W,oops\n"
+    with pytest.raises(DataError, match="wrong number of fields") as info:
+        read_parameters(io.StringIO(text))
+    assert info.value.line == 2 and info.value.found == "8 fields"
+
+
+@pytest.mark.parametrize(
+    "call, column",
+    [
+        (lambda src: read_csv(src, {"T": ("weaTDryBul", "degC")}, tz="Mars/Olympus"), "Time"),
+        (lambda src: read_internal_loads(src, {"T": ("intFoo_wes", "W")}, tz="UTC"), "T"),
+        (lambda src: read_constraints(src, {"T": ("TZon", "GTE", "degC")}, tz="UTC"), "T"),
+        (lambda src: read_constraints(src, {"E": ("TZon_wes", "initial", "degC")}, tz="UTC"), "E"),
+    ],
+)  # fmt: skip
+def test_errors_name_the_file_and_the_column(call, column):
+    src = io.BytesIO(b"Time,T,E\n2023-01-01 00:00,1,\n2023-01-01 01:00,2,\n")
+    src.name = "site.csv"
+    with pytest.raises(DataError) as info:
+        call(src)
+    assert (info.value.file, info.value.column) == ("site.csv", column)
+    assert info.value.expected and info.value.found
+
+
+def test_suggested_mapping_reads_cells_with_units():
+    """The wizard's proposal takes the unit written in the cells, and read_csv then accepts
+    those cells: the suggestion and the reader agree."""
+    text = (
+        "Time,Temp,Humidity,Wind,Pressure,WindDir\n"
+        "2023-01-01 00:00,55 °F,45%,5 mph,29.92 in,270°\n"
+        "2023-01-01 01:00,-,50 %,Calm,30.01 in,180°\n"
+        "2023-01-01 02:00,57 °F,55%,7 mph,30.00 in,90°\n"
+    )
+    columns, sample = peek_csv(io.StringIO(text))
+    got = suggest_mapping(columns, sample)
+    assert got == {
+        "Time": (None, None),
+        "Temp": ("weaTDryBul", "degF"),
+        "Humidity": ("weaRelHum", "percent"),
+        "Wind": ("weaWinSpe", "mph"),
+        "Pressure": ("weaPAtm", "inHg"),
+        "WindDir": ("weaWinDir", "deg"),
+    }
+    df, meta = read_csv(io.StringIO(text), {c: v for c, v in got.items() if v[0]}, tz="UTC")
+    np.testing.assert_allclose(df["weaTDryBul"], f_to_k([55, 56, 57]))  # 01:00 interpolated
+    np.testing.assert_allclose(df["weaWinDir"], np.radians([270, 180, 90]))
+    np.testing.assert_allclose(df["weaPAtm"], np.array([29.92, 30.01, 30.0]) * 3386.389, rtol=1e-6)
+    assert df["weaWinSpe"].iloc[1] == 0.0 and meta["columns"]["Temp"]["filled"] == 1

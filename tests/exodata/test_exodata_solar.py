@@ -114,6 +114,12 @@ def test_missing_ir_falls_back_to_formula(weather):
     df.iloc[5, df.columns.get_loc("weaHHorIR")] = np.nan
     t = black_sky_temperature(df)
     assert t.notna().all()
+    # the gap takes the formula's value, every other row the IR value
+    formula = black_sky_temperature(df.drop(columns="weaHHorIR"))
+    assert t.iloc[5] == pytest.approx(formula.iloc[5], rel=1e-12)
+    others = np.arange(48) != 5
+    np.testing.assert_allclose(t[others], black_sky_temperature(weather.iloc[:48])[others])
+    assert t.iloc[4] == pytest.approx((df["weaHHorIR"].iloc[4] / SIGMA) ** 0.25, rel=1e-12)
 
 
 def test_errors():

@@ -69,6 +69,9 @@ def test_failed_study_is_recorded_with_its_error(tiny_scenario, tmp_path):
         assert runs["status"].tolist() == ["failed"]
         assert "unknown template '9R9C'" in runs["error"].iloc[0]
         assert run(bad, store, raise_on_failure=False) == 2
+        typo = tiny_scenario.with_changes({"estimation.excitation.options": {"hodl": 60}})
+        with pytest.raises(ScenarioError, match=r"estimation\.excitation\.options: .*'hodl'"):
+            run(typo, store)
 
 
 def test_new_store_holds_the_sample_study(tmp_path):

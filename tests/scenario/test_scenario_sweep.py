@@ -76,6 +76,6 @@ def test_sweep_on_a_running_scheduler(tiny_scenario, tmp_path):
                 tiny_scenario, {"model.template": ["9R9C"]}, store, scheduler=address
             )
             info = store.run_info(result.run_ids[0])
-    # the variant reached the worker (its emulator ran there) and failed on the template name
+    # the variant ran on the worker and failed there on the template name
     assert info["status"] == "failed" and "unknown template '9R9C'" in info["error"]
     assert info["variant"] == {"model.template": "9R9C"} and info["sweep_id"] == result.sweep_id

@@ -73,3 +73,14 @@ def test_second_process_gets_store_in_use(tmp_path):
     # once the other process has closed it, the store opens
     with Store(path) as store:
         assert store.runs().empty
+
+
+def test_cursors_of_finished_threads_are_closed(tmp_path, record_factory):
+    with Store(tmp_path / "s.duckdb", preload_sample=False) as store:
+        for k in range(20):  # like Streamlit: a new short-lived thread for every rerun
+            t = threading.Thread(target=lambda k=k: store.save_run(record_factory(k, n=10)))
+            t.start()
+            t.join()
+        assert len(store.runs()) == 20
+        # only this thread's cursor and the last worker thread's (not yet pruned) remain
+        assert len(store._cursors) <= 2

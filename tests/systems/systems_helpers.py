@@ -102,3 +102,40 @@ def envelope_ua(p: dict, zone: str, TOut: float, wind: float) -> float:
         + win * p["UWin"]
         + 1.2 * 1006.0 * area * p["hRoo"] * ach / 3600.0
     )
+
+
+def compile_test_fmu(tmp: Path, model_id: str, xml: str, c_source: str, fmi: int = 2) -> Path:
+    """Compile ``c_source`` (which defines what the test uses) into ``tmp/<model_id>.fmu``.
+
+    fmpy binds every function of the FMI API when it loads a binary, so the functions the
+    source does not define are added as stubs that return ``fmi2Error``/``fmi3Error`` (3);
+    the names come from fmpy's own wrapper classes.
+    """
+    import inspect
+    import re
+    import subprocess
+
+    import fmpy
+    from fmpy import fmi2, fmi3
+
+    from core.systems.sample import fmi_headers_dir
+
+    prefix = f"fmi{fmi}"
+    classes = (fmi3.FMU3Model, fmi3.FMU3Slave) if fmi == 3 else (fmi2.FMU2Model, fmi2.FMU2Slave)
+    wanted = {n for cls in classes for n, _ in inspect.getmembers(cls) if n.startswith(prefix)}
+    defined = set(re.findall(rf"\b({prefix}\w+)\s*\([^;{{]*\)\s*{{", c_source))
+    stubs = "".join(f"int {n}(void) {{ return 3; }}\n" for n in sorted(wanted - defined))
+    (tmp / f"{model_id}.c").write_text(c_source)
+    (tmp / f"{model_id}_stubs.c").write_text(stubs)
+    lib = tmp / f"{model_id}{fmpy.sharedLibraryExtension}"
+    subprocess.run(
+        ["gcc", "-shared", "-fPIC", "-O2", "-I", str(fmi_headers_dir()), str(tmp / f"{model_id}.c"),
+         str(tmp / f"{model_id}_stubs.c"), "-o", str(lib), "-lm"],
+        check=True,
+    )  # fmt: skip
+    platform = fmpy.platform_tuple if fmi == 3 else fmpy.platform
+    fmu = tmp / f"{model_id}.fmu"
+    with zipfile.ZipFile(fmu, "w") as zf:
+        zf.writestr("modelDescription.xml", xml)
+        zf.write(lib, f"binaries/{platform}/{lib.name}")
+    return fmu

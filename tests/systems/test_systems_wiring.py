@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from systems_helpers import constant_controls, synthetic_weather, zip_like
 
-from core.errors import FMUError
+from core.errors import DataError, FMUError
 from core.systems import FMUSystem
 
 START = pd.Timestamp("2023-01-09 06:00", tz="UTC")
@@ -74,8 +74,16 @@ def test_parameters_are_set(emulator_fmu, week):
     with FMUSystem(emulator_fmu, parameters={"QHeaMax_wes": 500.0, "etaHea": 0.5}) as s:
         out = s.simulate(START, END, week, ctl)
     np.testing.assert_allclose(out["PHea_wes"], 1000.0)  # 500 W of heat at 50% efficiency
-    with FMUSystem(emulator_fmu, parameters={"hRoo": (300.0, "cm")}) as s:
-        assert s.simulate(START, END, week, ctl)["TZon_wes"].notna().all()
+    # a (value, unit) pair is converted to the unit the FMU declares (hRoo [m], default 3 m)
+    runs = {}
+    for label, value in (("default", None), ("300 cm", (300.0, "cm")), ("400 cm", (400.0, "cm")),
+                         ("4.0", 4.0)):  # fmt: skip
+        params = {} if value is None else {"hRoo": value}
+        with FMUSystem(emulator_fmu, parameters=params) as s:
+            runs[label] = s.simulate(START, END, week, ctl)[TZON]
+    pd.testing.assert_frame_equal(runs["300 cm"], runs["default"])
+    pd.testing.assert_frame_equal(runs["400 cm"], runs["4.0"])
+    assert (runs["400 cm"] - runs["default"]).abs().to_numpy().max() > 0.01  # [K] it matters
     with pytest.raises(FMUError, match="no variable named 'nonsense'"):
         FMUSystem(emulator_fmu, parameters={"nonsense": 1.0})
 
@@ -102,13 +110,13 @@ def test_output_sample_rates(emulator_fmu, week):
     assert out["PTot"].notna().all()
     with (
         FMUSystem(emulator_fmu, outputs={"TZon_wes": 900}) as s,
-        pytest.raises(Exception, match="multiple of the step"),
+        pytest.raises(DataError, match="multiple of the step"),
     ):
         s.reset(START)
 
 
 def test_naive_start_is_rejected(emulator_fmu):
-    with FMUSystem(emulator_fmu) as s, pytest.raises(Exception, match="time-zone aware"):
+    with FMUSystem(emulator_fmu) as s, pytest.raises(DataError, match="time-zone aware"):
         s.reset(pd.Timestamp("2023-01-09"))
 
 
