@@ -11,12 +11,15 @@ failure, a crashed worker) is stored as a failed run with its error; the others 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import datetime as dt
 import itertools
 import json
 import logging
+import sys
 import time
+import types
 from collections.abc import Callable
 from typing import Any
 
@@ -106,6 +109,23 @@ def run_variant(
         return failed_record(scenario, f"unexpected {type(err).__name__}: {err}", started)
 
 
+@contextlib.contextmanager
+def _plain_main_module():
+    """Hide the caller's ``__main__`` while worker processes are spawned.
+
+    ``multiprocessing``'s spawn start method re-runs the parent's main script in every child.
+    Inside Streamlit (and its AppTest) ``__main__`` is the app's page script, which must not run in
+    a Dask worker; the workers only need ``core``, which they import by name.
+    """
+    saved = sys.modules.get("__main__")
+    sys.modules["__main__"] = types.ModuleType("__main__")
+    try:
+        yield
+    finally:
+        if saved is not None:
+            sys.modules["__main__"] = saved
+
+
 def _client(scheduler: str | None, workers: int):
     from dask.distributed import Client, LocalCluster
 
@@ -115,13 +135,14 @@ def _client(scheduler: str | None, workers: int):
         except (OSError, TimeoutError) as err:
             raise ScenarioError(f"cannot reach the Dask scheduler at {scheduler}: {err}") from None
     try:
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
+        with _plain_main_module():
+            cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
     except (OSError, RuntimeError, TimeoutError) as err:
         raise ScenarioError(
             f"could not start a local Dask cluster of {workers} workers: {err}"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import pytest
@@ -37,3 +38,16 @@ def chicago_epw(shared_data: Path) -> Path:
 @pytest.fixture(scope="session")
 def sf_epw(shared_data: Path) -> Path:
     return shared_data / "USA_CA_San.Francisco.Intl.AP.724940_TMY3.epw"
+
+
+@pytest.fixture(autouse=True)
+def _restore_main_module():
+    """Streamlit's AppTest runs page scripts as ``__main__`` and leaves them there.
+
+    A process spawned later (a Dask worker, a sandbox) would then re-run the page script, so each
+    test gets back the ``__main__`` it started with.
+    """
+    saved = sys.modules.get("__main__")
+    yield
+    if saved is not None:
+        sys.modules["__main__"] = saved

@@ -64,5 +64,4 @@ if state.scenario() is not None:
         "menu on the left.",
         icon=":material/arrow_forward:",
     )
-    ui.unit_pickers(PAGE)
 st.caption(f"Store: `{cached.store().path}`")

@@ -207,8 +207,9 @@ class _MPC:
         self.next_fit: pd.Timestamp | None = None
         self.errors: list = []
 
-    def _estimate(self, t, meas: pd.Series) -> dict:
-        """State estimate at ``t`` from the latest measurement ``meas``."""
+    def _estimate(self, t, meas: pd.Series, d_now: np.ndarray) -> dict:
+        """State estimate at ``t`` from the latest measurement ``meas`` (``d_now``: the
+        disturbances at ``t``, exact: a forecast has no error at lead 0)."""
         if self.estimator == "plant":
             return dict(self.system.state)
         if self.estimator is None:
@@ -230,20 +231,16 @@ class _MPC:
                 found=str(list(meas.index)),
             )
         y = meas[list(outputs)].to_numpy(dtype=float)
-        ahead = t + pd.Timedelta(seconds=self.problem.dt)
-        d_now = forecast(
-            window(self.exogenous, t, ahead), t, self.problem.dt, 1, self.model.disturbances
-        )
         if self.last_u is None:
             if hasattr(kf, "reset"):
                 kf.reset(self.x_hat if self.x_hat is not None else _guess_state(self.model, meas))
             u = np.zeros(len(self.model.controls))
-            d = d_now.iloc[0].to_numpy()
+            d = d_now
         else:
             u = np.array([self.last_u[c] for c in self.model.controls])
             d = self.last_d
         x = kf.update(y, u, d)
-        self.last_d = d_now.iloc[0].to_numpy()
+        self.last_d = d_now
         return dict(zip(self.model.states, np.asarray(x, dtype=float).ravel(), strict=True))
 
     def __call__(self, t, meas: pd.Series, dt: float, rec: _Record):
@@ -255,7 +252,6 @@ class _MPC:
             self.errors += [
                 (t, float(meas[c]) - v) for c, v in self.last_pred.items() if c in meas.index
             ]
-        x = self._estimate(t, meas)
         fc = forecast(
             window(self.exogenous, t, t + pd.Timedelta(seconds=self.problem.dt * self.problem.N)),
             t,
@@ -265,6 +261,7 @@ class _MPC:
             self.noise,
             self.rng,
         )
+        x = self._estimate(t, meas, fc.iloc[0].to_numpy(dtype=float))
         prices = self.prices
         if prices is None and "price" in self.exogenous.columns:
             prices = {"price": self.exogenous["price"]}

@@ -82,16 +82,17 @@ def to_numbers(
     column: str,
     lines: np.ndarray,
     unit: str | None = None,
-) -> tuple[np.ndarray, int]:
-    """Strings to floats with the token policy; return the values and the count of tokens.
+) -> tuple[np.ndarray, int, int]:
+    """Strings to floats with the token policy.
 
     ``unit`` is the column's mapped unit: a cell such as ``55 °F`` is read as 55 when its unit
-    agrees with it (see the module policy); None reads bare numbers only.
+    agrees with it (see the module policy); None reads bare numbers only. Returns the values,
+    the count of tokens and the count of cells whose unit was removed.
     """
     if pd.api.types.is_numeric_dtype(raw):
         values = raw.to_numpy(dtype=float)
         missing = np.isin(values, MISSING_CODES)
-        return np.where(missing, np.nan, values), int(missing.sum())
+        return np.where(missing, np.nan, values), int(missing.sum()), 0
     text = raw.astype(str).str.strip()
     text = text.where(raw.notna(), "")
     lower = text.str.lower()
@@ -108,6 +109,7 @@ def to_numbers(
     rest = text[~is_token]
     nums = _parse_numbers(rest, decimal)
     bad = np.flatnonzero(np.isnan(nums) & (rest.str.lower() != "nan").to_numpy())
+    n_bad = bad.size
     if bad.size and unit is not None:
         bad = _strip_cell_units(rest, nums, bad, decimal, unit, name, column, lines, ~is_token)
     if bad.size:
@@ -123,7 +125,7 @@ def to_numbers(
     code = np.isin(nums, MISSING_CODES)
     nums[code] = np.nan
     values[~is_token] = nums
-    return values, int(is_token.sum() + code.sum())
+    return values, int(is_token.sum() + code.sum()), int(n_bad - bad.size)
 
 
 def _parse_numbers(text: pd.Series, decimal: str) -> np.ndarray:

@@ -389,7 +389,7 @@ def _pipeline(
     data: dict[str, np.ndarray] = {}
     col_meta: dict[str, dict] = {}
     for col, var, unit in mapping:
-        values, n_tokens = _clean.to_numbers(
+        values, n_tokens, n_units = _clean.to_numbers(
             table[col], decimal, replace, name, col, lines, unit=None if var.kind == "raw" else unit
         )
         values, _ = to_base(values, unit, var.quantity, column=col)
@@ -405,6 +405,11 @@ def _pipeline(
             "clipped": clipped,
             "removed": removed,
         }
+        if n_units:
+            issues.append(
+                f"{n_units} cells of '{col}' carried the unit {unit} after the number; "
+                "it was removed."
+            )
         if clipped:
             issues.append(
                 f"{clipped} values of '{col}' slightly outside the physical range of "

@@ -26,6 +26,16 @@ except ImportError:  # pragma: no cover - exercised only without the optional wh
     highspy = None
 
 _BANNER_SHOWN = False
+_DEFINITE = (
+    ()
+    if highspy is None
+    else (
+        highspy.HighsModelStatus.kOptimal,
+        highspy.HighsModelStatus.kInfeasible,
+        highspy.HighsModelStatus.kUnbounded,
+        highspy.HighsModelStatus.kUnboundedOrInfeasible,
+    )
+)
 
 
 def available() -> bool:
@@ -113,9 +123,16 @@ class HighsLP:
                            np.asarray(ubg, float) - g0)  # fmt: skip
         t0 = time.perf_counter()
         h.run()
-        t_solver = time.perf_counter() - t0
         status = h.getModelStatus()
-        info = h.getInfo()
+        iterations = _iterations(h.getInfo())
+        cold = False
+        if status not in _DEFINITE:  # a hot start can stall (status Unknown): solve afresh
+            h.clearSolver()
+            h.run()
+            status = h.getModelStatus()
+            iterations += _iterations(h.getInfo())
+            cold = True
+        t_solver = time.perf_counter() - t0
         x = np.array(h.getSolution().col_value, dtype=float)
         if x.size != self.n:
             x = np.zeros(self.n)
@@ -124,6 +141,11 @@ class HighsLP:
             "f": float(c @ x + float(f0)),
             "status": h.modelStatusToString(status),
             "success": status == highspy.HighsModelStatus.kOptimal,
-            "iterations": int(info.simplex_iteration_count) + max(int(info.ipm_iteration_count), 0),
+            "iterations": iterations,
             "t_solver": t_solver,
+            "restarted": cold,
         }
+
+
+def _iterations(info) -> int:
+    return max(int(info.simplex_iteration_count), 0) + max(int(info.ipm_iteration_count), 0)

@@ -30,7 +30,7 @@ from core.variables import base_unit_of
 
 log = logging.getLogger(__name__)
 
-SOLVERS = ("highs", "ipopt")
+SOLVERS = ("highs", "highs_qpsol", "ipopt")
 _RAISES = ("GTE", "sGTE", "dGTE", "final", "cyclic")  # rows whose slack adds to the expression
 _LOWERS = ("LTE", "sLTE", "dLTE", "final", "cyclic")  # rows whose slack subtracts
 
@@ -136,9 +136,11 @@ class Problem:
     model: the :class:`core.models.RCModel` (parameters fixed at build time; rebuild with
     :meth:`with_model` after re-estimation); kind: ``energy``, ``cost``, ``cost_demand`` or
     ``peak``; constraints: :class:`core.exodata.Constraint` list; demand_charges:
-    :class:`core.exodata.DemandCharge` list (for ``cost_demand``); solver: ``highs`` (LP) or
-    ``ipopt``; on_infeasible: ``raise`` (an :class:`InfeasibleError` naming the constraint and
-    when) or ``soften`` (return the optimum with every hard bound softened by ``soften_weight``
+    :class:`core.exodata.DemandCharge` list (for ``cost_demand``); solver: ``highs`` (LP, kept in
+    one HiGHS instance and hot-started from the last basis; casadi's cold ``qpsol`` plugin if
+    ``highspy`` is missing), ``highs_qpsol`` (always casadi's plugin) or ``ipopt``;
+    on_infeasible: ``raise`` (an :class:`InfeasibleError` naming the constraint and when) or
+    ``soften`` (return the optimum with every hard bound softened by ``soften_weight``
     [objective base unit / (unit . s)], flagged ``softened``).
     """
 
@@ -313,7 +315,7 @@ class Problem:
     def _make_solver(self, problem: dict):
         if self.solver_name == "highs" and highs_available():
             return HighsLP(problem)  # hot-started re-solves
-        if self.solver_name == "highs":
+        if self.solver_name in ("highs", "highs_qpsol"):  # casadi's plugin, cold starts
             opts = {"highs": {"output_flag": False}, "error_on_fail": False}
             return ca.qpsol("ocp", "highs", problem, opts)
         opts = {
@@ -464,6 +466,8 @@ class Problem:
             t_wall = time.perf_counter() - t0
             status, success = res["status"], res["success"]
             iters, t_solver = res["iterations"], res["t_solver"]
+            if res["restarted"]:
+                log.info("HiGHS hot start stalled at %s; solved again from scratch", ctx.nodes[0])
         else:
             if warm and self._last_w is not None and not comp.relaxed:
                 args["x0"] = self._shifted(self._last_w)
@@ -473,7 +477,7 @@ class Problem:
             status = str(st.get("return_status", ""))
             success = bool(st.get("success", False))
             iters = int(st.get("iter_count", st.get("simplex_iteration_count", -1)))
-            if self.solver_name == "highs":
+            if self.solver_name != "ipopt":
                 iters = int(st.get("simplex_iteration_count", 0)) + int(
                     st.get("ipm_iteration_count", 0)
                 )
@@ -520,7 +524,7 @@ class Problem:
         penalty = float(comp.penalty_function(w, p)) * self._to_base
         terms["penalty"] = penalty
         objective = sum(v for k, v in terms.items() if k != "penalty")
-        slack = pd.DataFrame(index=ctx.nodes)
+        slack_cols = {}
         for g, up, down in comp.slacks:
             values = np.zeros(len(g.nodes))
             if up is not None:
@@ -529,7 +533,8 @@ class Problem:
                 values += w[self._offset(comp, f"s-{g.label}", len(g.nodes))]
             col = np.full(N + 1, np.nan)
             col[g.nodes] = values
-            slack[g.label] = col
+            slack_cols[g.label] = col
+        slack = pd.DataFrame(slack_cols, index=ctx.nodes)
         return Solution(controls, states, outputs, float(objective), terms, slack, stats)
 
     def _offset(self, comp: _Compiled, name: str, n: int = 1):

@@ -78,6 +78,10 @@ def interpolate(frame: pd.DataFrame, times: pd.DatetimeIndex, columns, what: str
     columns = list(columns)
     if not columns:
         return np.zeros((len(times), 0))
+    if frame.index.equals(times) and all(c in frame.columns for c in columns):
+        values = frame.loc[:, columns].to_numpy(dtype=float)  # already on the nodes
+        if np.isfinite(values).all():
+            return values
     check_index(frame, what)
     missing = [c for c in columns if c not in frame.columns]
     if missing:

@@ -133,7 +133,8 @@ def demand_charge(charge) -> ObjectiveTerm:
     """Demand charge ``price * max_{k in window} P_k`` [$] (MPCPy's EnergyPlusDemandCostMin).
 
     charge: a :class:`core.exodata.DemandCharge` (``price`` [$/W], ``name``, ``active(index)``):
-    a peak variable [kW] bounds the power of every interval whose start is active; its lower bound is the peak already reached this billing period
+    a peak variable [kW] bounds the power of every interval whose start is active; its lower
+    bound is the peak already reached this billing period
     (``SolveContext.peaks[name]`` [W]), so the optimiser pays only for raising it.
     """
     name = str(getattr(charge, "name", "") or "demand")

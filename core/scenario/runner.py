@@ -1,6 +1,11 @@
 """Run a Scenario end to end: data -> emulator experiment -> estimation -> validation -> MPC and
 baseline closed loops -> KPIs -> one run record in the store.
 
+A study on measured data (``system.kind = "measured"``) takes the same path with two
+differences (:mod:`core.scenario.measured`): the recorded CSV, replayed by
+:class:`core.systems.MeasuredSystem`, replaces the emulator experiment, and the closed loops run
+on the fitted model as the plant; ``solver_stats["system"]`` says so in its ``notes``.
+
 :func:`execute` does the work and returns a :class:`~core.store.RunRecord` without touching the
 store (so a Dask worker can run it); :func:`resolve_inputs` reads the scenario's input files
 (from the store or from disk) into bytes; :func:`run` ties the three together.
@@ -13,6 +18,8 @@ import logging
 import tempfile
 import time
 from collections.abc import Callable
+from contextlib import ExitStack
+from math import gcd
 from pathlib import Path
 
 import numpy as np
@@ -79,6 +86,25 @@ def _with_options(fn, where: str):
     return call
 
 
+def _emulate(scenario: Scenario, system, exo, grid, controls, tz):
+    """Run the training and validation experiments on the emulator: ``(measured, controls)``."""
+    from core.systems import excitation
+
+    e0, e1 = scenario.estimation.period.bounds(tz)
+    v0, v1 = scenario.validation.period.bounds(tz)
+    x = scenario.estimation.excitation
+    # controls must cover each period's end too (zero-order hold onto the end sample)
+    train_index = grid[(grid >= e0) & (grid <= e1)]
+    val_index = grid[(grid >= v0) & (grid <= v1)]
+    excite = _with_options(excitation, "estimation.excitation.options")
+    u_train = excite(train_index, controls, kind=x.kind, seed=x.seed, **x.options)
+    u_val = excite(val_index, controls, kind=x.kind, seed=scenario.validation.seed, **x.options)
+    u_exp = pd.concat([u_train, u_val]).sort_index()
+    u_exp = u_exp[~u_exp.index.duplicated(keep="last")]
+    measured = system.simulate(min(e0, v0), max(e1, v1), exo, u_exp, step=scenario.system.step)
+    return measured, u_exp
+
+
 def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | None = None):
     """Run the study and return its :class:`~core.store.RunRecord` (nothing is stored).
 
@@ -88,7 +114,7 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     from core.control import Thermostat, run_baseline, run_closed_loop
     from core.models import estimate, validate
     from core.optimization import Problem
-    from core.systems import excitation
+    from core.systems import MeasuredSystem
 
     report = progress or steps.noop
     started = dt.datetime.now(dt.UTC)
@@ -119,73 +145,89 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     ctl_step = scenario.control.step
 
     model = steps.build_model(scenario, inputs)  # a bad template fails before the emulator runs
-    with tempfile.TemporaryDirectory(prefix="mpc_studio_run_") as scratch:
-        system = steps.build_system(scenario, inputs, Path(scratch), site)
-        with system:
+    outputs = list(scenario.estimation.outputs)
+    e_start, e_end = min(e0, v0), max(e1, v1)
+    is_measured = scenario.system.kind == "measured"
+    system_stats: dict = {"kind": scenario.system.kind}
+    with tempfile.TemporaryDirectory(prefix="mpc_studio_run_") as scratch, ExitStack() as stack:
+        if is_measured:
+            from core.scenario import measured as recorded
+
+            report(0.05, "reading the measured data")
+            data = recorded.read_measured(scenario, inputs, model, tz)
+            exo, exo_notes = recorded.with_measured_exogenous(exo, data, tz)
+            with MeasuredSystem(data.frame) as replay:
+                measured = replay.simulate(e_start, e_end)
+            u_exp = data.controls
+            system_stats.update(
+                file=data.meta.get("file"), rows=int(data.meta.get("rows") or len(data.frame)),
+                issues=[str(i) for i in data.meta.get("issues", [])],
+                notes=[recorded.PLANT_NOTE, *data.notes, *exo_notes],
+            )  # fmt: skip
+        else:
+            system = stack.enter_context(steps.build_system(scenario, inputs, Path(scratch), site))
             report(0.05, "emulating the training and validation experiments")
-            x = scenario.estimation.excitation
-            # controls must cover each period's end too (zero-order hold onto the end sample)
-            train_index = grid[(grid >= e0) & (grid <= e1)]
-            val_index = grid[(grid >= v0) & (grid <= v1)]
-            excite = _with_options(excitation, "estimation.excitation.options")
-            u_train = excite(train_index, controls, kind=x.kind, seed=x.seed, **x.options)
-            u_val = excite(val_index, controls, kind=x.kind, seed=scenario.validation.seed,
-                           **x.options)  # fmt: skip
-            u_exp = pd.concat([u_train, u_val]).sort_index()
-            u_exp = u_exp[~u_exp.index.duplicated(keep="last")]
-            e_start, e_end = min(e0, v0), max(e1, v1)
-            measured = system.simulate(e_start, e_end, exo, u_exp, step=sys_step)
-            t = lap("experiment", t)
+            measured, u_exp = _emulate(scenario, system, exo, grid, controls, tz)
+        t = lap("experiment", t)
 
-            report(0.25, "estimating the model parameters")
-            outputs = list(scenario.estimation.outputs)
-            fit = _with_options(estimate, "estimation.options")(
-                model, measured, exo, (e0, e1), outputs, controls=u_exp,
-                progress=steps.scaled(report, 0.25, 0.45), **scenario.estimation.options,
-            )  # fmt: skip
-            t = lap("estimation", t)
-            report(0.45, "validating on the held-out period")
-            # the validation day follows the training days: start it from the fitted end state
-            x_end = getattr(fit, "x_end", None) if v0 == e1 else None
-            check = validate(fit.model, measured, exo, (v0, v1), outputs, x0=x_end,
-                             controls=u_exp)  # fmt: skip
-            t = lap("validation", t)
+        report(0.25, "estimating the model parameters")
+        fit = _with_options(estimate, "estimation.options")(
+            model, measured, exo, (e0, e1), outputs, controls=u_exp,
+            progress=steps.scaled(report, 0.25, 0.45), **scenario.estimation.options,
+        )  # fmt: skip
+        t = lap("estimation", t)
+        report(0.45, "validating on the held-out period")
+        # the validation day follows the training days: start it from the fitted end state
+        x_end = getattr(fit, "x_end", None) if v0 == e1 else None
+        check = validate(fit.model, measured, exo, (v0, v1), outputs, x0=x_end,
+                         controls=u_exp)  # fmt: skip
+        t = lap("validation", t)
 
-            report(0.5, "building the MPC problem")
-            n_horizon = round(scenario.control.horizon / ctl_step)
-            constraints = steps.constraints(scenario, band)
-            problem = _with_options(Problem, "control.options")(
-                fit.model, scenario.control.problem, n_horizon, ctl_step, constraints,
-                steps.demand_charges(scenario, tz), **scenario.control.options,
-            )  # fmt: skip
-            estimator = None
-            if scenario.control.estimator == "kalman":
-                from core.models import KalmanFilter
+        report(0.5, "building the MPC problem")
+        n_horizon = round(scenario.control.horizon / ctl_step)
+        constraints = steps.constraints(scenario, band)
+        problem = _with_options(Problem, "control.options")(
+            fit.model, scenario.control.problem, n_horizon, ctl_step, constraints,
+            steps.demand_charges(scenario, tz), **scenario.control.options,
+        )  # fmt: skip
+        estimator = None
+        if scenario.control.estimator == "kalman":
+            from core.models import KalmanFilter
 
-                estimator = KalmanFilter(fit.model, ctl_step)
-            x_init = steps.initial_state(scenario)
-            report(0.52, "running the MPC closed loop")
-            mpc = run_closed_loop(system, fit.model, problem, exo, c0, c1, ctl_step, estimator,
-                                  forecast_noise=scenario.control.forecast_noise,
-                                  progress=steps.scaled(report, 0.52, 0.85),
-                                  x_init=x_init)  # fmt: skip
-            t = lap("mpc", t)
-            results = {"mpc": mpc}
-            if scenario.control.baseline.kind == "thermostat":
-                report(0.85, "running the thermostat baseline")
-                make = _with_options(Thermostat, "control.baseline.options")
-                thermostat = make(band, **scenario.control.baseline.options)
-                results["baseline"] = run_baseline(system, thermostat, exo, c0, c1, ctl_step,
-                                                   progress=steps.scaled(report, 0.85, 0.97),
-                                                   x_init=x_init)  # fmt: skip
-                t = lap("baseline", t)
+            estimator = KalmanFilter(fit.model, ctl_step)
+        if is_measured:
+            # the fitted model is the plant (a recorded building cannot be driven)
+            plant_step = gcd(round(sys_step), round(ctl_step))
+            plant, x_init = recorded.model_plant(fit.model, scenario, exo, c0, plant_step)
+            system_stats["plant"] = "fitted RC model (core.control.ModelSystem)"
+            system_stats["plant_x_init"] = x_init
+        else:
+            plant, x_init = system, steps.initial_state(scenario)
+        report(0.52, "running the MPC closed loop")
+        mpc = run_closed_loop(plant, fit.model, problem, exo, c0, c1, ctl_step, estimator,
+                              forecast_noise=scenario.control.forecast_noise,
+                              progress=steps.scaled(report, 0.52, 0.85),
+                              x_init=x_init)  # fmt: skip
+        t = lap("mpc", t)
+        results = {"mpc": mpc}
+        if scenario.control.baseline.kind == "thermostat":
+            report(0.85, "running the thermostat baseline")
+            make = _with_options(Thermostat, "control.baseline.options")
+            thermostat = make(band, **scenario.control.baseline.options)
+            results["baseline"] = run_baseline(plant, thermostat, exo, c0, c1, ctl_step,
+                                               progress=steps.scaled(report, 0.85, 0.97),
+                                               x_init=x_init)  # fmt: skip
+            t = lap("baseline", t)
 
     report(0.97, "computing the KPIs")
     prices = exo[["price"]]
     kpis = {name: r.kpis(band, prices, area) for name, r in results.items()}
     kpis = {c: {k: v for k, v in values.items() if v is not None} for c, values in kpis.items()}
     timeseries = {
-        "experiment": steps.numeric(measured.join(u_exp, how="left", rsuffix="_applied")),
+        # measured: the recorded data with the controls derived from them, as they are
+        "experiment": steps.numeric(
+            measured if is_measured else measured.join(u_exp, how="left", rsuffix="_applied")
+        ),
         "validation": steps.validation_frame(check),
         "exogenous": steps.numeric(exo.join(band).loc[c0:c1]),
     }
@@ -193,6 +235,7 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
         timeseries[name] = steps.numeric(r.to_frame())
     timeseries = {k: v for k, v in timeseries.items() if v.shape[1]}
     stats = {
+        "system": system_stats,
         "estimation": {
             "status": str(fit.status),
             "iterations": int(fit.iterations),

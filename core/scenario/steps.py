@@ -2,7 +2,9 @@
 
 Each takes the Scenario (and what earlier steps returned) and gives frames in base units on UTC
 indexes: the weather and site, the study's time grid, the exogenous inputs (weather, internal
-gains, prices), the comfort band and constraints, the RC model and the system.
+gains, prices), the comfort band and constraints, the RC model and the system. The steps of a
+study on measured data (read the CSV, derive the controls, the fitted model as the plant) are in
+:mod:`core.scenario.measured`.
 """
 
 from __future__ import annotations
@@ -42,8 +44,9 @@ def study_span(scenario: Scenario, tz: str | None) -> tuple[pd.Timestamp, pd.Tim
     return start, end
 
 
-def read_csv_source(scenario: Scenario, inputs: dict[str, bytes], name: str):
-    """Read CSV source ``name`` with its column map: ``(frame, metadata)`` (UTC, base units)."""
+def read_csv_source(scenario: Scenario, inputs: dict[str, bytes], name: str, **read_kw):
+    """Read CSV source ``name`` with its column map: ``(frame, metadata)`` (UTC, base units);
+    ``read_kw`` are more keyword arguments of :func:`core.exodata.read_csv` (``resample``...)."""
     from core.exodata import read_csv
 
     source = scenario.sources[name]
@@ -58,6 +61,7 @@ def read_csv_source(scenario: Scenario, inputs: dict[str, bytes], name: str):
         tz=source.tz or scenario.site.tz,
         latitude=scenario.site.latitude,
         longitude=scenario.site.longitude,
+        **read_kw,
     )
 
 
@@ -242,7 +246,10 @@ def build_system(scenario: Scenario, inputs: dict[str, bytes], scratch: Path, si
 
     spec = scenario.system
     if spec.kind != "fmu":
-        raise ScenarioError("system.kind: only FMU systems run end to end so far")
+        raise ScenarioError(
+            f"system.kind: a {spec.kind!r} system has no emulator to build; its data are read "
+            "by core.scenario.measured.read_measured"
+        )
     path = scratch / "system.fmu"
     path.write_bytes(inputs[spec.source])
     kwargs = {}

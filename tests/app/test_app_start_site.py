@@ -149,3 +149,31 @@ def test_upload_limit_is_configured_as_stated():
     config = tomllib.loads((APP_DIR / ".streamlit" / "config.toml").read_text())
     assert config["server"]["maxUploadSize"] == state.MAX_UPLOAD_MB
     assert config["client"]["showErrorDetails"] == "none"
+
+
+def test_widget_changes_do_not_reread_the_weather(app, h, chicago_epw, monkeypatch):
+    import streamlit as st
+
+    import core.exodata
+
+    st.cache_data.clear()
+    calls = []
+    real = core.exodata.read_epw
+
+    def counting(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(core.exodata, "read_epw", counting)
+    at = app
+    at.text_input(key="start.new_name").input("Cache study")
+    at.button(key="start.new").click().run()
+    at.switch_page("views/site.py").run()
+    h.upload(at, "site.epw", chicago_epw)
+    first = len(calls)
+    assert first >= 1
+    at.segmented_control(key="site.temp_unit").set_value("degF").run()
+    at.multiselect(key="site.cols").set_value(["weaTDryBul"]).run()
+    at.switch_page("views/building.py").run()
+    at.switch_page("views/site.py").run()
+    assert len(calls) == first  # every rerun above used the cached frame

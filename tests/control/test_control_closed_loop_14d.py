@@ -1,10 +1,10 @@
 """Fourteen January days on the sample emulator: MPC against the thermostat baseline.
 
 Same FMU, period, comfort band and KPIs for both. MPC: cost minimisation (time-of-use price x5
-18:00-21:00 local) over a 12 h horizon at 15-min steps on the fitted RC model, Kalman filter,
-comfort band as soft bounds priced at 2e-5 $/(K.s) (0.072 $ per K.h). Thermostat: PI on the
-lower bound + 0.5 K at the same 15-min steps. The emulator runs with a 60 s communication step, so the
-trapezoidal KPIs see each held power at its own price.
+18:00-21:00 local) over a 24 h horizon at 15-min steps on the fitted RC model, Kalman filter,
+comfort band as soft bounds priced at 2e-5 $/(K.s) (0.072 $ per K.h). Thermostat: PI on
+the lower bound + 0.5 K at the same 15-min steps. The emulator runs with a 60 s communication
+step, so the trapezoidal KPIs see each held power at its own price.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ def test_mpc_cheaper_than_thermostat_at_no_more_discomfort(sample_study):
     s = sample_study
     idx = pd.date_range(START - pd.Timedelta("1D"), END + pd.Timedelta("2D"), freq="15min")
     band = comfort_band(idx, list(s.zones), (295.15, 298.15), (289.15, 303.15), (8.0, 18.0), s.tz)
-    problem = Problem(s.model, "cost", 48, 900.0, comfort_constraints(band, soft_weight=2e-5))
+    problem = Problem(s.model, "cost", 96, 900.0, comfort_constraints(band, soft_weight=2e-5))
     x_init = {f"TZon_{z}": 294.15 for z in s.zones}
     with FMUSystem(s.fmu, step=60.0) as system:
         mpc = run_closed_loop(

@@ -51,6 +51,10 @@ def test_a_unit_in_a_cell_that_agrees_with_the_map_is_stripped(cells, variable, 
     # inHg is defined at 0 degC: 3386.389 Pa to 7 digits, hence the relative tolerance
     np.testing.assert_allclose(df[variable].to_numpy(), expected, rtol=1e-6)
     assert meta["columns"]["Value"]["missing"] == 0
+    with_unit = sum(
+        not c.replace(".", "").replace(",", "").isdigit() and c != "Calm" for c in cells
+    )
+    assert f"{with_unit} cells of 'Value' carried the unit {unit}" in " ".join(meta["issues"])
 
 
 def test_a_cell_with_another_unit_is_an_error_naming_line_and_column():

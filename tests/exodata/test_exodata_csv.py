@@ -42,9 +42,10 @@ def test_weather_underground_custom_export_pdt():
     assert df["weaTDryBul"].iloc[0] == pytest.approx(f_to_k(48.9), abs=1e-9)
     # '-' at 04:56 is a 1 h gap between good values: linear interpolation of 46.0 and 45.0 F
     assert df["weaTDryBul"].iloc[4] == pytest.approx(f_to_k(45.5), abs=1e-9)
-    # 'Calm' is 0 wind; 30.12 inHg = 30.12 * 3386.389 Pa
+    # 'Calm' is 0 wind; 30.12 inHg = 30.12 * 3386.389 Pa (NIST, 7 digits; pint derives inHg from
+    # the density of mercury and agrees to 1e-7, hence rel=1e-6)
     assert df["weaWinSpe"].iloc[2] == 0.0
-    assert df["weaPAtm"].iloc[0] == pytest.approx(30.12 * 3386.389, rel=1e-9)
+    assert df["weaPAtm"].iloc[0] == pytest.approx(30.12 * 3386.389, rel=1e-6)
     assert df["weaRelHum"].iloc[0] == pytest.approx(0.83)
     assert df["weaWinDir"].iloc[0] == pytest.approx(np.radians(280))
     assert meta["columns"]["TemperatureF"]["filled"] == 1

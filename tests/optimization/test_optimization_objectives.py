@@ -144,3 +144,21 @@ def test_bad_input_is_named():
         Problem(m, "energy", 4, 900.0).solve({"TZon_zon": 294.0}, ex)
     with pytest.raises(OptimizationError, match="unknown problem kind"):
         Problem(m, "comfort", 4, 900.0)
+
+
+def test_hot_started_highs_matches_cold_solves():
+    """Re-solving in one HiGHS instance (hot start from the last basis) gives the optimum that
+    casadi's qpsol plugin finds from scratch, at every step of a receding horizon."""
+    m = _zone_model()
+    ex = _weather(days=2.0)
+    ex = ex.join(time_of_use(ex.index, BASE, [(18, 21, 5.0)], TZ))
+    hot = Problem(m, "cost", 96, 900.0, _band())
+    cold = Problem(m, "cost", 96, 900.0, _band(), solver="highs_qpsol")
+    x0 = {"TZon_zon": 294.0, "TMas_zon": 293.5}
+    for k in range(6):
+        t = ex.index[0] + pd.Timedelta(hours=2 * k)
+        a, b = hot.solve(x0, ex, start=t), cold.solve(x0, ex, start=t)
+        # both stop at HiGHS's optimality tolerance (1e-7 on the scaled LP)
+        assert a.objective == pytest.approx(b.objective, rel=1e-7)
+        np.testing.assert_allclose(a.states["TZon_zon"], b.states["TZon_zon"], atol=1e-5)
+        x0 = {s: float(a.states[s].iloc[4]) for s in m.states}

@@ -153,6 +153,7 @@ def test_fmi3_simulation_matches_the_closed_form(lag3_fmu, interface, atol):
     with FMUSystem(
         lag3_fmu, interface=interface, epoch=START, parameters={"tau": (2, "min")}, rtol=1e-8
     ) as lag:
+        assert lag.interface == interface and lag.fmi == 3
         out = lag.simulate(START, START + pd.Timedelta("600s"), None, controls, step=60,
                            x_init={"x": 0.5})  # fmt: skip
     assert list(out.columns) == ["x"] and len(out) == 11

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import io
+
 import numpy as np
 import pandas as pd
 import pytest
 
 from core.errors import DataError
+from core.exodata import read_csv
 from core.systems import MeasuredSystem, excitation, mls
 
 IDX = pd.date_range("2024-03-01", periods=49, freq="30min", tz="UTC")
@@ -36,6 +39,30 @@ def test_measured_controls_are_recorded_not_applied(record):
     out = system.advance(IDX[4], controls=ctl)
     np.testing.assert_array_equal(out["TZon_wes"], record["TZon_wes"].iloc[:5])
     assert len(system.ignored_controls) == 1
+    pd.testing.assert_frame_equal(system.ignored_controls[0], ctl)
+
+
+def test_measured_system_from_a_csv_through_the_reader():
+    """A building's CSV (local Chicago times, degC and kW) through read_csv into a system:
+    replayed in UTC and base units (K, W)."""
+    text = (
+        "Timestamp,T west (degC),Meter (kW)\n"
+        "2024-01-08 08:00,20.0,1.5\n2024-01-08 08:30,20.5,2.0\n"
+        "2024-01-08 09:00,21.0,2.5\n2024-01-08 09:30,21.5,1.0\n"
+    )
+    data, _ = read_csv(
+        io.StringIO(text),
+        {"T west (degC)": ("TZon_wes", "degC"), "Meter (kW)": ("PTot", "kW")},
+        tz="America/Chicago",
+    )
+    system = MeasuredSystem(data)
+    start = pd.Timestamp("2024-01-08 14:00", tz="UTC")  # 08:00 CST
+    system.reset(start)
+    first = system.advance(start + pd.Timedelta("30min"))
+    rest = system.advance(start + pd.Timedelta("90min"))
+    np.testing.assert_allclose(first["TZon_wes"], [293.15, 293.65])
+    np.testing.assert_allclose(rest["PTot"], [2500.0, 1000.0])
+    assert rest.index[-1] == pd.Timestamp("2024-01-08 15:30", tz="UTC")
 
 
 def test_measured_bad_use(record):

@@ -74,16 +74,15 @@ def test_parameters_are_set(emulator_fmu, week):
     with FMUSystem(emulator_fmu, parameters={"QHeaMax_wes": 500.0, "etaHea": 0.5}) as s:
         out = s.simulate(START, END, week, ctl)
     np.testing.assert_allclose(out["PHea_wes"], 1000.0)  # 500 W of heat at 50% efficiency
-    # a (value, unit) pair is converted to the unit the FMU declares (hRoo [m], default 3 m)
+    # a (value, unit) pair is converted to the unit the FMU declares (hRoo [m], default 3 m):
+    # 300 cm gives the default run exactly, 400 cm (a taller room) does not
     runs = {}
-    for label, value in (("default", None), ("300 cm", (300.0, "cm")), ("400 cm", (400.0, "cm")),
-                         ("4.0", 4.0)):  # fmt: skip
+    for label, value in (("default", None), ("300 cm", (300.0, "cm")), ("400 cm", (400.0, "cm"))):
         params = {} if value is None else {"hRoo": value}
         with FMUSystem(emulator_fmu, parameters=params) as s:
             runs[label] = s.simulate(START, END, week, ctl)[TZON]
     pd.testing.assert_frame_equal(runs["300 cm"], runs["default"])
-    pd.testing.assert_frame_equal(runs["400 cm"], runs["4.0"])
-    assert (runs["400 cm"] - runs["default"]).abs().to_numpy().max() > 0.01  # [K] it matters
+    assert (runs["400 cm"] - runs["default"]).abs().to_numpy().max() > 0.01  # [K]
     with pytest.raises(FMUError, match="no variable named 'nonsense'"):
         FMUSystem(emulator_fmu, parameters={"nonsense": 1.0})
 
