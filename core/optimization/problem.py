@@ -3,10 +3,11 @@
 The RC model is linear in (x, u, d) for fixed parameters, so the problem is a linear program:
 exact zero-order-hold dynamics ``x_k+1 = Ad x_k + Bd u_k + Ed d_k`` (one equality row group),
 bounds and rate limits as rows, objective terms from :mod:`core.optimization.terms`. It is built
-once as a casadi ``qpsol`` over HiGHS whose parameters are the disturbance forecasts and prices;
-the initial state, time-varying bounds and running peaks are bounds of each call. IPOPT (through
-``nlpsol``, the same problem) is the fallback for nonlinear variants and a second method to check
-against. Power is scaled in kW and time in hours inside the problem; results are in base units.
+once in casadi SX with the disturbance forecasts and prices as parameters; the initial state,
+time-varying bounds and running peaks are bounds of each call. The LP goes to HiGHS, kept in one
+instance and hot-started from the last basis (:mod:`core.optimization.highs`), or to casadi's
+``qpsol`` HiGHS plugin; IPOPT (``nlpsol``, the same problem) is the fallback for nonlinear
+variants and a second method to check against. Power is scaled in kW and time in hours inside the problem; results are in base units.
 """
 
 from __future__ import annotations

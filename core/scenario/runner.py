@@ -226,7 +226,7 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     timeseries = {
         # measured: the recorded data with the controls derived from them, as they are
         "experiment": steps.numeric(
-            measured if is_measured else measured.join(u_exp, how="left", rsuffix="_applied")
+            measured if is_measured else measured.join(u_exp, how="left", suffixes=("", "_applied"))
         ),
         "validation": steps.validation_frame(check),
         "exogenous": steps.numeric(exo.join(band).loc[c0:c1]),

@@ -196,7 +196,13 @@ class Loads(_Model):
 
 
 class System(_Model):
-    """What is controlled: an FMU emulator, or recorded measurements."""
+    """What is controlled: an FMU emulator, or recorded measurements.
+
+    A ``measured`` system is a CSV (a BMS export) with the zone temperatures fitted and the
+    heater signals or heater powers (``conHea_<z>`` or ``PHea_<z>`` in its column map), maybe
+    weather or internal gains; it is fitted and validated on, and the closed loops then run on
+    the fitted model as the plant (see :mod:`core.scenario.measured`).
+    """
 
     kind: Literal["fmu", "measured"] = "fmu"
     source: str
@@ -204,13 +210,13 @@ class System(_Model):
     zones: list[str] = Field(min_length=1)
     """Zone names, e.g. ``["wes", "hal", "eas"]``."""
     step: Duration = 600.0
-    """[s] measurement sample interval."""
+    """[s] measurement sample interval (a measured CSV sampled otherwise is resampled to it)."""
     inputs_map: dict[str, str] | None = None
-    """FMU input name -> glossary name, when they differ."""
+    """FMU only: FMU input name -> glossary name, when they differ."""
     outputs: list[str] | None = None
-    """FMU outputs to record (default: all the FMU declares)."""
+    """FMU only: FMU outputs to record (default: all the FMU declares)."""
     parameters: dict[str, float] = Field(default_factory=dict)
-    """FMU parameter overrides (base units)."""
+    """FMU only: FMU parameter overrides (base units)."""
 
 
 class ParameterSpec(_Model):
@@ -255,6 +261,7 @@ class Estimation(_Model):
     outputs: list[str] = Field(min_length=1)
     """Measured outputs fitted, e.g. ``["TZon_wes", "TZon_hal", "TZon_eas"]``."""
     excitation: Excitation = Field(default_factory=Excitation)
+    """Emulator studies only (measured data were recorded under their own signals)."""
     options: dict[str, Any] = Field(default_factory=dict)
     """Extra keyword arguments of :func:`core.models.estimate`."""
 
@@ -264,7 +271,7 @@ class Validation(_Model):
 
     period: Period
     seed: int = 1
-    """Seed of the validation excitation (differs from training)."""
+    """Seed of the validation excitation (differs from training; emulator studies only)."""
 
 
 class Comfort(_Model):

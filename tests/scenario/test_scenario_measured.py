@@ -120,7 +120,8 @@ def test_measured_csv_is_read_in_base_units_and_utc(measured_scenario):
     oat = frame["weaTDryBul"]
     epw = exo["weaTDryBul"].reindex(oat.index)
     assert np.abs(oat - epw).max() <= 0.05 / 1.8 + 1e-9
-    assert np.abs(oat - exo["weaTDryBul"].reindex(oat.index + pd.Timedelta("1h"))).max() > 0.1
+    shifted = exo["weaTDryBul"].reindex(oat.index + pd.Timedelta("1h")).to_numpy()
+    assert np.nanmax(np.abs(oat.to_numpy() - shifted)) > 0.1
     merged, notes = with_measured_exogenous(exo, data, site["tz"])
     np.testing.assert_allclose(merged.loc[oat.index, "weaTDryBul"], oat, rtol=0, atol=1e-9)
     later = exo.index > oat.index[-1]
@@ -143,14 +144,19 @@ def test_plant_start_state_is_the_steady_state():
     x = plant_state(model, {f"TZon_{z}": 290.0 for z in model.zones}, d)
     assert set(x) == set(model.states)
     np.testing.assert_allclose(list(x.values()), 290.0, rtol=0, atol=1e-9)
-    # air at 295 K, outdoors at 270 K: the interior mass (linked to the air only) sits at the
-    # air temperature, the exterior wall nodes between outdoors and air
+    # air at 295 K, outdoors at 270 K: each other node links only to its zone's air and to
+    # the outdoors, so it sits on the resistor divider T = sum(T_j / R_j) / sum(1 / R_j)
     d[temps] = 270.0
     x = plant_state(model, {f"TZon_{z}": 295.0 for z in model.zones}, d)
-    for z in model.zones:
-        assert x[f"TMas_{z}"] == pytest.approx(295.0, abs=1e-9)
-    for s in ("TWal_wes", "TWal_eas"):
-        assert 270.0 < x[s] < 295.0
+    ends = {"weaTDryBul": 270.0} | {f"TZon_{z}": 295.0 for z in model.zones}
+    values = model.parameters["Value"]
+    for node in ("TMas_wes", "TWal_wes", "TMas_hal", "TMas_eas", "TWal_eas"):
+        links = [k for k in model.network.links if node in (k.a, k.b)]
+        far = [(k.b if k.a == node else k.a, values[k.resistance]) for k in links]
+        expected = sum(ends[e] / r for e, r in far) / sum(1 / r for _, r in far)
+        assert x[node] == pytest.approx(expected, abs=1e-9), node
+    assert x["TMas_wes"] == pytest.approx(295.0, abs=1e-9)  # linked to the air only
+    assert 270.0 < x["TWal_wes"] < 295.0 and 270.0 < x["TMas_hal"] < 295.0
 
 
 def _edit_csv(text: str, rows, column: str, value: str) -> str:
