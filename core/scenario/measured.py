@@ -8,9 +8,10 @@ the recorded periods, and then runs MPC and the baseline **on the fitted model a
 
 Policies
 --------
-* **Grid.** Rows are put on the study grid at ``system.step``: as they are when the file is
-  sampled at that step on the same instants, else resampled by the reader (temperatures
-  interpolated, powers and signals time-weighted over ``[t, t + step)``).
+* **Grid.** Rows are used as they are when they are ``system.step`` apart, none missing, on
+  whole multiples of it (10-minute rows at :00, :10...); otherwise (another rate, skipped rows,
+  stamps at :05) the reader resamples them to that grid: temperatures interpolated, powers and
+  signals time-weighted over ``[t, t + step)``.
 * **Controls.** A model control (``conHea_<z>``, ``QHea_<z>``) is taken from its own column when
   mapped, else from the heater power the model computes from it alone (``PHea_<z> =
   QHeaMax_<z> * conHea_<z>`` for the signal heater, so ``conHea_<z> = PHea_<z> /
@@ -90,11 +91,12 @@ def read_measured(scenario: Scenario, inputs: dict[str, bytes], model, tz: str |
     notes: list[str] = []
     if len(frame) < 2:
         raise ScenarioError(f"{label}: the measured data hold {len(frame)} row(s); need a series")
-    file_step = meta.get("step_s")
-    if file_step is None or abs(file_step - step) > 1e-6 or not _on_step(frame.index, step):
+    if not _on_step(frame.index, step):
+        file_step = float(meta.get("step_s") or np.nan)
         frame, meta = steps.read_csv_source(scenario, inputs, name, resample=f"{step:g}s")
         notes.append(
-            f"{label}: sampled every {file_step:g} s, resampled to system.step = {step:g} s"
+            f"{label}: sampled every {file_step:g} s (median), resampled to system.step = "
+            f"{step:g} s"
         )
     meta = dict(meta, label=label)
     mapped = ", ".join(sorted(frame.columns))
@@ -114,9 +116,13 @@ def read_measured(scenario: Scenario, inputs: dict[str, bytes], model, tz: str |
 
 
 def _on_step(index: pd.DatetimeIndex, step: float) -> bool:
-    """True when every stamp is a whole number of ``step`` [s] after the epoch (UTC)."""
+    """True when the stamps are ``step`` [s] apart, with no row missing, on whole multiples of
+    ``step`` after the epoch (UTC), so that period bounds fall on samples."""
     seconds = (index - pd.Timestamp(0, tz="UTC")).total_seconds().to_numpy()
-    return bool(np.allclose(np.mod(seconds, step), 0.0))
+    return bool(
+        np.allclose(np.diff(seconds), step)
+        and np.allclose(np.mod(seconds + 0.5 * step, step), 0.5 * step)
+    )
 
 
 def model_controls(model, frame: pd.DataFrame, label: str = "the measured data"):

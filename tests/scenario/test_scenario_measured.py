@@ -132,6 +132,54 @@ def test_measured_csv_is_read_in_base_units_and_utc(measured_scenario):
     ]
 
 
+def test_a_csv_sampled_otherwise_is_resampled_to_the_system_step(measured_scenario):
+    scenario = measured_scenario.with_changes({"system.step": "20min"})
+    inputs = resolve_inputs(scenario)
+    # the west heater off for the second 10 minutes of the first 20 (else the staircase holds
+    # each level for 6 h and every 20-minute mean equals its first sample)
+    inputs["bms"] = _edit_csv(inputs["bms"].decode(), [1], "West heater kW", "0.000").encode()
+    model = steps.build_model(scenario, inputs)
+    data = read_measured(scenario, inputs, model, "America/Chicago")
+    assert data.frame["PHea_wes"].iloc[0] == pytest.approx(0.5 * 1387.0, abs=1e-9)
+    assert data.notes[0] == (
+        "sources.bms (bms_tiny.csv): sampled every 600 s (median), resampled to system.step = "
+        "1200 s"
+    )
+    every10 = read_measured(measured_scenario, inputs, model, "America/Chicago").frame
+    frame = data.frame
+    assert (np.diff(frame.index.asi8) == 1200 * 10**9).all() and frame.index[0] == every10.index[0]
+    # temperatures are instants: the 20-minute rows are the 10-minute rows at those instants;
+    # a power (and the signal from it) holds over its 10 minutes: the 20-minute value is the
+    # mean of the two 10-minute values in [t, t + 20 min) (1e-9: float rounding)
+    t = frame.index[:-1]
+    np.testing.assert_allclose(frame.loc[t, "TZon_hal"], every10.loc[t, "TZon_hal"], atol=1e-9)
+    for col in ("PHea_wes", "conHea_wes", "conHea_hal"):
+        pairs = 0.5 * (every10.loc[t, col].to_numpy() + every10[col].shift(-1).loc[t].to_numpy())
+        np.testing.assert_allclose(frame.loc[t, col], pairs, rtol=0, atol=1e-9)
+
+
+def test_a_csv_with_a_skipped_row_is_put_back_on_its_grid(measured_scenario):
+    inputs = resolve_inputs(measured_scenario)
+    lines = inputs["bms"].decode().splitlines(keepends=True)
+    # the 05:50 row goes missing, just before the west heater steps from 1.387 kW to 0 at 06:00
+    assert lines[36].startswith("01/05/2026 05:50,") and ",0.000," in lines[37]
+    inputs["bms"] = "".join(lines[:36] + lines[37:]).encode()
+    model = steps.build_model(measured_scenario, inputs)
+    frame = read_measured(measured_scenario, inputs, model, "America/Chicago").frame
+    assert (np.diff(frame.index.asi8) == 600 * 10**9).all()
+    t = pd.Timestamp("2026-01-05 11:50", tz=UTC)  # 05:50 CST
+    # a temperature is interpolated between its neighbours (an instant)...
+    mid = 0.5 * (
+        frame.at[t - pd.Timedelta("10min"), "TZon_hal"]
+        + frame.at[t + pd.Timedelta("10min"), "TZon_hal"]
+    )
+    assert frame.at[t, "TZon_hal"] == pytest.approx(mid, abs=1e-9)
+    # ...a heater power holds from 05:40 until the next logged value (the readers' rule), not
+    # halfway to the next one
+    assert frame.at[t, "PHea_wes"] == pytest.approx(1387.0, abs=1e-9)
+    assert frame.at[t + pd.Timedelta("10min"), "PHea_wes"] == 0.0
+
+
 def test_plant_start_state_is_the_steady_state():
     from core.models import lbnl71t
 
