@@ -284,7 +284,10 @@ class Comfort(_Model):
     schedule: tuple[float, float] = (8.0, 18.0)
     """[h] occupied hours (local clock, weekdays)."""
     soft_weight: float | None = Field(None, gt=0)
-    """Penalty per K.s of violation; None means hard bounds."""
+    """Price of discomfort, per K.h outside the band, in the objective's own unit: [kWh/(K.h)]
+    for ``energy``, [$/(K.h)] for ``cost`` and ``cost_demand``, [kW/(K.h)] for ``peak``. For
+    example 3.6 $/(K.h) on a cost problem: an hour one kelvin too cold costs as much as $3.60 of
+    energy. None means hard bounds."""
 
     @model_validator(mode="after")
     def _ordered(self) -> Comfort:

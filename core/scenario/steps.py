@@ -163,13 +163,32 @@ def comfort(scenario: Scenario, grid, tz):
     return comfort_band(grid, scenario.zones(), occupied, unoccupied, tuple(c.schedule), tz)
 
 
+#: The display unit of the objective in ``Comfort.soft_weight``, per problem kind.
+_OBJECTIVE_UNIT = {"energy": "kWh", "cost": "$", "cost_demand": "$", "peak": "kW"}
+
+
+def comfort_weight(scenario: Scenario) -> float | None:
+    """The comfort soft-bound weight in the optimiser's base units [objective base unit/(K.s)].
+
+    ``Comfort.soft_weight`` is stated per K.h in the objective's display unit (kWh, $ or kW), so
+    the same study means the same trade-off whatever the problem kind; None keeps hard bounds.
+    """
+    from core.units import base_unit, convert
+
+    weight = scenario.control.comfort.soft_weight
+    if weight is None:
+        return None
+    unit = _OBJECTIVE_UNIT[scenario.control.problem]
+    return float(convert(weight, f"{unit}/(K*h)", f"{base_unit(unit)}/(K*s)"))
+
+
 def constraints(scenario: Scenario, band: pd.DataFrame) -> list:
     """Comfort constraints (soft when ``comfort.soft_weight``) plus the extra ones, base units."""
     from core.exodata import Constraint, comfort_constraints
     from core.units import convert
     from core.variables import base_unit_of
 
-    out = comfort_constraints(band, scenario.control.comfort.soft_weight)
+    out = comfort_constraints(band, comfort_weight(scenario))
     for i, spec in enumerate(scenario.control.constraints):
         value = spec.value
         if value is not None and spec.unit:

@@ -6,6 +6,7 @@ import io
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from core.scenario import resolve_inputs, steps
 
@@ -36,3 +37,23 @@ def test_csv_loads_match_the_office_profile(tiny_scenario):
     np.testing.assert_allclose(
         from_csv[gains.columns].to_numpy(), gains.to_numpy(), rtol=1e-10, atol=1e-9
     )
+
+
+def test_comfort_weight_is_per_kelvin_hour_in_the_objectives_unit(tiny_scenario):
+    """``soft_weight`` 3.6 means $3.60, 3.6 kWh or 3.6 kW per K.h, whatever the problem kind."""
+    comfort = {"occupied": [22.0, 25.0], "unoccupied": [16.0, 30.0], "soft_weight": 3.6}
+    expected = {  # by hand: per K.h -> per K.s divides by 3600; kWh -> J and kW -> W times 1e3/3.6e6
+        "cost": 3.6 / 3600.0,  # $/(K.s)
+        "cost_demand": 3.6 / 3600.0,  # $/(K.s)
+        "energy": 3.6 * 3.6e6 / 3600.0,  # J/(K.s)
+        "peak": 3.6 * 1000.0 / 3600.0,  # W/(K.s)
+    }
+    for kind, want in expected.items():
+        s = tiny_scenario.with_changes({"control.comfort": comfort, "control.problem": kind})
+        assert steps.comfort_weight(s) == pytest.approx(want, rel=1e-12), kind
+        grid = pd.date_range("2026-01-05", periods=4, freq="1h", tz="UTC")
+        soft = steps.constraints(s, steps.comfort(s, grid, "UTC"))
+        assert soft and all(c.kind in ("sGTE", "sLTE") for c in soft)
+        assert all(c.weight == pytest.approx(want, rel=1e-12) for c in soft)
+    hard = tiny_scenario.with_changes({"control.comfort": dict(comfort, soft_weight=None)})
+    assert steps.comfort_weight(hard) is None
