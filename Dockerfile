@@ -16,8 +16,9 @@ COPY sample_data ./sample_data
 # Editable, so the code finds sample_data/ beside it.
 RUN pip install --no-cache-dir -e . && python sample_data/emulator/build.py
 
-ENV MPC_STUDIO_DB=/data/store.duckdb
+ENV MPC_STUDIO_DB=/data/store.duckdb \
+    STREAMLIT_SERVER_ADDRESS=0.0.0.0
 VOLUME ["/data"]
 EXPOSE 8501
 HEALTHCHECK CMD python -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8501/_stcore/health')"
-CMD ["mpc-studio", "app", "--host", "0.0.0.0", "--port", "8501"]
+CMD ["mpc-studio", "app", "--headless", "--port", "8501"]
