@@ -283,3 +283,57 @@ def _comparison(db: str | None, run_ids: tuple[int, ...]):
 def comparison(run_ids: tuple[int, ...]):
     """:func:`core.store.compare` of the runs (stored runs never change, so cached by ids)."""
     return _comparison(state.db_path(), run_ids)
+
+
+# -- what the runs will use (core's own functions, cached by the Scenario and its files) -------
+
+
+def _inputs(names: tuple[tuple[str, str], ...]) -> dict[str, bytes]:
+    return {name: file_bytes(sha) for name, sha in names}
+
+
+@st.cache_data(show_spinner=False, max_entries=16)
+def band_used(
+    span: tuple[str, str, float], scenario_json: str, names: tuple[tuple[str, str], ...]
+) -> tuple[pd.DataFrame, list[str]]:
+    """The comfort band the runs use on ``span`` (per-zone set points, uploaded bounds) [K]
+    and the notes on the uploaded bounds (:func:`core.scenario.steps.comfort`)."""
+    from core.scenario import Scenario
+    from core.scenario import steps as study
+
+    scenario = Scenario.from_json(scenario_json)
+    notes: list[str] = []
+    band = study.comfort(scenario, span_index(span), scenario.site.tz, _inputs(names), notes)
+    return band, notes
+
+
+@st.cache_data(show_spinner=False, max_entries=16)
+def price_used(
+    span: tuple[str, str, float], scenario_json: str, names: tuple[tuple[str, str], ...]
+) -> tuple[pd.DataFrame, list[str]]:
+    """The energy price the runs use on ``span`` [$/J] (the uploaded series where it has
+    values, else the tariff) and the notes on it."""
+    from core.scenario import Scenario
+    from core.scenario import steps as study
+
+    scenario = Scenario.from_json(scenario_json)
+    index = span_index(span)
+    price = tariff(span, scenario.control.prices.model_dump_json(), scenario.site.tz)
+    notes: list[str] = []
+    uploaded = study.uploaded_prices(scenario, _inputs(names), index, scenario.site.tz, notes)
+    if uploaded is not None:
+        price = price.assign(price=uploaded.fillna(price["price"]))
+    return price, notes
+
+
+@st.cache_data(show_spinner="Checking the measured data...", max_entries=8)
+def measured_data(scenario_json: str, names: tuple[tuple[str, str], ...]):
+    """:func:`core.scenario.measured.read_measured` of the study's measured system: the data
+    on the study's grid with the model's controls derived, and the notes."""
+    from core.scenario import Scenario
+    from core.scenario.measured import read_measured
+    from core.scenario.steps import build_model
+
+    scenario = Scenario.from_json(scenario_json)
+    inputs = _inputs(names)
+    return read_measured(scenario, inputs, build_model(scenario, inputs), scenario.site.tz)

@@ -76,25 +76,56 @@ def kpi_table(run_id: int) -> pd.DataFrame | None:
     return wide.set_index("KPI").rename(columns={"mpc": "MPC", "baseline": "baseline"})
 
 
-def savings(run_id: int) -> str | None:
-    """A sentence with the money and energy MPC saves against the baseline, or ``None``."""
+#: [K.h/zone] a discomfort difference below this is rounding in the sentence (2 decimals).
+DISCOMFORT_TIE = 0.005
+
+
+def summary(run_id: int) -> tuple[str, bool] | None:
+    """``(sentence, good)``: what MPC saves against the baseline and how comfort compares;
+    ``good`` is False when MPC had more discomfort (the sentence then says so, and by how much)
+    or cost more. ``None`` without both controllers."""
     long = cached.kpis(run_id)
     if long.empty or not {"mpc", "baseline"} <= set(long["controller"]):
         return None
     k = long.pivot_table(index="kpi", columns="controller", values="value")
     area = sum(studies.scenario().loads.zone_areas.values())
-    parts = []
+    parts, good = [], True
     if "cost_tot" in k.index and k.at["cost_tot", "baseline"]:
         saved = (k.at["cost_tot", "baseline"] - k.at["cost_tot", "mpc"]) * area
         pct = saved / (k.at["cost_tot", "baseline"] * area) * 100
         word = "saves" if saved >= 0 else "costs"
+        good = good and saved >= 0
         parts.append(f"MPC {word} ${abs(saved):.2f} ({abs(pct):.1f} %) on energy bills")
     if "ener_tot" in k.index and k.at["ener_tot", "baseline"]:
         pct = (1 - k.at["ener_tot", "mpc"] / k.at["ener_tot", "baseline"]) * 100
         parts.append(f"uses {abs(pct):.1f} % {'less' if pct >= 0 else 'more'} energy")
+    if not parts:
+        return None
+    sentence = "Over the period, " + ", ".join(parts)
     if "tdis_tot" in k.index:
-        parts.append(
-            f"discomfort {k.at['tdis_tot', 'mpc']:.2f} K.h/zone against "
-            f"{k.at['tdis_tot', 'baseline']:.2f} for the baseline"
-        )
-    return ("Over the period, " + ", ".join(parts) + ".") if parts else None
+        mpc, base = k.at["tdis_tot", "mpc"], k.at["tdis_tot", "baseline"]
+        if mpc > base + DISCOMFORT_TIE:
+            more = f", {(mpc / base - 1) * 100:.0f} % more" if base > DISCOMFORT_TIE else ""
+            sentence += (
+                f", but comfort was worse: {mpc:.2f} K.h/zone outside the comfort band against "
+                f"{base:.2f} for the baseline ({mpc - base:.2f} K.h/zone more{more}). Raise "
+                "the price of discomfort on Building data (Comfort) to trade savings for comfort"
+            )
+            good = False
+        else:
+            sentence += f", with discomfort {mpc:.2f} K.h/zone against {base:.2f} for the baseline"
+    return sentence + ".", good
+
+
+def savings(run_id: int) -> str | None:
+    """The sentence of :func:`summary`, or ``None``."""
+    found = summary(run_id)
+    return None if found is None else found[0]
+
+
+def run_notes(run_id: int) -> list[str]:
+    """What the run says about its inputs and system (``solver_stats`` notes), as sentences."""
+    stats = cached.store().run_info(run_id).get("solver_stats") or {}
+    notes = list((stats.get("system") or {}).get("notes") or [])
+    notes += list((stats.get("inputs") or {}).get("notes") or [])
+    return [str(n) for n in notes]

@@ -187,6 +187,13 @@ def set_weather_csv(sha: str, name: str, chosen, latitude: float, longitude: flo
 
 
 def _csv_source(sha: str, name: str, chosen) -> dict:
+    """A Scenario CSV source; "from the site's coordinates" is kept as the zone it resolves to
+    (the run reads the file without the page's coordinates)."""
+    tz = chosen.tz
+    if tz == "from_geography" and chosen.latitude is not None:
+        from core.exodata.epw import iana_zone
+
+        tz = iana_zone(chosen.latitude, chosen.longitude) or tz
     return {
         "kind": "csv",
         "sha256": sha,
@@ -194,7 +201,7 @@ def _csv_source(sha: str, name: str, chosen) -> dict:
         "column_map": {c: {"variable": v, "unit": u} for c, v, u in chosen.column_map},
         "time_column": chosen.time_column,
         "time_format": chosen.time_format,
-        "tz": chosen.tz,
+        "tz": tz,
     }
 
 
@@ -337,7 +344,16 @@ def set_prices(base, unit, weekdays_only, windows: pd.DataFrame, demand: pd.Data
     )
 
 
-def set_comfort(unit, occupied, unoccupied, schedule, soft_weight) -> None:
+def set_comfort(unit, occupied, unoccupied, schedule, soft_weight, zones=None) -> None:
+    """The study's band, its schedule [h], the soft weight (None: hard bounds) and per-zone set
+    points ``{zone: {"occupied": (lo, hi) | None, "unoccupied": ...}}`` (the uploaded bounds,
+    if any, stay)."""
+    current = scenario().control.comfort
+    own = {
+        z: {k: None if v is None else [float(x) for x in v] for k, v in band.items()}
+        for z, band in (zones or {}).items()
+        if any(v is not None for v in band.values())
+    }
     change(
         {
             "control.comfort": {
@@ -346,9 +362,20 @@ def set_comfort(unit, occupied, unoccupied, schedule, soft_weight) -> None:
                 "unoccupied": [float(v) for v in unoccupied],
                 "schedule": [float(v) for v in schedule],
                 "soft_weight": soft_weight,
+                "zones": own,
+                "source": current.source,
             }
         }
     )
+
+
+#: The objective's unit of the comfort weight, per problem kind (core.scenario.steps).
+WEIGHT_UNITS = {"energy": "kWh", "cost": "$", "cost_demand": "$", "peak": "kW"}
+
+
+def weight_unit() -> str:
+    """``$/(K.h)``, ``kWh/(K.h)`` or ``kW/(K.h)``: the unit of ``comfort.soft_weight``."""
+    return f"{WEIGHT_UNITS[scenario().control.problem]}/(K.h)"
 
 
 # -- emulator ------------------------------------------------------------------------------------
@@ -398,6 +425,29 @@ def set_fmu(sha: str, name: str) -> None:
             "system.source": "emulator",
             "system.inputs_map": None,
             "system.outputs": None,
+        }
+    )
+
+
+def is_measured_system() -> bool:
+    return scenario().system.kind == "measured"
+
+
+def set_measured_system() -> None:
+    """Make the measured data kept with the study (source ``measured``) the study's system:
+    the model is fitted on them and the closed loops run on the fitted model."""
+    if MEASURED_SOURCE not in scenario().sources:
+        raise ScenarioError(
+            "No measured data are kept with the study: upload and map them on **Building "
+            "data** (tab Measured data), then press 'Keep as the study's measured data'."
+        )
+    change(
+        {
+            "system.kind": "measured",
+            "system.source": MEASURED_SOURCE,
+            "system.inputs_map": None,
+            "system.outputs": None,
+            "system.parameters": {},
         }
     )
 
@@ -567,8 +617,22 @@ PRICE_SOURCE = "prices"
 
 
 def set_price_source(sha: str, name: str, chosen) -> None:
-    """Keep a mapped price CSV with the study (source ``prices``)."""
-    change({f"sources.{PRICE_SOURCE}": _csv_source(sha, name, chosen)})
+    """Keep a mapped price CSV with the study (source ``prices``) and price energy with it."""
+    change(
+        {
+            f"sources.{PRICE_SOURCE}": _csv_source(sha, name, chosen),
+            "control.prices.source": PRICE_SOURCE,
+        }
+    )
+
+
+def uses_price_source() -> bool:
+    return scenario().control.prices.source is not None
+
+
+def use_price_source(use: bool) -> None:
+    """Price energy with the kept price series (``True``) or with the tariff (``False``)."""
+    change({"control.prices.source": PRICE_SOURCE if use else None})
 
 
 def price_label() -> str | None:
@@ -580,8 +644,28 @@ CONSTRAINTS_SOURCE = "constraints"
 
 
 def set_constraints_source(sha: str, name: str, chosen) -> None:
-    """Keep a mapped CSV of comfort bounds with the study (source ``constraints``)."""
-    change({f"sources.{CONSTRAINTS_SOURCE}": _csv_source(sha, name, chosen)})
+    """Keep a mapped CSV of comfort bounds with the study (source ``constraints``) and use it."""
+    change(
+        {
+            f"sources.{CONSTRAINTS_SOURCE}": _csv_source(sha, name, chosen),
+            "control.comfort.source": CONSTRAINTS_SOURCE,
+        }
+    )
+
+
+def uses_constraints_source() -> bool:
+    return scenario().control.comfort.source is not None
+
+
+def use_constraints_source(use: bool) -> None:
+    """Bound comfort with the kept bounds where they have values (``True``) or not."""
+    change({"control.comfort.source": CONSTRAINTS_SOURCE if use else None})
+
+
+def source_keys(*names: str | None) -> tuple[tuple[str, str], ...]:
+    """``((source, sha256), ...)`` of the named sources of the study (for cached calls)."""
+    sc = scenario()
+    return tuple((n, source_sha(n)[0]) for n in names if n and n in sc.sources)
 
 
 def constraints_label() -> str | None:

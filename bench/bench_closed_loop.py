@@ -38,7 +38,7 @@ Q_MAX = {"wes": 1850.0, "hal": 1070.0, "eas": 1850.0}  # [W] its heater capaciti
 EPW = "USA_IL_Chicago-OHare.Intl.AP.725300_TMY3.epw"
 TRAIN = (pd.Timestamp("2017-01-01 12:00", tz="UTC"), pd.Timestamp("2017-01-04 12:00", tz="UTC"))
 START = pd.Timestamp("2017-01-09 06:00", tz="UTC")  # Monday 00:00 local
-DISCOMFORT_PRICE = 2e-5  # [$/(K.s)], 0.072 $ per K.h below/above the band
+DISCOMFORT_PRICE = 2e-4  # [$/(K.s)], 0.72 $ per K.h below/above the band (as the test)
 
 
 def _shared_data() -> Path:

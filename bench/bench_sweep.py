@@ -7,6 +7,10 @@ The study is the sample study cut down to seconds (one training day, a 6 h close
 steps, 6 h horizon) on the project's sample weather; the grid is 4 base prices x 2 comfort bands
 x 2 horizons. Both sides write every run to a store. The sweep's time includes starting the
 cluster (a fixed cost a longer study amortises). The ideal speed-up is the worker count.
+
+The machine is shared, so the load average is printed before each side, and the sweep's fixed
+cost (starting the cluster, importing the study code on the workers) is measured on its own:
+the speed-up is ``t_seq / t_par``; ``t_par`` is roughly ``fixed + n * per_variant / workers``.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from pathlib import Path
 
 from core.scenario import SAMPLE_DATA, Scenario, execute, resolve_inputs
 from core.store import Store
-from core.sweep import run_sweep, variants
+from core.sweep import _client, run_sweep, variants
 
 VARY = {
     "control.prices.base": [0.08, 0.12, 0.16, 0.20],
@@ -41,13 +45,41 @@ def small_study() -> Scenario:
     )
 
 
+def _import_study_code() -> float:
+    t0 = time.perf_counter()
+    import core.control
+    import core.models
+    import core.optimization
+    import core.scenario
+    import core.systems  # noqa: F401
+
+    return time.perf_counter() - t0
+
+
+def fixed_cost(workers: int) -> tuple[float, float]:
+    """[s] to start a LocalCluster of ``workers`` and to import the study code on all of them."""
+    t0 = time.perf_counter()
+    client, cluster = _client(None, workers)
+    t_start = time.perf_counter() - t0
+    try:
+        t0 = time.perf_counter()
+        client.run(_import_study_code)
+        t_import = time.perf_counter() - t0
+    finally:
+        client.close()
+        cluster.close()
+    return t_start, t_import
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     base = small_study()
     grid = variants(VARY)
+    t_cluster, t_import = fixed_cost(args.workers)
     with tempfile.TemporaryDirectory() as tmp:
+        load_seq = os.getloadavg()[0]
         with Store(Path(tmp) / "seq.duckdb", preload_sample=False) as store:
             t0, c0 = time.perf_counter(), time.process_time()
             for change in grid:
@@ -56,6 +88,7 @@ def main() -> None:
             t_seq = time.perf_counter() - t0
             cores_seq = (time.process_time() - c0) / t_seq
             seq_ok = int((store.runs()["status"] == "succeeded").sum())
+        load_par = os.getloadavg()[0]
         with Store(Path(tmp) / "par.duckdb", preload_sample=False) as store:
             t0 = time.perf_counter()
             result = run_sweep(base, VARY, store, workers=args.workers)
@@ -67,11 +100,15 @@ def main() -> None:
     print(f"{n} variants of a small study (1 training day, 6 h closed loop)")
     print(
         f"  one after the other : {t_seq:7.1f} s  ({seq_ok}/{n} succeeded, {t_seq / n:.2f} s each, "
-        f"{cores_seq:.2f} cores busy)"
+        f"{cores_seq:.2f} cores busy; load before {load_seq:.2f})"
     )
     print(
         f"  sweep, {args.workers} workers    : {t_par:7.1f} s  ({par_ok}/{n} succeeded, "
-        f"{per_variant:.2f} s each on a worker)"
+        f"{per_variant:.2f} s each on a worker; load before {load_par:.2f})"
+    )
+    print(
+        f"  fixed cost          : {t_cluster + t_import:7.1f} s  (cluster start {t_cluster:.2f} s, "
+        f"study code import on the workers {t_import:.2f} s)"
     )
     print(f"  load average now    : {os.getloadavg()[0]:7.2f} (on {os.cpu_count()} cores)")
     print(f"  speed-up            : {t_seq / t_par:7.2f} x  (ideal {args.workers} x)")

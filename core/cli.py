@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from core.errors import MPCStudioError
+from core.errors import MPCStudioError, StoreError
 
 APP_MAIN = Path(__file__).resolve().parents[1] / "app" / "main.py"
 
@@ -27,9 +27,24 @@ log = logging.getLogger("mpc_studio.cli")
 
 
 def _store(args, read_only: bool = False):
-    from core.store import Store
+    """The store of ``--db``; ``read_only`` for commands that only read, which also refuse to
+    create a new store (a mistyped ``--db`` would otherwise list an empty new file)."""
+    from core.store import Store, default_store_path
 
-    return Store(args.db, read_only=read_only)
+    if not read_only:
+        return Store(args.db)
+    path = Path(args.db).expanduser() if args.db else default_store_path()
+    if not path.exists():
+        raise StoreError(
+            f"no store at {path}: run a study first (mpc-studio run SCENARIO.json) "
+            "or give the store file with --db"
+        )
+    try:
+        return Store(path, read_only=True)
+    except StoreError as err:
+        if "needs migrating" not in str(err):
+            raise
+        return Store(path)  # an older store is brought forward once, then read
 
 
 def _print_json(data) -> None:
@@ -51,8 +66,21 @@ def _progress(quiet: bool):
     return report
 
 
+def _collect(stats: dict, key: str) -> list[str]:
+    """Every ``stats[section][key]`` list of a run's solver statistics, the system's first."""
+    sections = sorted(stats, key=lambda name: name != "system")
+    return [
+        str(item)
+        for name in sections
+        if isinstance(stats[name], dict)
+        for item in stats[name].get(key) or []
+    ]
+
+
 def _run_summary(store, run_id: int) -> dict:
     info = store.run_info(run_id)
+    stats = info["solver_stats"] or {}
+    system = stats.get("system") if isinstance(stats.get("system"), dict) else {}
     return {
         "run_id": run_id,
         "name": info["name"],
@@ -60,7 +88,55 @@ def _run_summary(store, run_id: int) -> dict:
         "error": info["error"],
         "kpis": store.kpis(run_id).to_dict(orient="records"),
         "metrics": store.metrics(run_id).to_dict(orient="records"),
+        "notes": _collect(stats, "notes"),
+        "warnings": _collect(stats, "warnings"),
+        "data_issues": [str(i) for i in system.get("issues") or []],
     }
+
+
+def _number(value) -> str:
+    return "" if value is None or pd.isna(value) else f"{value:.4g}"
+
+
+def _wide(frame: pd.DataFrame, rows: str, columns: str) -> pd.DataFrame:
+    """``frame[value]`` with one row per ``rows`` and one column per ``columns`` value, both in
+    the order they first appear, the numbers written with 4 significant digits."""
+    wide = frame.pivot(index=rows, columns=columns, values="value")
+    wide = wide.reindex(index=frame[rows].unique(), columns=frame[columns].unique())
+    return wide.map(_number).rename_axis(columns=None).reset_index()
+
+
+def _kpi_table(kpis: list[dict]) -> pd.DataFrame:
+    """KPIs as ``kpi unit <controller>...`` (one row per KPI)."""
+    frame = pd.DataFrame(kpis, columns=["controller", "kpi", "value", "unit"])
+    if frame.empty:
+        return frame
+    wide = _wide(frame, "kpi", "controller")
+    units = frame.drop_duplicates("kpi").set_index("kpi")["unit"].fillna("")
+    wide.insert(1, "unit", units.reindex(wide["kpi"]).to_numpy())
+    return wide
+
+
+def _metric_table(metrics: list[dict]) -> pd.DataFrame:
+    """Validation metrics as ``output <metric>...`` (one row per output)."""
+    frame = pd.DataFrame(metrics, columns=["output", "metric", "value"])
+    return frame if frame.empty else _wide(frame, "output", "metric")
+
+
+def _print_summary(summary: dict) -> None:
+    """The text form of a run: id and status, its error, KPIs, metrics, then its notes."""
+    print(f"run {summary['run_id']} {summary['status']}: {summary['name']}")
+    if summary["error"]:
+        print(f"error: {summary['error']}", file=sys.stderr)
+    print("KPIs:\n" + _frame_text(_kpi_table(summary["kpis"])))
+    print("Metrics:\n" + _frame_text(_metric_table(summary["metrics"])))
+    for title, key in (
+        ("Notes", "notes"),
+        ("Data issues", "data_issues"),
+        ("Warnings", "warnings"),
+    ):
+        if summary[key]:
+            print(f"{title}:\n" + "\n".join(f"  - {line}" for line in summary[key]))
 
 
 def cmd_run(args) -> int:
@@ -81,16 +157,22 @@ def cmd_run(args) -> int:
     if args.json:
         _print_json(summary)
     else:
-        print(f"run {run_id} {summary['status']}: {summary['name']}")
-        if summary["error"]:
-            print(f"error: {summary['error']}", file=sys.stderr)
-        print("KPIs:\n" + _frame_text(pd.DataFrame(summary["kpis"])))
-        print("Metrics:\n" + _frame_text(pd.DataFrame(summary["metrics"])))
+        _print_summary(summary)
     return 0 if summary["status"] == "succeeded" else 1
 
 
+def cmd_show(args) -> int:
+    with _store(args, read_only=True) as store:
+        summary = _run_summary(store, args.run_id)
+    if args.json:
+        _print_json(summary)
+    else:
+        _print_summary(summary)
+    return 0
+
+
 def cmd_runs(args) -> int:
-    with _store(args) as store:
+    with _store(args, read_only=True) as store:
         runs = store.runs(project=args.project)
     runs = runs.drop(columns=["variant", "error"])
     if args.json:
@@ -103,7 +185,7 @@ def cmd_runs(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    with _store(args) as store:
+    with _store(args, read_only=True) as store:
         comparison = store.compare(args.run_ids)
     table = (
         comparison.table
@@ -124,7 +206,7 @@ def cmd_compare(args) -> int:
 
 
 def cmd_export(args) -> int:
-    with _store(args) as store:
+    with _store(args, read_only=True) as store:
         out = store.export_run(args.run_id, args.directory)
     print(f"exported run {args.run_id} to {out}")
     return 0
@@ -238,6 +320,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--project", default=None)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_runs)
+
+    p = sub.add_parser("show", parents=[common], help="a stored run's KPIs, metrics and notes")
+    p.add_argument("run_id", type=int, metavar="ID")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_show)
 
     p = sub.add_parser("compare", parents=[common], help="compare runs side by side")
     p.add_argument("run_ids", nargs="+", type=int, metavar="ID")

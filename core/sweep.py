@@ -87,6 +87,24 @@ class SweepResult:
     """[s] wall time of the whole sweep."""
 
 
+def check_fields(scenario, vary: dict[str, list[Any]]) -> None:
+    """Raise :class:`ScenarioError` for a field of ``vary`` that the Scenario does not have.
+
+    A misspelt field would fail every variant alike, so it stops the sweep before it starts; a
+    bad value only fails its own variants (they are stored as failed runs).
+    """
+    for field, values in vary.items():
+        try:
+            scenario.with_changes({field: values[0]})
+        except ScenarioError as err:
+            text = str(err)
+            if "no such field" in text or f"{field}: unknown field" in text:
+                raise ScenarioError(
+                    f"cannot vary {field}: the Scenario has no such field (a dotted path as in "
+                    "the scenario JSON, e.g. control.horizon or control.prices.base)"
+                ) from None
+
+
 def _label(variant: dict[str, Any]) -> str:
     return ", ".join(f"{k}={v}" for k, v in variant.items())
 
@@ -183,6 +201,7 @@ def run_sweep(
         raise ScenarioError("a sweep needs at least one field to vary")
     if workers < 1:
         raise ScenarioError(f"a sweep needs at least one worker, found {workers}")
+    check_fields(scenario, vary)
     progress = progress or (lambda fraction, message: None)
     project = project or scenario.name
     t0 = time.perf_counter()

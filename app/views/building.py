@@ -7,6 +7,7 @@ import streamlit as st
 
 from app import cached, charts, mapping, state, ui
 from app import study as studies
+from core.errors import ScenarioError
 
 PAGE = "building"
 
@@ -140,9 +141,23 @@ with measured_tab:
                 ):
                     studies.set_measured(sha, name, chosen)
                     st.toast("Measured data kept with the study.")
+                    st.rerun()
     kept = studies.measured_label()
     if kept:
         st.caption(f"Kept with the study: {kept}")
+        if studies.is_measured_system():
+            st.info(
+                "These measured data are the study's system: the model is fitted on them and "
+                "the closed loops run on the fitted model (see **Emulator**).",
+                icon=":material/check:",
+            )
+        else:
+            st.info(
+                "Not used by the runs yet: the study's system is an emulator. To fit the model "
+                "on these data instead, pick 'Use measured data instead of an FMU' on the "
+                "**Emulator** page.",
+                icon=":material/info:",
+            )
 
 with prices_tab:
     prices = sc.control.prices
@@ -171,12 +186,22 @@ with prices_tab:
                                  key=state.widget_key(PAGE, "use_prices")):  # fmt: skip
                         studies.set_price_source(sha, name, chosen)
                         st.toast("Price series kept with the study.")
+                        st.rerun()
         kept = studies.price_label()
         if kept:
-            st.caption(
-                f"Kept with the study: {kept}. The closed loop prices energy with the tariff "
-                "below (a tariff is what the runner supports so far)."
-            )
+            st.caption(f"Kept with the study: {kept}.")
+    if studies.price_label():
+        options = [f"the uploaded series ({studies.price_label()})", "the tariff below"]
+        picked = st.radio(
+            "Energy price of the runs", options, index=0 if studies.uses_price_source() else 1,
+            horizontal=True, key=state.widget_key(PAGE, "price_from"),
+            help="Where the uploaded series has no value (before its first or after its last "
+            "stamp), the tariff fills in; the run's notes say where.",
+        )  # fmt: skip
+        if (picked == options[0]) != studies.uses_price_source():
+            with ui.guard("switching the energy price"):
+                studies.use_price_source(picked == options[0])
+                st.rerun()
     st.caption(
         "A time-of-use tariff: a base price, windows (local clock hours) where it is "
         "multiplied, and optional demand charges on the peak power in a daily window."
@@ -209,14 +234,21 @@ with prices_tab:
                 studies.set_prices(base, unit, weekdays, windows.dropna(), demand.dropna())
                 st.rerun()
     with ui.guard("building the price series"):
-        price = cached.tariff(week, studies.scenario().control.prices.model_dump_json(), tz)
+        now = studies.scenario()
+        price, notes = cached.price_used(
+            week, now.to_json(), studies.source_keys(now.control.prices.source)
+        )
+        used = f"uploaded series {studies.price_label()}" if now.control.prices.source else "tariff"
         st.plotly_chart(
             charts.timeseries(
-                price, tz=tz, title="Energy price, first week", step_columns=["price"]
+                price, tz=tz, title=f"Energy price the runs use ({used}), first week",
+                step_columns=["price"],
             ),
             width="stretch",
             key=state.widget_key(PAGE, "price_plot"),
-        )
+        )  # fmt: skip
+        for note in notes:
+            st.caption(f"The runs use the {note}.")
         if studies.scenario().control.prices.demand_charges:
             st.caption(
                 "Demand charges: "
@@ -243,31 +275,74 @@ with comfort_tab:
         c5, c6, c7 = st.columns(3)
         h0 = c5.number_input("Occupied from [h]", 0.0, 24.0, float(comfort.schedule[0]))
         h1 = c6.number_input("Occupied until [h]", 0.0, 24.0, float(comfort.schedule[1]))
+        weight_unit = studies.weight_unit()
         soft = c7.number_input(
-            "Soft-band weight (0 = hard bounds)", 0.0, value=float(comfort.soft_weight or 0.0)
-        )
+            f"Price of discomfort [{weight_unit}]", 0.0, value=comfort.soft_weight,
+            placeholder="empty = hard bounds", key=state.widget_key(PAGE, "soft_weight"),
+            help=f"What one kelvin-hour outside the band costs in the objective's unit "
+            f"({weight_unit} for the '{sc.control.problem}' problem set on **Control**). "
+            "3.6 is a sensible start: an hour 1 K too cold weighs as much as $3.60 of energy "
+            "(or 3.6 kWh, or 3.6 kW of peak). Larger keeps comfort tighter; 0 or empty makes "
+            "the band hard bounds, which an optimiser may find infeasible.",
+        )  # fmt: skip
+        st.markdown("Per-zone set points (empty: the band above)")
+        own_bands = {}
+        for z in zones:
+            own = comfort.zones.get(z)
+            occ = own.occupied if own and own.occupied else (None, None)
+            unocc = own.unoccupied if own and own.unoccupied else (None, None)
+            cols = st.columns([1, 2, 2, 2, 2], vertical_alignment="center")
+            cols[0].markdown(f"`{z}`")
+            vals = [
+                col.number_input(f"{label}, {z}", value=v, key=state.widget_key(PAGE, f"{z}.{i}"))
+                for i, (col, label, v) in enumerate(zip(
+                    cols[1:], ["Occupied, lowest", "Occupied, highest", "Unoccupied, lowest",
+                               "Unoccupied, highest"], [*occ, *unocc], strict=True))
+            ]  # fmt: skip
+            own_bands[z] = {"occupied": vals[:2], "unoccupied": vals[2:]}
         if st.form_submit_button("Apply the comfort band"):
             with ui.guard("setting the comfort band"):
+                zoned = {}
+                for z, parts in own_bands.items():
+                    zoned[z] = {}
+                    for which, (lo, hi) in parts.items():
+                        if (lo is None) != (hi is None):
+                            raise ScenarioError(
+                                f"Zone {z}, {which}: give both the lowest and the highest "
+                                "temperature, or neither (then the band above applies)."
+                            )
+                        zoned[z][which] = None if lo is None else (lo, hi)
                 studies.set_comfort(
-                    unit or comfort.unit, (occ_lo, occ_hi), (un_lo, un_hi), (h0, h1), soft or None
-                )
+                    unit or comfort.unit, (occ_lo, occ_hi), (un_lo, un_hi), (h0, h1),
+                    soft or None, zoned,
+                )  # fmt: skip
                 st.rerun()
     with ui.guard("building the comfort band"):
-        band = cached.comfort(week, studies.scenario().control.comfort.model_dump_json(), zones, tz)
-        first = zones[0]
+        now = studies.scenario()
+        band, notes = cached.band_used(
+            week, now.to_json(), studies.source_keys(now.control.comfort.source)
+        )
+        shown = st.selectbox("Zone shown", zones, key=state.widget_key(PAGE, "band_zone"))
         st.plotly_chart(
             charts.timeseries(
                 band,
                 [],
-                band=[(f"TZonMin_{first}", f"TZonMax_{first}")],
+                band=[(f"TZonMin_{shown}", f"TZonMax_{shown}")],
                 tz=tz,
                 temp_unit=t_unit,
-                title=f"Comfort band of zone {first}",
+                title=f"Comfort band of zone {shown}",
             ),
             width="stretch",
             key=state.widget_key(PAGE, "comfort_plot"),
         )
-        st.caption(f"The same band applies to every zone ({', '.join(zones)}).")
+        own = sorted(z for z in now.control.comfort.zones)
+        st.caption(
+            "Every zone has the band above."
+            if not own
+            else f"Own set points: {', '.join(own)}; the other zones have the band above."
+        )
+        for note in notes:
+            st.caption(f"The runs use the {note}.")
     with st.expander("Upload constraints (CSV)", expanded=studies.constraints_label() is not None):
         upload = st.file_uploader(
             "Upload comfort bounds per zone (CSV)", type=["csv", "txt"],
@@ -297,9 +372,16 @@ with comfort_tab:
                                  key=state.widget_key(PAGE, "use_constraints")):  # fmt: skip
                         studies.set_constraints_source(sha, name, chosen)
                         st.toast("Constraints kept with the study.")
+                        st.rerun()
         kept = studies.constraints_label()
         if kept:
-            st.caption(
-                f"Kept with the study: {kept}. The closed loop uses the band above (the runner "
-                "takes set points, not a bound series, so far)."
-            )
+            on = st.toggle(
+                f"Bound comfort with {kept} where it has values", studies.uses_constraints_source(),
+                key=state.widget_key(PAGE, "bounds_on"),
+                help="The uploaded bounds replace the set points of the zones they name, for "
+                "the MPC, the baseline and the discomfort KPI; elsewhere the set points apply.",
+            )  # fmt: skip
+            if on != studies.uses_constraints_source():
+                with ui.guard("switching the uploaded bounds"):
+                    studies.use_constraints_source(on)
+                    st.rerun()

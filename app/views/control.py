@@ -53,7 +53,14 @@ with st.form(key=state.widget_key(PAGE, "form"), border=True):
     st.caption(
         f"Comfort (set on **Building data**): {comfort.occupied[0]:g}-{comfort.occupied[1]:g} "
         f"{comfort.unit} occupied {comfort.schedule[0]:g}-{comfort.schedule[1]:g} h on "
-        f"weekdays, {comfort.unoccupied[0]:g}-{comfort.unoccupied[1]:g} {comfort.unit} otherwise."
+        f"weekdays, {comfort.unoccupied[0]:g}-{comfort.unoccupied[1]:g} {comfort.unit} otherwise"
+        + (f"; own set points for {', '.join(sorted(comfort.zones))}" if comfort.zones else "")
+        + ("; uploaded bounds where they have values" if comfort.source else "")
+        + (
+            f". Price of discomfort {comfort.soft_weight:g} {studies.weight_unit()}."
+            if comfort.soft_weight
+            else ". Hard comfort bounds (no price of discomfort set)."
+        )
     )
     if st.form_submit_button("Apply the settings"):
         with ui.guard("setting the control problem"):
@@ -86,8 +93,11 @@ with c1:
                 )  # fmt: skip
 with c2:
     st.caption(
-        "The closed loop runs the whole study: it emulates the training experiment, trains "
-        "the model, then runs MPC and the baseline against the emulator over the period."
+        "The closed loop runs the whole study: it fits the model on the measured data, then "
+        "runs MPC and the baseline on the fitted model (a recorded building cannot be driven)."
+        if studies.is_measured_system()
+        else "The closed loop runs the whole study: it emulates the training experiment, "
+        "trains the model, then runs MPC and the baseline against the emulator over the period."
     )
     if st.button("Run closed loop for the period", type="primary",
                  key=state.widget_key(PAGE, "closed")):  # fmt: skip
@@ -159,10 +169,15 @@ with ui.guard("showing the control results"):
                               step_columns=[*controls, "price"]),
             width="stretch", key=state.widget_key(PAGE, "plan_u"),
         )  # fmt: skip
+    notes = results.run_notes(run_id)
+    if notes:
+        st.markdown("**Notes on this run**")
+        st.markdown("\n".join(f"- {n}" for n in notes))
     kpis = results.kpi_table(run_id)
     if kpis is not None:
         st.markdown("**KPIs (BOPTEST definitions)**")
         st.dataframe(kpis, width="stretch")
-        savings = results.savings(run_id)
-        if savings:
-            st.success(savings)
+        found = results.summary(run_id)
+        if found:
+            sentence, good = found
+            (st.success if good else st.warning)(sentence)

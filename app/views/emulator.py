@@ -10,6 +10,42 @@ from app import study as studies
 
 PAGE = "emulator"
 START_VALUE = "(start value)"
+MEASURED = "Use measured data instead of an FMU"
+
+
+def measured_view() -> None:
+    """The measured data as the study's system: what was read, derived and noted, a plot."""
+    st.subheader("Measured data as the system")
+    st.caption(
+        "The model is fitted on the recorded training period and validated on the held-out "
+        "one (set both on **Model**); the heater signals are taken from the data. A recorded "
+        "building cannot be driven, so the closed loops on **Control** run on the fitted model."
+    )
+    with ui.guard("checking the measured data"):
+        now = studies.scenario()
+        data = cached.measured_data(
+            now.to_json(), studies.source_keys(now.system.source, now.model.parameters_source)
+        )
+        frame = data.frame
+        c1, c2, c3 = st.columns(3)
+        c1.metric("File", str(data.meta.get("file") or now.system.source))
+        c2.metric("Rows on the study grid", f"{len(frame):,}")
+        c3.metric("Sample step", f"{now.system.step / 60:g} min")
+        from core.scenario.measured import PLANT_NOTE
+
+        st.markdown("**What the runs do with them**")
+        st.markdown("\n".join(f"- {n}" for n in [PLANT_NOTE, *data.notes]))
+        for issue in data.meta.get("issues") or []:
+            st.caption(str(issue))
+        t_unit, p_unit = ui.unit_pickers(PAGE)
+        shown = [c for c in frame.columns if c.startswith(("TZon_", "conHea_"))]
+        st.plotly_chart(
+            charts.timeseries(frame, shown, tz=tz, temp_unit=t_unit, power_unit=p_unit,
+                              title="Measured zone temperatures and heater signals",
+                              step_columns=[c for c in shown if c.startswith("conHea")]),
+            width="stretch", key=state.widget_key(PAGE, "measured_plot"),
+        )  # fmt: skip
+
 
 st.title("Emulator")
 if not ui.need_study():
@@ -20,15 +56,24 @@ tz = studies.site_tz()
 
 st.caption(
     "The emulator is a simulation model of the building (an FMU, FMI 2.0) that stands in for "
-    "the real one: the controller is tested against it."
+    "the real one: the controller is tested against it. Without one, the study can run on "
+    "measured data of the building instead."
 )
+OPTIONS = ["Sample three-zone emulator", "Upload an FMU", MEASURED]
+now = 2 if studies.is_measured_system() else (0 if studies.fmu_is_sample() else 1)
 use = st.radio(
-    "FMU",
-    ["Sample three-zone emulator", "Upload an FMU"],
-    horizontal=True,
-    index=0 if studies.fmu_is_sample() else 1,
-    key=state.widget_key(PAGE, "which"),
-)
+    "System", OPTIONS, horizontal=True, index=now, key=state.widget_key(PAGE, "which"),
+    help="Measured data: upload and keep them on **Building data** first.",
+)  # fmt: skip
+if use == MEASURED:
+    if not studies.is_measured_system():
+        with ui.guard("using the measured data"):
+            studies.set_measured_system()
+            state.flash("The measured data are now the study's system.")
+            st.rerun()
+        st.stop()
+    measured_view()
+    st.stop()
 if use == "Upload an FMU":
     upload = st.file_uploader(
         "Upload an FMU (FMI 2.0 co-simulation or model exchange)",
@@ -45,6 +90,9 @@ if use == "Upload an FMU":
                 studies.set_fmu(sha, name)
                 state.flash(f"{name} is now the study's emulator.")
                 st.rerun()
+    elif studies.is_measured_system():
+        st.info("Upload an FMU to use it instead of the measured data.")
+        st.stop()
 elif not studies.fmu_is_sample():
     with ui.guard("switching to the sample emulator"):
         studies.set_fmu_sample()

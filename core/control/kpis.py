@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from core.errors import DataError
+from core.models.series import check_index, hold
 
 KPI_UNITS: dict[str, str] = {
     "tdis_tot": "K.h/zone",
@@ -50,22 +51,12 @@ def _seconds(index: pd.DatetimeIndex) -> np.ndarray:
 
 
 def _check_frame(frame: pd.DataFrame) -> None:
-    if not isinstance(frame.index, pd.DatetimeIndex) or frame.index.tz is None:
-        raise DataError(
-            "KPI input must be indexed by time",
-            expected="a tz-aware UTC DatetimeIndex",
-            found=type(frame.index).__name__,
-        )
-    if not frame.index.is_monotonic_increasing or frame.index.has_duplicates:
-        raise DataError(
-            "KPI input must have increasing, unique time stamps",
-            expected="a strictly increasing index",
-            found="an unsorted index or repeated time stamps",
-        )
+    check_index(frame, "KPI input")
 
 
 def _on_index(values, index: pd.DatetimeIndex, name: str) -> np.ndarray:
-    """A scalar, Series or one-column DataFrame held (zero-order) onto ``index``."""
+    """A scalar, Series or one-column DataFrame held (zero-order) onto ``index``; it must start
+    at or before the first sample (nothing is back-filled)."""
     if np.isscalar(values):
         return np.full(len(index), float(values))
     if isinstance(values, pd.DataFrame):
@@ -87,11 +78,7 @@ def _on_index(values, index: pd.DatetimeIndex, name: str) -> np.ndarray:
             expected="float, Series or DataFrame",
             found=type(values).__name__,
         )
-    series = values.sort_index()
-    held = series.reindex(series.index.union(index)).ffill().bfill().reindex(index)
-    if held.isna().any():
-        raise DataError(f"'{name}' has no values", column=name, expected="numbers", found="NaN")
-    return held.to_numpy(dtype=float)
+    return hold(values, index, f"'{name}'")
 
 
 def electric_power(frame: pd.DataFrame) -> pd.Series:

@@ -20,9 +20,10 @@ import numpy as np
 import pandas as pd
 
 from core.control.forecast import forecast, noise_spec
+from core.control.kpis import electric_power
 from core.control.kpis import kpis as _kpis
-from core.errors import DataError, MPCStudioError, OptimizationError
-from core.optimization.series import utc_timestamp
+from core.errors import DataError, InfeasibleError, MPCStudioError, OptimizationError
+from core.optimization.series import step_times
 
 log = logging.getLogger(__name__)
 
@@ -48,7 +49,8 @@ class ClosedLoopResult:
     measurements: what the system reported (UTC, glossary names, base units); controls: the
     control applied over each step (index = step start); steps: per step ``status``,
     ``iterations``, ``t_solver`` [s], ``t_wall`` [s] (solve), ``timCon`` [s] (whole controller
-    time: estimate + forecast + solve), ``objective`` and, for MPC, ``softened``; predictions:
+    time: estimate + forecast + solve), ``objective`` and, for MPC, ``softened`` and
+    ``peak:<charge>`` (the running peak [W] of each demand charge, from measured power); predictions:
     the predicted outputs at the end of each step (to compare with the next measurement);
     estimates: the state estimate at each step [K]; parameters: the parameter values after each
     re-estimation (adaptive runs) with the prediction RMSE before it; step: control step [s].
@@ -102,14 +104,6 @@ def window(frame: pd.DataFrame, t0: pd.Timestamp, t1: pd.Timestamp, margin_h: fl
     return frame.iloc[i0:i1]
 
 
-def _steps(start, end, step: float) -> pd.DatetimeIndex:
-    t0, t1 = utc_timestamp(start, "start"), utc_timestamp(end, "end")
-    n = (t1 - t0).total_seconds() / float(step)
-    if n < 1 or abs(n - round(n)) > 1e-9:
-        raise OptimizationError(f"the period {t0} to {t1} is not a whole number of {step} s steps")
-    return pd.DatetimeIndex([t0 + pd.Timedelta(seconds=k * step) for k in range(round(n))])
-
-
 def _first_measurement(init, x_init, system) -> pd.Series:
     if isinstance(init, pd.DataFrame) and len(init):
         return init.iloc[-1]
@@ -140,7 +134,7 @@ def _run(
     system, controller, exogenous, start, end, step, progress, x_init, name
 ) -> ClosedLoopResult:
     report = progress or (lambda f, m: None)
-    times = _steps(start, end, step)
+    times = step_times(start, end, step)
     init = system.reset(times[0], x_init=x_init)
     meas = _first_measurement(init, x_init, system)
     rec = _Record()
@@ -265,17 +259,17 @@ class _MPC:
         prices = self.prices
         if prices is None and "price" in self.exogenous.columns:
             prices = {"price": self.exogenous["price"]}
+        if self.last_t is not None:
+            self._measured_peaks(self.last_t, rec.frames[-1])
         try:
             sol = self.problem.solve(x, fc, prices=prices, start=t, peaks=self.peaks)
-        except MPCStudioError:
-            log.error("MPC solve failed at %s", t)
-            raise
+        except InfeasibleError as err:  # say which control step it stopped at
+            log.error("MPC solve infeasible at %s", t)
+            new = InfeasibleError(f"MPC step at {t}: {err}")
+            new.violations = getattr(err, "violations", [])
+            raise new from err
         u = {c: float(v) for c, v in sol.controls.iloc[0].items()}
         self.last_u, self.last_t, self.x_hat = u, t, x
-        for ch in self.problem.demand_charges:
-            if bool(np.asarray(ch.active(pd.DatetimeIndex([t])))[0]):
-                p0 = float(sol.outputs["PTot"].iloc[0])
-                self.peaks[ch.name] = max(self.peaks.get(ch.name, 0.0), p0)
         if sol.softened:
             self.warnings.extend(sol.warnings)
         pred = {
@@ -287,7 +281,37 @@ class _MPC:
         self.last_pred_state = {c: float(sol.states[c].iloc[1]) for c in self.model.states}
         info = dict(sol.stats)
         info.update(objective=sol.objective, softened=sol.softened, pred=pred, x_hat=x)
+        info.update({f"peak:{name}": value for name, value in self.peaks.items()})
         return u, info
+
+    def _measured_peaks(self, t_prev: pd.Timestamp, measured: pd.DataFrame) -> None:
+        """Raise each demand charge's running peak [W] to the measured mean electric power of
+        the step that began at ``t_prev`` (if that step lies in the charge's window).
+
+        ``measured`` holds the samples in ``(t_prev, t]``; each is the power held just before
+        its time stamp, so their mean is the step's mean power: what the problem's peak
+        variable bounds, measured on the system instead of predicted by the model.
+        """
+        charges = [
+            ch
+            for ch in self.problem.demand_charges
+            if bool(np.asarray(ch.active(pd.DatetimeIndex([t_prev])))[0])
+        ]
+        if not charges:
+            return
+        power = electric_power(measured).dropna()
+        if power.empty:
+            raise DataError(
+                f"the system reported no electric power for the step from {t_prev}, which the "
+                "demand charge needs",
+                expected="PTot or PHea_<zone> samples",
+                found=f"columns {list(measured.columns)}",
+            )
+        edges = power.index.insert(0, t_prev)
+        held = np.diff((edges - t_prev).total_seconds().to_numpy(dtype=float))  # [s]
+        mean = float(np.sum(power.to_numpy(dtype=float) * held) / np.sum(held))
+        for ch in charges:
+            self.peaks[ch.name] = max(self.peaks.get(ch.name, 0.0), mean)
 
     def _maybe_refit(self, t: pd.Timestamp, rec: _Record) -> None:
         from core.models import estimate

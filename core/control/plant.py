@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 
 from core.errors import DataError
-from core.optimization.series import interpolate, utc_timestamp
+from core.models.series import hold_columns, interpolate, utc_timestamp
 
 
 class ModelSystem:
@@ -75,22 +75,7 @@ class ModelSystem:
             times.append(until)
         times = pd.DatetimeIndex(times)
         d = interpolate(exogenous, times, self.model.disturbances, "exogenous data")
-        missing = [c for c in self.model.controls if c not in controls.columns]
-        if missing:
-            raise DataError(
-                "controls lack a column",
-                column=missing[0],
-                expected=f"columns {list(self.model.controls)}",
-                found=f"columns {list(controls.columns)}",
-            )
-        cpos = controls.index.searchsorted(times[:-1], side="right") - 1
-        if (cpos < 0).any():
-            raise DataError(
-                "controls start after the current time",
-                expected=f"<= {self._t}",
-                found=str(controls.index[0]),
-            )
-        U = controls.loc[:, list(self.model.controls)].to_numpy(dtype=float)[cpos]
+        U = hold_columns(controls, self.model.controls, times[:-1], "controls", open_end=True)
         rows = []
         x = self._x
         for k in range(len(times) - 1):

@@ -8,7 +8,8 @@ import numpy as np
 import pandas as pd
 
 from core.errors import DataError
-from core.models.rcmodel import RCModel, _columns, _step_seconds
+from core.models.rcmodel import RCModel, _step_seconds
+from core.models.series import finite_values, hold_columns, interpolate
 
 
 @dataclass(frozen=True)
@@ -34,28 +35,14 @@ def to_utc(t) -> pd.Timestamp:
 
 
 def _onto(frame: pd.DataFrame, names, index, what: str, how: str) -> np.ndarray:
-    """Columns ``names`` of ``frame`` on ``index``: as is, held (``zoh``) or time-interpolated."""
+    """Columns ``names`` of ``frame`` on ``index``: held (``zoh``) or interpolated in time."""
     if not names:
         return np.zeros((len(index), 0))
     if frame.index.equals(index):
-        return _columns(frame, tuple(names), what)
-    missing = [n for n in names if n not in frame.columns]
-    if missing:
-        _columns(frame, tuple(names), what)  # raises a DataError naming the column
-    if len(frame.index) == 0 or frame.index[0] > index[0] or frame.index[-1] < index[-1]:
-        found = f"{frame.index[0]} .. {frame.index[-1]}" if len(frame.index) else "no rows"
-        raise DataError(
-            f"{what} do not cover the period",
-            expected=f"{index[0]} .. {index[-1]}",
-            found=found,
-        )
-    sub = frame.loc[:, list(names)].astype(float)
+        return finite_values(frame, names, what)
     if how == "zoh":
-        out = sub.reindex(index, method="ffill")
-    else:
-        union = sub.index.union(index)
-        out = sub.reindex(union).interpolate(method="time", limit_area="inside").reindex(index)
-    return _columns(out, tuple(names), what)
+        return hold_columns(frame, names, index, what, span="period")
+    return interpolate(frame, index, names, what, span="period")
 
 
 def grid_for(

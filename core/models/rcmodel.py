@@ -24,6 +24,7 @@ from scipy.linalg import expm
 
 from core.errors import DataError, ModelError
 from core.models.network import Network, build_symbolic
+from core.models.series import finite_values
 
 PARAMETER_COLUMNS = ("Free", "Value", "Minimum", "Maximum", "Covariance", "Unit")
 
@@ -246,29 +247,8 @@ def _zoh(A: np.ndarray, BE: np.ndarray, dt: float, nu: int):
 
 # data helpers ----------------------------------------------------------------------------------
 def _columns(frame: pd.DataFrame | None, names: tuple[str, ...], what: str) -> np.ndarray:
-    if not names:
-        return np.zeros((0 if frame is None else len(frame), 0))
-    if frame is None:
-        raise DataError(f"no {what} given", expected=f"columns {list(names)}", found="None")
-    missing = [n for n in names if n not in frame.columns]
-    if missing:
-        raise DataError(
-            f"{what} lack the columns the model needs",
-            column=missing[0],
-            expected=f"columns {list(names)}",
-            found=f"columns {list(frame.columns)}",
-        )
-    values = frame.loc[:, list(names)].to_numpy(dtype=float)
-    bad = ~np.isfinite(values)
-    if bad.any():
-        row, col = np.argwhere(bad)[0]
-        raise DataError(
-            f"{what} have a missing or non-finite value at {frame.index[row]}",
-            column=names[col],
-            expected="a finite number",
-            found=str(values[row, col]),
-        )
-    return values
+    """Columns ``names`` of ``frame`` as a finite float array (:func:`series.finite_values`)."""
+    return finite_values(frame, names, what)
 
 
 def signals(model: RCModel, exogenous: pd.DataFrame, controls: pd.DataFrame | None = None):

@@ -14,7 +14,9 @@ A :class:`core.exodata.Constraint` ``(variable, kind, value, weight)`` becomes a
 States and outputs that depend only on the state are bounded on nodes ``1..N`` (the initial
 state is measured, not chosen); controls and outputs with direct feedthrough (electric powers)
 on intervals ``0..N-1``. ``value`` is a float or a Series on a UTC index (held at the node
-times); ``SolveContext.bounds[label]`` overrides it for one solve.
+times; a node bound also honours the value held just before the node, so a band that steps
+down at a node still binds the end of the interval before it); ``SolveContext.bounds[label]``
+overrides it for one solve.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+import pandas as pd
 
 from core.errors import OptimizationError
 from core.optimization.series import hold
@@ -109,15 +112,26 @@ def trajectory(h: Horizon, sig: Signals, variable: str) -> tuple[list, bool]:
     )
 
 
-def _value_fn(constraint, label: str, times_of, scale: float = 1.0) -> BoundFn:
-    """``ctx -> values`` of the constraint at the rows' times (override, float or Series)."""
+def _value_fn(constraint, label: str, times_of, scale: float = 1.0, both_sides=None) -> BoundFn:
+    """``ctx -> values`` of the constraint at the rows' times (override, float or Series).
+
+    both_sides: ``np.maximum`` (lower bounds) or ``np.minimum`` (upper bounds) to take, at each
+    node, the tighter of the value held there and the value held just before it. A node ends
+    one interval and starts the next; a band that relaxes at 18:00 still binds the state at
+    18:00, the end of the occupied interval 17:45-18:00 (else the zone may cool through it).
+    """
     own = constraint.value
 
     def values(ctx: SolveContext) -> np.ndarray:
         value = ctx.bounds.get(label, own)
         if value is None:
             raise OptimizationError(f"constraint '{label}' has no value")
-        return hold(value, times_of(ctx), f"bound of constraint '{label}'") * scale
+        what = f"bound of constraint '{label}'"
+        times = times_of(ctx)
+        out = hold(value, times, what)
+        if both_sides is not None and isinstance(value, pd.Series | pd.DataFrame):
+            out = both_sides(out, hold(value, times, what, just_before=True))
+        return out * scale
 
     return values
 
@@ -148,9 +162,11 @@ def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | Non
         def times(ctx: SolveContext, idx=idx):
             return ctx.nodes[idx]
 
-        val = _value_fn(constraint, label, times)
+        lower = kind.endswith("GTE")
+        tighter = None if on_intervals else (np.maximum if lower else np.minimum)
+        val = _value_fn(constraint, label, times, both_sides=tighter)
         n = len(idx)
-        lb, ub = (val, _inf(n, 1)) if kind.endswith("GTE") else (_inf(n, -1), val)
+        lb, ub = (val, _inf(n, 1)) if lower else (_inf(n, -1), val)
         soft = kind.startswith("s")
         weight = None
         if soft:

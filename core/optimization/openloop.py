@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import pandas as pd
 
-from core.errors import OptimizationError
 from core.optimization.problem import Problem, Solution
-from core.optimization.series import utc_timestamp
+from core.optimization.series import step_times
 
 
 def solve(
@@ -35,16 +34,11 @@ def solve(
     solver statistics); raises :class:`core.errors.InfeasibleError` naming the constraint that
     cannot hold and when (unless ``on_infeasible='soften'``).
     """
-    t0, t1 = utc_timestamp(start, "start"), utc_timestamp(end, "end")
-    n = (t1 - t0).total_seconds() / float(step)
-    if n < 1 or abs(n - round(n)) > 1e-9:
-        raise OptimizationError(
-            f"the period {t0} to {t1} is not a whole number (>= 1) of {step} s steps"
-        )
+    steps = step_times(start, end, step)
     problem = Problem(
         model,
         kind,
-        round(n),
+        len(steps),
         float(step),
         constraints,
         demand_charges,
@@ -52,4 +46,4 @@ def solve(
         on_infeasible,
         soften_weight,
     )
-    return problem.solve(x0, exogenous, prices=prices, start=t0)
+    return problem.solve(x0, exogenous, prices=prices, start=steps[0])

@@ -7,11 +7,13 @@ once in casadi SX with the disturbance forecasts and prices as parameters; the i
 time-varying bounds and running peaks are bounds of each call. The LP goes to HiGHS, kept in one
 instance and hot-started from the last basis (:mod:`core.optimization.highs`), or to casadi's
 ``qpsol`` HiGHS plugin; IPOPT (``nlpsol``, the same problem) is the fallback for nonlinear
-variants and a second method to check against. Power is scaled in kW and time in hours inside the problem; results are in base units.
+variants and a second method to check against. Power is scaled in kW and time in hours inside
+the problem; results are in base units (:class:`core.optimization.solution.Solution`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from dataclasses import dataclass
@@ -21,11 +23,12 @@ import numpy as np
 import pandas as pd
 import scipy.sparse as sp
 
-from core.errors import InfeasibleError, OptimizationError
+from core.errors import DataError, InfeasibleError, OptimizationError
 from core.optimization import constraints as cons
 from core.optimization.highs import HighsLP
 from core.optimization.highs import available as highs_available
 from core.optimization.series import horizon_nodes, interpolate
+from core.optimization.solution import Solution, explain_infeasible, is_infeasible
 from core.optimization.terms import W_PER_KW, Horizon, SolveContext, objective_terms
 from core.variables import base_unit_of
 
@@ -34,39 +37,6 @@ log = logging.getLogger(__name__)
 SOLVERS = ("highs", "highs_qpsol", "ipopt")
 _RAISES = ("GTE", "sGTE", "dGTE", "final", "cyclic")  # rows whose slack adds to the expression
 _LOWERS = ("LTE", "sLTE", "dLTE", "final", "cyclic")  # rows whose slack subtracts
-
-
-@dataclass(frozen=True)
-class Solution:
-    """One solve of a :class:`Problem`.
-
-    controls: (N intervals) control trajectory [base units], held over each interval;
-    states: (N + 1 nodes) predicted states [K]; outputs: (N + 1 nodes) predicted outputs (the last
-    node uses the last control); objective: value in base units (J for energy, $ for cost, W for
-    peak) without penalties; terms: each objective term [base units] and ``penalty`` (soft-bound
-    penalty, objective base units); slack: (N + 1 nodes) slack of each soft (or softened)
-    constraint [unit of its variable], NaN where the constraint has no row;
-    stats: ``status, success, solver, iterations, t_solver`` [s], ``t_wall`` [s];
-    softened: True if the hard problem was infeasible and these are the softened optimum.
-    """
-
-    controls: pd.DataFrame
-    states: pd.DataFrame
-    outputs: pd.DataFrame
-    objective: float
-    terms: dict
-    slack: pd.DataFrame
-    stats: dict
-    softened: bool = False
-    warnings: tuple = ()
-
-    def to_frame(self) -> pd.DataFrame:
-        """States, outputs, controls (held, last repeated) and slacks on the node index."""
-        ctrl = self.controls.reindex(self.states.index, method="ffill")
-        out = [self.states, self.outputs.drop(columns=self.states.columns, errors="ignore"), ctrl]
-        if not self.slack.empty:
-            out.append(self.slack.add_prefix("slack:"))
-        return pd.concat(out, axis=1)
 
 
 @dataclass
@@ -98,8 +68,8 @@ def _sparse(M: np.ndarray, rtol: float = 1e-12) -> ca.DM:
     return ca.DM(sp.csc_matrix(np.where(keep, M, 0.0)))
 
 
-def _signals(model) -> cons.Signals:
-    _, _, _, _, Dm, _ = model.linear()
+def _signals(model, lin) -> cons.Signals:
+    Dm = lin[4]
     feed = frozenset(name for i, name in enumerate(model.outputs) if np.any(Dm[i] != 0.0))
     return cons.Signals(tuple(model.states), tuple(model.controls), tuple(model.outputs), feed)
 
@@ -110,15 +80,15 @@ def _control_scale(model) -> np.ndarray:
     for c in model.controls:
         try:
             unit = base_unit_of(c)
-        except Exception:  # unknown name: keep unscaled
+        except DataError:  # a name outside the glossary: keep it unscaled
             unit = ""
         scale.append(W_PER_KW if unit == "W" else 1.0)
     return np.array(scale, dtype=float)
 
 
-def _power_row(model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _power_row(model, lin) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rows of (C, D, F) giving the total electric power [W] (``PTot`` or the sum of powers)."""
-    _, _, _, C, Dm, F = model.linear()
+    _, _, _, C, Dm, F = lin
     outputs = list(model.outputs)
     if "PTot" in outputs:
         idx = [outputs.index("PTot")]
@@ -219,16 +189,16 @@ class Problem:
 
     def _compile(self, relaxed: bool) -> _Compiled:
         model, N, dt = self.model, self.N, self.dt
-        sig = _signals(model)
-        _, _, _, C, Dm, F = model.linear()
+        sig = _signals(model, self._lin)
+        _, _, _, C, Dm, F = self._lin
         Ad, Bd, Ed = model.discretize(dt)
         nx, nu, nd = len(model.states), len(model.controls), len(model.disturbances)
-        scale = _control_scale(model)
+        scale = self._scale
         X = ca.SX.sym("X", nx, N + 1)
         V = ca.SX.sym("V", nu, N)
         U = ca.diag(ca.DM(scale)) @ V if nu else V
         D = ca.SX.sym("D", nd, N + 1)
-        cP, dP, fP = _power_row(model)
+        cP, dP, fP = _power_row(model, self._lin)
         power = ca.vertcat(
             *[
                 (ca.dot(cP, X[:, k]) + ca.dot(dP, U[:, k]) + ca.dot(fP, D[:, k])) / W_PER_KW
@@ -399,32 +369,24 @@ class Problem:
         status = sol.stats["status"]
         if sol.stats["success"]:
             return sol
-        if not _is_infeasible(status):
+        if not is_infeasible(status):
             raise OptimizationError(
                 f"the {self.solver_name} solve failed with status '{status}' at "
                 f"{ctx.nodes[0]}; the controls would not be trustworthy"
             )
-        diag = self._run(self._relaxed_problem(), ctx, obj_scale=0.0, warm=False)
-        message, where = self._explain(diag, ctx)
+        relaxed = self._relaxed_problem()
+        diag = self._run(relaxed, ctx, obj_scale=0.0, warm=False)
+        words = {g.label: g.description for g, _, _ in relaxed.slacks}
+        message, where = explain_infeasible(diag, ctx.nodes[0], words)
+        soft = None
         if self.on_infeasible == "soften":
-            soft = self._run(self._relaxed_problem(), ctx, obj_scale=1.0, warm=False)
-            if not soft.stats["success"]:
-                raise InfeasibleError(message)
-            log.info("softened an infeasible problem: %s", message)
-            return Solution(
-                soft.controls,
-                soft.states,
-                soft.outputs,
-                soft.objective,
-                soft.terms,
-                soft.slack,
-                soft.stats,
-                softened=True,
-                warnings=(message,),
-            )
-        err = InfeasibleError(message)
-        err.violations = where
-        raise err
+            soft = self._run(relaxed, ctx, obj_scale=1.0, warm=False)
+        if soft is None or not soft.stats["success"]:
+            err = InfeasibleError(message)
+            err.violations = where
+            raise err
+        log.info("softened an infeasible problem: %s", message)
+        return dataclasses.replace(soft, softened=True, warnings=(message,))
 
     def _relaxed_problem(self) -> _Compiled:
         if self._relaxed is None:
@@ -477,11 +439,11 @@ class Problem:
             st = comp.solver.stats()
             status = str(st.get("return_status", ""))
             success = bool(st.get("success", False))
-            iters = int(st.get("iter_count", st.get("simplex_iteration_count", -1)))
-            if self.solver_name != "ipopt":
-                iters = int(st.get("simplex_iteration_count", 0)) + int(
-                    st.get("ipm_iteration_count", 0)
-                )
+            if self.solver_name == "ipopt":
+                iters = int(st.get("iter_count", -1))
+            else:  # casadi's HiGHS plugin
+                iters = int(st.get("simplex_iteration_count", 0))
+                iters += int(st.get("ipm_iteration_count", 0))
             t_solver = float(st.get("t_wall_solver", st.get("t_wall_total", t_wall)))
         stats = {
             "status": status,
@@ -546,48 +508,3 @@ class Problem:
                 return slice(pos, pos + n) if n > 1 else pos
             pos += sym.numel()
         raise OptimizationError(f"internal: no variable '{name}'")
-
-    def _explain(self, diag: Solution, ctx: SolveContext) -> tuple[str, list]:
-        """Plain sentences on which constraints need slack, and when, from the relaxed solve."""
-        if not diag.stats["success"]:
-            return (
-                f"the problem at {ctx.nodes[0]} has no solution even with every bound softened: "
-                "the control bounds or the model cannot reach any admissible state "
-                f"(solver status '{diag.stats['status']}')",
-                [],
-            )
-        tol = 1e-6
-        where = []
-        for label in diag.slack.columns:
-            col = diag.slack[label].dropna()
-            bad = col[col > tol]
-            if bad.empty:
-                continue
-            group = next(g for g, _, _ in self._relaxed.slacks if g.label == label)
-            where.append(
-                {
-                    "constraint": label,
-                    "description": group.description,
-                    "first": bad.index[0],
-                    "last": bad.index[-1],
-                    "max_violation": float(bad.max()),
-                    "steps": int(bad.size),
-                }
-            )
-        if not where:
-            return (
-                f"the solver reported the problem at {ctx.nodes[0]} infeasible, but relaxing "
-                "the bounds found no violation; it may be badly scaled",
-                [],
-            )
-        parts = [
-            f"'{v['constraint']}' ({v['description']}) cannot hold from {v['first']} to "
-            f"{v['last']} ({v['steps']} steps, short by up to {v['max_violation']:.3g})"
-            for v in where
-        ]
-        hint = "; soften it (kind sGTE/sLTE with a weight) or pass on_infeasible='soften'"
-        return "the problem is infeasible: " + "; ".join(parts) + hint, where
-
-
-def _is_infeasible(status: str) -> bool:
-    return "infeasib" in status.lower()

@@ -19,14 +19,12 @@ import tempfile
 import time
 from collections.abc import Callable
 from contextlib import ExitStack
-from math import gcd
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from core.errors import MPCStudioError, ScenarioError
-from core.scenario import steps
+from core.scenario import stages, steps
 from core.scenario.schema import BUILTIN_SAMPLE_FMU, Scenario
 from core.store.records import RunRecord, code_version, kpi_frame, metric_frame
 
@@ -72,50 +70,14 @@ def resolve_inputs(scenario: Scenario, store=None) -> dict[str, bytes]:
 # -- the study ----------------------------------------------------------------------------------
 
 
-def _with_options(fn, where: str):
-    """``fn`` whose unknown keyword arguments (a Scenario's ``options``) raise ScenarioError."""
-
-    def call(*args, **kwargs):
-        try:
-            return fn(*args, **kwargs)
-        except TypeError as err:
-            if "keyword argument" not in str(err):
-                raise
-            raise ScenarioError(f"{where}: {err}") from None
-
-    return call
-
-
-def _emulate(scenario: Scenario, system, exo, grid, controls, tz):
-    """Run the training and validation experiments on the emulator: ``(measured, controls)``."""
-    from core.systems import excitation
-
-    e0, e1 = scenario.estimation.period.bounds(tz)
-    v0, v1 = scenario.validation.period.bounds(tz)
-    x = scenario.estimation.excitation
-    # controls must cover each period's end too (zero-order hold onto the end sample)
-    train_index = grid[(grid >= e0) & (grid <= e1)]
-    val_index = grid[(grid >= v0) & (grid <= v1)]
-    excite = _with_options(excitation, "estimation.excitation.options")
-    u_train = excite(train_index, controls, kind=x.kind, seed=x.seed, **x.options)
-    u_val = excite(val_index, controls, kind=x.kind, seed=scenario.validation.seed, **x.options)
-    u_exp = pd.concat([u_train, u_val]).sort_index()
-    u_exp = u_exp[~u_exp.index.duplicated(keep="last")]
-    measured = system.simulate(min(e0, v0), max(e1, v1), exo, u_exp, step=scenario.system.step)
-    return measured, u_exp
-
-
 def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | None = None):
     """Run the study and return its :class:`~core.store.RunRecord` (nothing is stored).
 
-    ``inputs`` is what :func:`resolve_inputs` returns. Raises an :class:`MPCStudioError` subclass
-    when a step fails (bad data, estimation or solver failure, emulator crash).
+    ``inputs`` is what :func:`resolve_inputs` returns. The work is the stages of
+    :mod:`core.scenario.stages` in a row (the wizard runs the same ones one at a time). Raises an
+    :class:`MPCStudioError` subclass when a step fails (bad data, estimation or solver failure,
+    emulator crash).
     """
-    from core.control import Thermostat, run_baseline, run_closed_loop
-    from core.models import estimate, validate
-    from core.optimization import Problem
-    from core.systems import MeasuredSystem
-
     report = progress or steps.noop
     started = dt.datetime.now(dt.UTC)
     t_start = time.perf_counter()
@@ -127,106 +89,44 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
         return now
 
     report(0.0, "reading the weather")
-    weather, meta = steps.read_weather(scenario, inputs)
-    site = steps.site_of(scenario, meta)
-    tz = site["tz"]
-    grid = steps.study_grid(scenario, tz)
-    exo = steps.exogenous(scenario, weather, site, grid, inputs)
-    band = steps.comfort(scenario, grid, tz)
+    prep = stages.prepare(scenario, inputs)
     area = sum(scenario.loads.zone_areas.values())
     if not area > 0:
         raise ScenarioError("loads.zone_areas: the KPIs need the floor area of each zone [m2]")
     t = lap("inputs", t_start)
-    controls = [f"conHea_{z}" for z in scenario.zones()]
-    e0, e1 = scenario.estimation.period.bounds(tz)
-    v0, v1 = scenario.validation.period.bounds(tz)
-    c0, c1 = scenario.control.period.bounds(tz)
-    sys_step = scenario.system.step
-    ctl_step = scenario.control.step
-
-    model = steps.build_model(scenario, inputs)  # a bad template fails before the emulator runs
-    outputs = list(scenario.estimation.outputs)
-    e_start, e_end = min(e0, v0), max(e1, v1)
-    is_measured = scenario.system.kind == "measured"
-    system_stats: dict = {"kind": scenario.system.kind}
+    c0, c1 = scenario.control.period.bounds(prep.tz)
     with tempfile.TemporaryDirectory(prefix="mpc_studio_run_") as scratch, ExitStack() as stack:
-        if is_measured:
-            from core.scenario import measured as recorded
-
-            report(0.05, "reading the measured data")
-            data = recorded.read_measured(scenario, inputs, model, tz)
-            exo, exo_notes = recorded.with_measured_exogenous(exo, data, tz)
-            with MeasuredSystem(data.frame) as replay:
-                measured = replay.simulate(e_start, e_end)
-            u_exp = data.controls
-            system_stats.update(
-                file=data.meta.get("file"), rows=int(data.meta.get("rows") or len(data.frame)),
-                issues=[str(i) for i in data.meta.get("issues", [])],
-                notes=[recorded.PLANT_NOTE, *data.notes, *exo_notes],
-            )  # fmt: skip
-        else:
-            system = stack.enter_context(steps.build_system(scenario, inputs, Path(scratch), site))
-            report(0.05, "emulating the training and validation experiments")
-            measured, u_exp = _emulate(scenario, system, exo, grid, controls, tz)
+        system = None
+        if scenario.system.kind == "fmu":
+            system = stack.enter_context(stages.build_system(scenario, prep, Path(scratch)))
+        experiment = stages.emulate(scenario, prep, steps.scaled(report, 0.05, 0.25),
+                                    system=system)  # fmt: skip
         t = lap("experiment", t)
-
-        report(0.25, "estimating the model parameters")
-        fit = _with_options(estimate, "estimation.options")(
-            model, measured, exo, (e0, e1), outputs, controls=u_exp,
-            progress=steps.scaled(report, 0.25, 0.45), **scenario.estimation.options,
-        )  # fmt: skip
+        training = stages.train(scenario, prep, experiment, steps.scaled(report, 0.25, 0.5))
+        fit, check = training.fit, training.check
         t = lap("estimation", t)
-        report(0.45, "validating on the held-out period")
-        # the validation day follows the training days: start it from the fitted end state
-        x_end = getattr(fit, "x_end", None) if v0 == e1 else None
-        check = validate(fit.model, measured, exo, (v0, v1), outputs, x0=x_end,
-                         controls=u_exp)  # fmt: skip
-        t = lap("validation", t)
-
-        report(0.5, "building the MPC problem")
-        n_horizon = round(scenario.control.horizon / ctl_step)
-        constraints = steps.constraints(scenario, band)
-        problem = _with_options(Problem, "control.options")(
-            fit.model, scenario.control.problem, n_horizon, ctl_step, constraints,
-            steps.demand_charges(scenario, tz), **scenario.control.options,
-        )  # fmt: skip
-        estimator = None
-        if scenario.control.estimator == "kalman":
-            from core.models import KalmanFilter
-
-            estimator = KalmanFilter(fit.model, ctl_step)
-        if is_measured:
-            # the fitted model is the plant (a recorded building cannot be driven)
-            plant_step = gcd(round(sys_step), round(ctl_step))
-            plant, x_init = recorded.model_plant(fit.model, scenario, exo, c0, plant_step)
-            system_stats["plant"] = "fitted RC model (core.control.ModelSystem)"
-            system_stats["plant_x_init"] = x_init
-        else:
-            plant, x_init = system, steps.initial_state(scenario)
-        report(0.52, "running the MPC closed loop")
-        mpc = run_closed_loop(plant, fit.model, problem, exo, c0, c1, ctl_step, estimator,
-                              forecast_noise=scenario.control.forecast_noise,
-                              progress=steps.scaled(report, 0.52, 0.85),
-                              x_init=x_init)  # fmt: skip
-        t = lap("mpc", t)
-        results = {"mpc": mpc}
-        if scenario.control.baseline.kind == "thermostat":
-            report(0.85, "running the thermostat baseline")
-            make = _with_options(Thermostat, "control.baseline.options")
-            thermostat = make(band, **scenario.control.baseline.options)
-            results["baseline"] = run_baseline(plant, thermostat, exo, c0, c1, ctl_step,
-                                               progress=steps.scaled(report, 0.85, 0.97),
-                                               x_init=x_init)  # fmt: skip
-            t = lap("baseline", t)
+        loops = stages.closed_loop(scenario, prep, training, experiment,
+                                   steps.scaled(report, 0.5, 0.97), system=system)  # fmt: skip
+        t = lap("closed_loops", t)
+    results = loops.results
+    system_stats = {**experiment.system, **loops.plant}
 
     report(0.97, "computing the KPIs")
+    band, exo, measured, u_exp = (
+        prep.band,
+        experiment.exogenous,
+        experiment.measured,
+        experiment.controls,
+    )
     prices = exo[["price"]]
     kpis = {name: r.kpis(band, prices, area) for name, r in results.items()}
     kpis = {c: {k: v for k, v in values.items() if v is not None} for c, values in kpis.items()}
     timeseries = {
         # measured: the recorded data with the controls derived from them, as they are
         "experiment": steps.numeric(
-            measured if is_measured else measured.join(u_exp, how="left", suffixes=("", "_applied"))
+            measured
+            if experiment.is_measured
+            else measured.join(u_exp, how="left", suffixes=("", "_applied"))
         ),
         "validation": steps.validation_frame(check),
         "exogenous": steps.numeric(exo.join(band).loc[c0:c1]),
@@ -236,15 +136,10 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     timeseries = {k: v for k, v in timeseries.items() if v.shape[1]}
     stats = {
         "system": system_stats,
-        "estimation": {
-            "status": str(fit.status),
-            "iterations": int(fit.iterations),
-            "objective": float(fit.objective),
-            "time_s": float(fit.time_s),
-            "warnings": [str(w) for w in fit.warnings],
-        },
+        "inputs": {"notes": list(prep.notes)},
+        "estimation": estimation_stats(fit),
         "validation": {"notes": [str(n) for n in getattr(check, "notes", [])]},
-        "problem_build_s": float(getattr(problem, "build_time", float("nan"))),
+        "problem_build_s": loops.build_s,
         "timings_s": timings,
         "total_s": time.perf_counter() - t_start,
     }
@@ -273,6 +168,17 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
         kpis=kpi_frame(kpis),
         timeseries=timeseries,
     )
+
+
+def estimation_stats(fit) -> dict:
+    """The run record's ``solver_stats["estimation"]`` of an estimation result."""
+    return {
+        "status": str(fit.status),
+        "iterations": int(fit.iterations),
+        "objective": float(fit.objective),
+        "time_s": float(fit.time_s),
+        "warnings": [str(w) for w in fit.warnings],
+    }
 
 
 def failed_record(scenario, error: str, started: dt.datetime | None) -> RunRecord:
@@ -331,3 +237,4 @@ _weather, _site, _grid = steps.read_weather, steps.site_of, steps.study_grid
 _exogenous, _comfort, _constraints = steps.exogenous, steps.comfort, steps.constraints
 _demand_charges, _model, _system = steps.demand_charges, steps.build_model, steps.build_system
 _numeric, _scaled = steps.numeric, steps.scaled
+_with_options = stages.with_options

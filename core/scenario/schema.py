@@ -274,13 +274,41 @@ class Validation(_Model):
     """Seed of the validation excitation (differs from training; emulator studies only)."""
 
 
+def _check_band(label: str, band) -> None:
+    if band is not None and not band[0] < band[1]:
+        raise ValueError(f"{label} band: lower bound {band[0]} must be below upper {band[1]}")
+
+
+class ZoneComfort(_Model):
+    """The set points of one zone, where they differ from the study's (in ``Comfort.unit``)."""
+
+    occupied: tuple[float, float] | None = None
+    """Lower and upper bound when occupied; None: the study's."""
+    unoccupied: tuple[float, float] | None = None
+    """Lower and upper bound when unoccupied; None: the study's."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> ZoneComfort:
+        _check_band("occupied", self.occupied)
+        _check_band("unoccupied", self.unoccupied)
+        return self
+
+
 class Comfort(_Model):
     """Comfort band: occupied and unoccupied bounds on zone air temperature."""
 
     occupied: tuple[float, float] = (22.0, 25.0)
     unoccupied: tuple[float, float] = (16.0, 30.0)
     unit: str = "degC"
-    """Unit of the bounds above."""
+    """Unit of the bounds above (and of ``zones``)."""
+    zones: dict[str, ZoneComfort] = Field(default_factory=dict)
+    """Per-zone set points that replace ``occupied``/``unoccupied`` for that zone."""
+    source: str | None = None
+    """Name of a CSV source of comfort bounds ``TZonMin_<z>``/``TZonMax_<z>`` (any temperature
+    unit, read by :func:`core.exodata.read_constraints`): where it has values (each value holds
+    until the next stamp) it replaces the set-point band of the zones it names, for the MPC,
+    the baseline and the KPIs alike; elsewhere the set points apply (the run's notes say where).
+    It must overlap the closed-loop period."""
     schedule: tuple[float, float] = (8.0, 18.0)
     """[h] occupied hours (local clock, weekdays)."""
     soft_weight: float | None = Field(None, gt=0)
@@ -291,9 +319,8 @@ class Comfort(_Model):
 
     @model_validator(mode="after")
     def _ordered(self) -> Comfort:
-        for label, (lo, hi) in (("occupied", self.occupied), ("unoccupied", self.unoccupied)):
-            if not lo < hi:
-                raise ValueError(f"{label} band: lower bound {lo} must be below upper {hi}")
+        _check_band("occupied", self.occupied)
+        _check_band("unoccupied", self.unoccupied)
         return self
 
 
@@ -317,6 +344,11 @@ class Prices(_Model):
     """``(start_h, end_h, factor)`` local clock hours and multiplier."""
     weekdays_only: bool = False
     demand_charges: list[DemandChargeSpec] = Field(default_factory=list)
+    source: str | None = None
+    """Name of a CSV source with a ``price`` column (read by :func:`core.exodata.read_prices`,
+    e.g. in cents/kWh): where it has values (each holds until the next stamp) it is the energy
+    price of the MPC and the cost KPIs instead of the tariff above, which fills the rest (the
+    run's notes say where). It must overlap the closed-loop period. Demand charges still apply."""
 
 
 class ConstraintSpec(_Model):
@@ -431,6 +463,14 @@ class Scenario(_Model):
         need(self.loads.source, ("csv",), "loads")
         need(self.system.source, ("fmu",) if self.system.kind == "fmu" else ("csv",), "system")
         need(self.model.parameters_source, ("parameters",), "model")
+        need(self.control.prices.source, ("csv",), "control.prices")
+        need(self.control.comfort.source, ("csv",), "control.comfort")
+        unknown = sorted(set(self.control.comfort.zones) - set(self.system.zones))
+        if unknown:
+            raise ValueError(
+                f"control.comfort.zones names zone(s) {', '.join(unknown)} that the system does "
+                f"not have ({', '.join(self.system.zones)})"
+            )
         return self
 
     # -- JSON ---------------------------------------------------------------------------------

@@ -15,6 +15,7 @@ from collections.abc import Callable
 from math import gcd
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from core.errors import MPCStudioError, ScenarioError
@@ -44,25 +45,32 @@ def study_span(scenario: Scenario, tz: str | None) -> tuple[pd.Timestamp, pd.Tim
     return start, end
 
 
-def read_csv_source(scenario: Scenario, inputs: dict[str, bytes], name: str, **read_kw):
-    """Read CSV source ``name`` with its column map: ``(frame, metadata)`` (UTC, base units);
-    ``read_kw`` are more keyword arguments of :func:`core.exodata.read_csv` (``resample``...)."""
-    from core.exodata import read_csv
-
+def _source_buffer(scenario: Scenario, inputs: dict[str, bytes] | None, name: str, what: str):
+    """``(buffer, label, reader keyword arguments)`` of CSV source ``name``."""
+    if inputs is None or name not in inputs:
+        raise ScenarioError(f"{what}: source {name!r} needs the input files (inputs=...)")
     source = scenario.sources[name]
     buffer = io.BytesIO(inputs[name])
     buffer.name = source.original_name or Path(source.path or name).name
-    column_map = {col: (spec.variable, spec.unit) for col, spec in source.column_map.items()}
-    return read_csv(
-        buffer,
-        column_map,
+    kw = dict(
         time_column=source.time_column,
         time_format=source.time_format,
         tz=source.tz or scenario.site.tz,
         latitude=scenario.site.latitude,
         longitude=scenario.site.longitude,
-        **read_kw,
     )
+    return buffer, f"sources.{name} ({buffer.name})", kw
+
+
+def read_csv_source(scenario: Scenario, inputs: dict[str, bytes], name: str, **read_kw):
+    """Read CSV source ``name`` with its column map: ``(frame, metadata)`` (UTC, base units);
+    ``read_kw`` are more keyword arguments of :func:`core.exodata.read_csv` (``resample``...)."""
+    from core.exodata import read_csv
+
+    buffer, _, kw = _source_buffer(scenario, inputs, name, f"sources.{name}")
+    source = scenario.sources[name]
+    column_map = {col: (spec.variable, spec.unit) for col, spec in source.column_map.items()}
+    return read_csv(buffer, column_map, **kw, **read_kw)
 
 
 def read_weather(scenario: Scenario, inputs: dict[str, bytes]):
@@ -125,11 +133,126 @@ def on_grid(frame: pd.DataFrame, grid: pd.DatetimeIndex, what: str) -> pd.DataFr
     return out.drop(columns=gaps)
 
 
+def held_on_grid(series: pd.Series, grid: pd.DatetimeIndex) -> pd.Series:
+    """``series`` on ``grid`` with each value held until the next stamp (the last one for one
+    median spacing), NaN outside that span: the readers' rule for prices and bounds."""
+    values = series.dropna().sort_index()
+    out = pd.Series(np.nan, index=grid, name=series.name)
+    if values.empty:
+        return out
+    step = values.index.to_series().diff().median() if len(values) > 1 else pd.Timedelta(0)
+    held = values.reindex(values.index.union(grid)).ffill().reindex(grid)
+    inside = (grid >= values.index[0]) & (grid < values.index[-1] + step)
+    out[inside] = held[inside]
+    return out
+
+
+def _local(ts: pd.Timestamp, tz: str | None) -> str:
+    return f"{ts.tz_convert(tz or 'UTC'):%Y-%m-%d %H:%M}"
+
+
+def _coverage(scenario: Scenario, held: pd.DataFrame, label: str, field: str, tz, rest: str):
+    """Check that the uploaded series ``held`` (NaN where it has no value) overlaps the
+    closed-loop period; return the note saying where it applies and where ``rest`` does."""
+    c0, c1 = scenario.control.period.bounds(tz)
+    end = c1 + pd.Timedelta(seconds=scenario.control.horizon)
+    need = held.index[(held.index >= c0) & (held.index < end)]
+    has = held.notna().any(axis=1)
+    if not has.any():
+        raise ScenarioError(f"{field}: {label} hold no values on the study's time grid")
+    first, last = has.index[has][0], has.index[has][-1]
+    span = f"{_local(first, tz)} to {_local(last, tz)}"
+    loop = has[(has.index >= c0) & (has.index < c1)]
+    if not loop.any():
+        raise ScenarioError(
+            f"{field}: {label} cover {span} (local time), which misses the closed-loop period "
+            f"({_local(c0, tz)} to {_local(c1, tz)}): give values for it, or remove the source"
+        )
+    note = f"{label} used from {span} (local time), {rest} elsewhere"
+    missing = int((~has.reindex(need)).sum())
+    if missing:
+        hours = missing * pd.Timedelta(grid_step(held.index)).total_seconds() / 3600
+        note += f"; it has no value for {hours:g} h of the closed loop and its horizon"
+    return note
+
+
+def grid_step(grid: pd.DatetimeIndex) -> pd.Timedelta:
+    """The spacing of a regular grid."""
+    return grid[1] - grid[0] if len(grid) > 1 else pd.Timedelta(0)
+
+
+def uploaded_prices(scenario: Scenario, inputs, grid, tz, notes: list | None = None):
+    """The ``control.prices.source`` price series held on ``grid`` [$/J] (NaN where it has no
+    value), or None without a source; a note on where it applies is appended to ``notes``."""
+    from core.exodata import read_prices
+
+    name = scenario.control.prices.source
+    if name is None:
+        return None
+    field = "control.prices.source"
+    buffer, label, kw = _source_buffer(scenario, inputs, name, field)
+    column_map = {c: (m.variable, m.unit) for c, m in scenario.sources[name].column_map.items()}
+    frame, _ = read_prices(buffer, column_map, **kw)
+    if "price" not in frame:
+        raise ScenarioError(
+            f"{field}: {label} have no column mapped to price (the energy price); map the price "
+            f"column to it (mapped: {', '.join(sorted(frame.columns)) or 'none'})"
+        )
+    held = held_on_grid(frame["price"], grid)
+    note = _coverage(scenario, held.to_frame(), label, field, tz, "the tariff")
+    if notes is not None:
+        notes.append(f"energy price: {note}")
+    return held
+
+
+def uploaded_bounds(scenario: Scenario, inputs, grid, tz, notes: list | None = None):
+    """The ``control.comfort.source`` bounds ``TZonMin_<z>``/``TZonMax_<z>`` held on ``grid``
+    [K] (NaN where they have no value), or None without a source. The CSV is read by
+    :func:`core.exodata.read_constraints` (a lower bound is ``GTE`` on ``TZon_<z>``, an upper
+    one ``LTE``); a note on where they apply is appended to ``notes``."""
+    from core.exodata import read_constraints
+    from core.variables import split_zone
+
+    name = scenario.control.comfort.source
+    if name is None:
+        return None
+    field = "control.comfort.source"
+    buffer, label, kw = _source_buffer(scenario, inputs, name, field)
+    kinds = {"TZonMin": "GTE", "TZonMax": "LTE"}
+    columns, constraint_map = [], {}
+    for col, spec in scenario.sources[name].column_map.items():
+        base, zone = split_zone(spec.variable)
+        if base not in kinds or zone not in scenario.zones():
+            raise ScenarioError(
+                f"sources.{name}.column_map.{col}: maps to {spec.variable}, but comfort bounds "
+                f"are TZonMin_<zone> or TZonMax_<zone> of the zones {', '.join(scenario.zones())}"
+            )
+        constraint_map[col] = (f"TZon_{zone}", kinds[base], spec.unit)
+        columns.append(spec.variable)
+    found, _ = read_constraints(buffer, constraint_map, **kw)
+    held = pd.DataFrame(
+        {var: held_on_grid(c.value, grid) for var, c in zip(columns, found, strict=True)},
+        index=grid,
+    )
+    zones = sorted({split_zone(c)[1] for c in columns})
+    note = _coverage(scenario, held, label, field, tz, "the set points")
+    if notes is not None:
+        notes.append(f"comfort bounds of {', '.join(zones)}: {note}")
+    return held
+
+
 def exogenous(
-    scenario: Scenario, weather: pd.DataFrame, site: dict, grid, inputs: dict | None = None
+    scenario: Scenario,
+    weather: pd.DataFrame,
+    site: dict,
+    grid,
+    inputs: dict | None = None,
+    notes: list | None = None,
 ) -> pd.DataFrame:
     """Weather (with solar position and facade irradiance), internal gains and the energy price
-    on ``grid`` [base units]; ``inputs`` (the source bytes) are needed for CSV loads."""
+    on ``grid`` [base units]; ``inputs`` (the source bytes) are needed for CSV loads and an
+    uploaded price series (``control.prices.source``, which replaces the tariff where it has
+    values); sentences on what uploaded series replaced are appended to ``notes``."""
     from core.exodata import derive_weather, office_loads, time_of_use
     from core.units import convert
 
@@ -149,18 +272,43 @@ def exogenous(
     base = float(convert(prices.base, prices.unit, "$/J"))
     windows = [tuple(w) for w in prices.windows]
     tariff = time_of_use(grid, base, windows, tz=site["tz"], weekdays_only=prices.weekdays_only)
+    uploaded = uploaded_prices(scenario, inputs, grid, site["tz"], notes)
+    if uploaded is not None:
+        tariff["price"] = uploaded.fillna(tariff["price"])
     return exo.join(tariff)
 
 
-def comfort(scenario: Scenario, grid, tz):
-    """The comfort band ``TZonMin_<z> TZonMax_<z>`` [K] on ``grid``."""
+def comfort(scenario: Scenario, grid, tz, inputs: dict | None = None, notes: list | None = None):
+    """The comfort band ``TZonMin_<z> TZonMax_<z>`` [K] on ``grid``: each zone's set points
+    (``comfort.zones``, else the study's), replaced by uploaded bounds (``comfort.source``,
+    which needs ``inputs``) where they have values; notes on that are appended to ``notes``."""
     from core.exodata import comfort_band
     from core.units import convert
 
     c = scenario.control.comfort
-    occupied = tuple(float(convert(v, c.unit, "K")) for v in c.occupied)
-    unoccupied = tuple(float(convert(v, c.unit, "K")) for v in c.unoccupied)
-    return comfort_band(grid, scenario.zones(), occupied, unoccupied, tuple(c.schedule), tz)
+
+    def kelvin(band):
+        return tuple(float(convert(v, c.unit, "K")) for v in band)
+
+    parts = []
+    for zone in scenario.zones():
+        own = c.zones.get(zone)
+        occupied = kelvin(own.occupied if own and own.occupied else c.occupied)
+        unoccupied = kelvin(own.unoccupied if own and own.unoccupied else c.unoccupied)
+        parts.append(comfort_band(grid, [zone], occupied, unoccupied, tuple(c.schedule), tz))
+    band = pd.concat(parts, axis=1)
+    uploaded = uploaded_bounds(scenario, inputs, grid, tz, notes)
+    if uploaded is not None:
+        for col in uploaded.columns:
+            band[col] = uploaded[col].fillna(band[col])
+        zones = scenario.zones()
+        bad = [z for z in zones if (band[f"TZonMin_{z}"] >= band[f"TZonMax_{z}"]).any()]
+        if bad:
+            raise ScenarioError(
+                f"control.comfort.source: with the uploaded bounds the lower comfort bound of "
+                f"{bad[0]} reaches its upper bound; check the file's values and units"
+            )
+    return band
 
 
 #: The display unit of the objective in ``Comfort.soft_weight``, per problem kind.

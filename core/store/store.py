@@ -174,6 +174,22 @@ class Store:
                 cur.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()[0]
             )
 
+    def _listing(self, sql: str, order: str, project: str | None) -> pd.DataFrame:
+        """``sql`` (which joins ``projects p``), only ``project``'s rows if given, in ``order``."""
+        params = []
+        if project is not None:
+            sql += " WHERE p.name = ?"
+            params.append(project)
+        with self._read() as cur:
+            return cur.execute(f"{sql} ORDER BY {order}", params).df()
+
+    def _of_run(self, read, run_id: int):
+        """``read(cursor, run_id)`` after checking that the run exists."""
+        with self._read() as cur:
+            if not cur.execute("SELECT 1 FROM runs WHERE run_id = ?", [run_id]).fetchone():
+                raise StoreError(f"no run with id {run_id} in the store")
+            return read(cur, run_id)
+
     def query(self, sql: str, params: list | None = None) -> pd.DataFrame:
         """Run a read-only SQL query and return a frame (for notebooks and power users)."""
         with self._read() as cur:
@@ -252,16 +268,12 @@ class Store:
 
     def files(self, project: str | None = None) -> pd.DataFrame:
         """``sha256 original_name kind size project added_at`` of the stored files."""
-        sql = (
+        return self._listing(
             "SELECT pf.sha256, pf.original_name, pf.kind, f.size, p.name AS project, pf.added_at "
-            "FROM project_files pf JOIN files f USING (sha256) JOIN projects p USING (project_id)"
+            "FROM project_files pf JOIN files f USING (sha256) JOIN projects p USING (project_id)",
+            "pf.added_at",
+            project,
         )
-        params = []
-        if project is not None:
-            sql += " WHERE p.name = ?"
-            params.append(project)
-        with self._read() as cur:
-            return cur.execute(sql + " ORDER BY pf.added_at", params).df()
 
     # -- datasets -----------------------------------------------------------------------------
 
@@ -326,13 +338,11 @@ class Store:
 
     def datasets(self, project: str | None = None) -> pd.DataFrame:
         """One row per dataset (without the data)."""
-        sql = "SELECT d.*, p.name AS project FROM datasets d JOIN projects p USING (project_id)"
-        params = []
-        if project is not None:
-            sql += " WHERE p.name = ?"
-            params.append(project)
-        with self._read() as cur:
-            return cur.execute(sql + " ORDER BY dataset_id", params).df()
+        return self._listing(
+            "SELECT d.*, p.name AS project FROM datasets d JOIN projects p USING (project_id)",
+            "dataset_id",
+            project,
+        )
 
     # -- scenarios ----------------------------------------------------------------------------
 
@@ -374,16 +384,12 @@ class Store:
 
     def scenarios(self, project: str | None = None) -> pd.DataFrame:
         """``scenario_id project name schema_version created_at`` of the stored scenarios."""
-        sql = (
+        return self._listing(
             "SELECT s.scenario_id, p.name AS project, s.name, s.schema_version, s.created_at "
-            "FROM scenarios s JOIN projects p USING (project_id)"
+            "FROM scenarios s JOIN projects p USING (project_id)",
+            "scenario_id",
+            project,
         )
-        params = []
-        if project is not None:
-            sql += " WHERE p.name = ?"
-            params.append(project)
-        with self._read() as cur:
-            return cur.execute(sql + " ORDER BY scenario_id", params).df()
 
     # -- runs ---------------------------------------------------------------------------------
 
@@ -417,31 +423,23 @@ class Store:
 
     def kpis(self, run_id: int) -> pd.DataFrame:
         """KPIs of a run (``controller kpi value unit``)."""
-        self.run_info(run_id)
-        with self._read() as cur:
-            return _runs.read_kpis(cur, run_id)
+        return self._of_run(_runs.read_kpis, run_id)
 
     def metrics(self, run_id: int) -> pd.DataFrame:
         """Validation metrics of a run (``output metric value``)."""
-        self.run_info(run_id)
-        with self._read() as cur:
-            return _runs.read_metrics(cur, run_id)
+        return self._of_run(_runs.read_metrics, run_id)
 
     def parameters(self, run_id: int) -> pd.DataFrame:
         """Fitted parameter table of a run (index ``Name``)."""
-        self.run_info(run_id)
-        with self._read() as cur:
-            return _runs.read_parameters(cur, run_id)
+        return self._of_run(_runs.read_parameters, run_id)
 
     def series_names(self, run_id: int) -> list[str]:
         """Names of a run's time series (``mpc``, ``baseline``, ``validation``...)."""
-        with self._read() as cur:
-            return _ts.series_names(cur, run_id=run_id)
+        return self._of_run(lambda cur, rid: _ts.series_names(cur, run_id=rid), run_id)
 
     def variables(self, run_id: int, series: str) -> pd.DataFrame:
         """``variable n_points t_start t_end`` of one series of a run."""
-        with self._read() as cur:
-            return _ts.series_variables(cur, series, run_id=run_id)
+        return self._of_run(lambda cur, rid: _ts.series_variables(cur, series, run_id=rid), run_id)
 
     def timeseries(
         self,
@@ -455,16 +453,18 @@ class Store:
 
         ``start`` is inclusive and ``end`` exclusive (tz-aware, or naive meaning UTC).
         """
-        with self._read() as cur:
-            if series not in _ts.series_names(cur, run_id=run_id):
-                self.run_info(run_id)
+
+        def read(cur, rid: int) -> pd.DataFrame:
+            names = _ts.series_names(cur, run_id=rid)
+            if series not in names:
                 raise StoreError(
-                    f"run {run_id} has no series {series!r} "
-                    f"(it has {', '.join(_ts.series_names(cur, run_id=run_id)) or 'none'})"
+                    f"run {rid} has no series {series!r} (it has {', '.join(names) or 'none'})"
                 )
             return _ts.read_series(
-                cur, series, run_id=run_id, variables=variables, start=start, end=end
+                cur, series, run_id=rid, variables=variables, start=start, end=end
             )
+
+        return self._of_run(read, run_id)
 
     def create_sweep(
         self, name: str, base_scenario_json: str, vary: dict, project: str = DEFAULT_PROJECT

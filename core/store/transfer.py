@@ -112,12 +112,31 @@ def _read_series(folder: Path, series: str) -> pd.DataFrame:
     return frame.tz_convert("UTC")
 
 
+def _time_field(info: dict, key: str, path: Path) -> pd.Timestamp | None:
+    """``info[key]`` (ISO 8601 text) as a UTC timestamp, None when absent."""
+    if not info.get(key):
+        return None
+    try:
+        ts = pd.Timestamp(info[key])
+    except (ValueError, TypeError):
+        raise DataError(
+            f"bad time in field '{key}'", file=str(path), expected="ISO 8601", found=repr(info[key])
+        ) from None
+    return ts.tz_localize("UTC") if ts.tz is None else ts.tz_convert("UTC")
+
+
 def import_run(store, directory: str | Path, project: str | None = None) -> int:
     """Read an exported run from ``directory`` into ``store``; return the new run id.
 
     ``project`` overrides the project named in ``run.json``.
     """
     directory = Path(directory)
+    if not directory.is_dir():
+        raise DataError(
+            "no such folder" if not directory.exists() else "not a folder",
+            file=str(directory),
+            expected="the folder written by export (with run.json)",
+        )
     info_path = directory / "run.json"
     if not info_path.exists():
         raise DataError(
@@ -134,9 +153,10 @@ def import_run(store, directory: str | Path, project: str | None = None) -> int:
             expected=f"format '{FORMAT}'",
             found=repr(info.get("format") if isinstance(info, dict) else info),
         )
-    if int(info.get("format_version", 0)) > FORMAT_VERSION:
+    version = info.get("format_version", 0)
+    if not isinstance(version, int) or version > FORMAT_VERSION:
         raise DataError(
-            "exported by a newer MPC Studio",
+            "exported by a newer MPC Studio" if isinstance(version, int) else "bad format_version",
             file=str(info_path),
             expected=f"format_version <= {FORMAT_VERSION}",
             found=str(info.get("format_version")),
@@ -150,8 +170,8 @@ def import_run(store, directory: str | Path, project: str | None = None) -> int:
         scenario_json=scenario_path.read_text(),
         status=info.get("status", "succeeded"),
         project=project or info.get("project") or "Default",
-        started_at=None if not info.get("started_at") else pd.Timestamp(info["started_at"]),
-        finished_at=None if not info.get("finished_at") else pd.Timestamp(info["finished_at"]),
+        started_at=_time_field(info, "started_at", info_path),
+        finished_at=_time_field(info, "finished_at", info_path),
         code_version=info.get("code_version") or "",
         solver_stats=info.get("solver_stats") or {},
         error=info.get("error"),

@@ -104,8 +104,25 @@ def test_price_csv_upload_is_read_in_base_units(study, h):
     fig = next(f for f in h.figures(at) if f["layout"]["title"]["text"] == "Uploaded prices")
     # 12 and 60 cents/kWh in the file, shown in $/kWh.
     assert sorted({round(v, 12) for v in h.trace(fig, "price")}) == [0.12, 0.6]
+    # a tariff unlike the file (0.2 $/kWh, x5 18-21 h), so the chart tells which one is used
+    next(n for n in at.number_input if n.label == "Base price").set_value(0.2)
+    next(b for b in at.button if b.label == "Apply the tariff").click().run()
     at.button(key="building.use_prices").click().run()
-    assert at.session_state[state.SCENARIO].sources["prices"].original_name == path.name
+    sc = at.session_state[state.SCENARIO]
+    assert sc.sources["prices"].original_name == path.name
+    assert sc.control.prices.source == "prices"  # the runs price energy with the upload
+    fig = next(f for f in h.figures(at) if f["layout"]["title"]["text"].startswith("Energy price"))
+    assert "uploaded series prices_cents.csv" in fig["layout"]["title"]["text"]
+    # the file covers the whole first week of the closed loop: 12 and 60 cents/kWh only
+    assert sorted({round(v, 12) for v in h.trace(fig, "price")}) == [0.12, 0.6]
+    assert "The runs use the energy price: sources.prices (prices_cents.csv) used from" in (
+        h.texts(at)
+    )
+    # back to the tariff: the chart and the Scenario follow
+    at.radio(key="building.price_from").set_value("the tariff below").run()
+    assert at.session_state[state.SCENARIO].control.prices.source is None
+    fig = next(f for f in h.figures(at) if f["layout"]["title"]["text"].startswith("Energy price"))
+    assert sorted({round(v, 12) for v in h.trace(fig, "price")}) == [0.2, 1.0]
 
 
 def test_constraints_csv_is_mapped_and_previewed(study, h):
@@ -122,4 +139,65 @@ def test_constraints_csv_is_mapped_and_previewed(study, h):
     # The file's bounds in degC come back unchanged through K and the display conversion.
     assert sorted({round(v, 9) for v in h.trace(fig, "comfort band")}) == [15.0, 21.0]
     at.button(key="building.use_constraints").click().run()
-    assert at.session_state[state.SCENARIO].sources["constraints"].original_name == path.name
+    sc = at.session_state[state.SCENARIO]
+    assert sc.sources["constraints"].original_name == path.name
+    assert sc.control.comfort.source == "constraints"  # the runs are bounded by the upload
+    assert not h.errors(at), h.errors(at)
+    fig = next(
+        f for f in h.figures(at) if f["layout"]["title"]["text"] == "Comfort band of zone wes"
+    )
+    # the first week of the closed loop: the file's bounds on 12-13 January (15 and 21 degC),
+    # the set points after (16 unoccupied, 22 occupied)
+    assert sorted({round(v, 9) for v in h.trace(fig, "comfort band")}) == [15.0, 16.0, 21.0, 22.0]
+    assert "The runs use the comfort bounds of wes: sources.constraints" in h.texts(at)
+    at.toggle(key="building.bounds_on").set_value(False).run()
+    assert at.session_state[state.SCENARIO].control.comfort.source is None
+    fig = next(
+        f for f in h.figures(at) if f["layout"]["title"]["text"] == "Comfort band of zone wes"
+    )
+    assert sorted({round(v, 9) for v in h.trace(fig, "comfort band")}) == [16.0, 22.0]
+
+
+def test_each_zone_can_have_its_own_set_points(study, h):
+    at = _building(study)
+    # hal (zone 2 of 3): occupied 20-23 degC; the others keep the band of the form
+    at.number_input(key="building.hal.0").set_value(20.0)
+    at.number_input(key="building.hal.1").set_value(23.0)
+    next(b for b in at.button if b.label == "Apply the comfort band").click().run()
+    assert not h.errors(at), h.errors(at)
+    comfort = at.session_state[state.SCENARIO].control.comfort
+    assert set(comfort.zones) == {"hal"} and comfort.zones["hal"].occupied == (20.0, 23.0)
+    assert comfort.zones["hal"].unoccupied is None
+    at.selectbox(key="building.band_zone").select("hal").run()
+    fig = next(
+        f for f in h.figures(at) if f["layout"]["title"]["text"] == "Comfort band of zone hal"
+    )
+    assert sorted(set(h.trace(fig, "comfort band"))) == [16.0, 20.0]  # unoccupied, occupied
+    at.selectbox(key="building.band_zone").select("wes").run()
+    fig = next(
+        f for f in h.figures(at) if f["layout"]["title"]["text"] == "Comfort band of zone wes"
+    )
+    assert sorted(set(h.trace(fig, "comfort band"))) == [16.0, 22.0]
+    # one bound of a pair alone is refused with a sentence
+    at.number_input(key="building.eas.2").set_value(15.0)
+    next(b for b in at.button if b.label == "Apply the comfort band").click().run()
+    assert h.errors(at) == [
+        "Zone eas, unoccupied: give both the lowest and the highest temperature, or neither "
+        "(then the band above applies)."
+    ]
+
+
+def test_discomfort_price_is_labelled_in_the_objectives_unit(study, h):
+    at = _building(study)
+    weight = at.number_input(key="building.soft_weight")
+    assert weight.label == "Price of discomfort [$/(K.h)]"  # the sample's cost problem
+    assert weight.value == 3.6 and "3.6 is a sensible start" in weight.help
+    weight.set_value(0.0)
+    next(b for b in at.button if b.label == "Apply the comfort band").click().run()
+    assert at.session_state[state.SCENARIO].control.comfort.soft_weight is None  # hard bounds
+    at.switch_page("views/control.py").run()
+    at.radio(key="control.problem").set_value("energy")
+    next(b for b in at.button if b.label == "Apply the settings").click().run()
+    assert "Hard comfort bounds" in h.texts(at)
+    at.switch_page("views/building.py").run()
+    assert at.number_input(key="building.soft_weight").label == "Price of discomfort [kWh/(K.h)]"

@@ -124,7 +124,18 @@ def test_model_control_compare(study, h, store_path):
     energy = kpis.loc["energy"]
     # The saving column is (1 - MPC / baseline) in %, recomputed here from the two columns.
     assert abs(energy["MPC saving [%]"] - (1 - energy["MPC"] / energy["baseline"]) * 100) < 1e-9
-    assert any(s.value.startswith("Over the period, MPC") for s in at.success)
+    # The summary is a success only when MPC is not less comfortable (nor dearer) than the
+    # baseline; otherwise a warning says plainly that comfort was worse and by how much.
+    said = [a for a in [*at.success, *at.warning] if a.value.startswith("Over the period, MPC")]
+    assert len(said) == 1, h.texts(at)
+    tdis = kpis.loc["thermal discomfort"]
+    worse = tdis["MPC"] > tdis["baseline"] + 0.005  # 0.005 K.h/zone: the sentence's rounding
+    if worse:
+        assert said[0] in at.warning and "but comfort was worse" in said[0].value
+        more = f"({tdis['MPC'] - tdis['baseline']:.2f} K.h/zone more"
+        assert more in said[0].value
+    else:
+        assert "comfort was worse" not in said[0].value
 
     # Compare: both runs, KPIs side by side, settings that differ, export.
     at.switch_page("views/compare.py").run()

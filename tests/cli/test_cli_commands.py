@@ -51,8 +51,10 @@ def test_runs_and_compare(db, capsys):
     assert rows["mpc/cost_tot"]["differs"] and not rows["mpc/tdis_tot"]["differs"]
     assert rows["control.horizon"]["differs"]
     assert main(["compare", "1", "2", "--db", str(db)]) == 0
-    text = capsys.readouterr().out
-    assert "mpc/cost_tot" in text and "*" in text
+    lines = {line.split()[1]: line for line in capsys.readouterr().out.splitlines()[1:]}
+    # the differing KPI is starred, the equal one is not
+    assert lines["mpc/cost_tot"].rstrip().endswith("*")
+    assert not lines["mpc/tdis_tot"].rstrip().endswith("*")
 
 
 def test_export_then_import(db, tmp_path, capsys):
@@ -73,6 +75,8 @@ def test_export_then_import(db, tmp_path, capsys):
         (["compare", "1", "7"], "error: no run with id 7 in the store"),
         (["export", "9", "out"], "error: no run with id 9 in the store"),
         (["import", "."], "error: .: not an exported run (no run.json)"),
+        (["import", "gone"], "error: gone: no such folder"),
+        (["show", "5"], "error: no run with id 5 in the store"),
     ],
 )
 def test_failures_are_one_sentence(db, tmp_path, capsys, monkeypatch, argv, message):
@@ -166,9 +170,17 @@ def test_run_prints_the_run_id_kpis_and_metrics(tmp_path, chicago_epw, capsys):
     )
     path = tiny.save(tmp_path / "tiny.json")
     db = tmp_path / "s.duckdb"
-    assert main(["run", str(path), "--db", str(db), "--json"]) == 0
+    assert main(["run", str(path), "--db", str(db), "--quiet"]) == 0
+    text = capsys.readouterr().out.splitlines()
+    assert text[0] == "run 1 succeeded: tiny study"
+    assert text[1] == "KPIs:" and text[2].split() == ["kpi", "unit", "mpc", "baseline"]
+    assert main(["show", "1", "--db", str(db), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["run_id"] == 1 and out["status"] == "succeeded"
+    cost = {k["controller"]: k["value"] for k in out["kpis"] if k["kpi"] == "cost_tot"}
+    # the text table shows the stored numbers to 4 significant digits
+    row = next(line.split() for line in text if line.split()[:1] == ["cost_tot"])
+    assert row == ["cost_tot", "$/m2", f"{cost['mpc']:.4g}", f"{cost['baseline']:.4g}"]
     kpis = {(k["controller"], k["kpi"]) for k in out["kpis"]}
     assert {("mpc", "cost_tot"), ("baseline", "cost_tot")} <= kpis
     assert {m["output"] for m in out["metrics"]} == {"TZon_wes", "TZon_hal", "TZon_eas"}
@@ -186,3 +198,107 @@ def test_sweep_records_failed_variants_and_exits_non_zero(db, capsys):
     assert "a duration must be positive" in out["runs"][0]["error"]
     assert main(["sweep", str(scenario), "--vary", "control.horizon", "--db", str(db)]) == 1
     assert capsys.readouterr().err.startswith("error: --vary 'control.horizon': expected")
+
+
+NOTES = [
+    "measured system: the MPC and the baseline run on the fitted RC model as the plant",
+    "conHea_wes = PHea_wes / 1850 (the model's heater factor)",
+]
+
+
+def test_show_prints_kpis_by_controller_then_the_notes(db, capsys):
+    stats = {
+        "system": {"kind": "measured", "notes": NOTES, "issues": ["2 missing values filled"]},
+        "estimation": {"warnings": ["parameter 'RExt_wes' hit its upper bound"]},
+        "validation": {"notes": ["validation starts from the fitted end state"]},
+    }
+    with Store(db, preload_sample=False) as store:
+        rid = store.save_run(
+            RunRecord(
+                name="measured",
+                scenario_json="{}",
+                solver_stats=stats,
+                kpis=kpi_frame(
+                    {"mpc": {"cost_tot": 0.0705425, "tdis_tot": 1.0}, "baseline": {"cost_tot": 2}}
+                ),
+            )
+        )
+    assert main(["show", str(rid), "--db", str(db)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == f"run {rid} succeeded: measured"
+    # one row per KPI, one column per controller, 4 significant digits; a missing value blank
+    assert lines[1:5] == [
+        "KPIs:",
+        "       kpi     unit     mpc baseline",
+        "  cost_tot     $/m2 0.07054        2",
+        "  tdis_tot K.h/zone       1         ",
+    ]
+    notes = lines.index("Notes:")
+    assert notes > lines.index("Metrics:") > 4  # the notes come after the KPIs and metrics
+    # the system's notes first, then the other sections'; then data issues and warnings
+    assert lines[notes + 1 :] == [
+        f"  - {NOTES[0]}",
+        f"  - {NOTES[1]}",
+        "  - validation starts from the fitted end state",
+        "Data issues:",
+        "  - 2 missing values filled",
+        "Warnings:",
+        "  - parameter 'RExt_wes' hit its upper bound",
+    ]
+    assert main(["show", str(rid), "--db", str(db), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["notes"] == [*NOTES, "validation starts from the fitted end state"]
+    assert out["data_issues"] == ["2 missing values filled"]
+    # a run without notes prints no empty sections
+    assert main(["show", "1", "--db", str(db)]) == 0
+    text = capsys.readouterr().out
+    assert "Notes:" not in text and "Warnings:" not in text
+    assert "  TZon_wes  0.1" in text.splitlines()[text.splitlines().index("Metrics:") + 2]
+
+
+def test_read_commands_never_create_a_store(tmp_path, capsys):
+    missing = tmp_path / "typo.duckdb"
+    for argv in (["runs"], ["show", "1"], ["compare", "1"], ["export", "1", str(tmp_path / "e")]):
+        assert main([*argv, "--db", str(missing)]) == 1
+        assert capsys.readouterr().err.startswith(f"error: no store at {missing}")
+    assert not missing.exists() and not (tmp_path / "e").exists()
+
+
+def test_sweep_of_an_unknown_field_stops_before_it_starts(db, capsys):
+    scenario = SAMPLE_DATA / "sample_study.json"
+    argv = ["sweep", str(scenario), "--vary", "control.horizn=3h,6h", "--db", str(db)]
+    assert main(argv) == 1
+    assert capsys.readouterr().err.startswith(
+        "error: cannot vary control.horizn: the Scenario has no such field"
+    )
+    with Store(db, preload_sample=False) as store:
+        assert store.sweeps().empty and len(store.runs()) == 2  # nothing was recorded
+
+
+def test_run_of_a_measured_study_shows_the_plant_note_after_the_kpis(tmp_path, capsys):
+    """End to end on the frozen BMS fixture (2 training days, a 6 h closed loop): the KPIs come
+    from the fitted model as the plant, and the printed run says so right after them."""
+    from core.scenario.measured import PLANT_NOTE
+
+    tiny_csv = Path(__file__).resolve().parents[1] / "data" / "scenario" / "bms_tiny.csv"
+    study = Scenario.load(SAMPLE_DATA / "measured" / "measured_study.json").with_changes(
+        {
+            "sources.weather.path": str(SAMPLE_DATA / "weather" / "MPCStudio_Sample_Chicago.epw"),
+            "sources.bms.path": str(tiny_csv),
+            "estimation.period": {"start": "2026-01-05T00:00", "end": "2026-01-07T00:00"},
+            "validation.period": {"start": "2026-01-07T00:00", "end": "2026-01-07T06:00"},
+            "control.horizon": "6h",
+            "control.step": "30min",
+            "control.period": {"start": "2026-01-07T14:00", "end": "2026-01-07T20:00"},
+            "control.initial_temperature": 22.2,
+        }
+    )
+    path = study.save(tmp_path / "measured.json")
+    assert main(["run", str(path), "--db", str(tmp_path / "s.duckdb"), "--quiet"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    kpis, metrics, notes = (lines.index(t) for t in ("KPIs:", "Metrics:", "Notes:"))
+    assert kpis < metrics < notes
+    assert lines[notes + 1] == f"  - {PLANT_NOTE}"
+    assert "  - conHea_wes = PHea_wes / 1850 (the model's heater factor)" in lines[notes:]
+    issues = lines[lines.index("Data issues:") + 1 :]
+    assert any("interpolated" in line for line in issues)  # the fixture's N/A cells

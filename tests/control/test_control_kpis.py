@@ -85,4 +85,8 @@ def test_bad_kpi_input_is_named():
         kpis(naive)
     with pytest.raises(DataError, match="price"):
         kpis(f, prices=pd.DataFrame({"x": [1.0], "y": [2.0]}, index=f.index[:1]))
+    # a price that starts after the first sample is not back-filled: the first half hour's
+    # price is unknown, so the cost cannot be told
+    with pytest.raises(DataError, match="'price' does not cover"):
+        kpis(f, prices=pd.Series(1e-7, index=f.index[1:]))
     assert np.isfinite(kpis(f)["ener_tot"])

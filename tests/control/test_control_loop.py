@@ -14,8 +14,8 @@ from core.control import (
     run_baseline,
     run_closed_loop,
 )
-from core.errors import DataError
-from core.exodata import comfort_band, comfort_constraints, time_of_use
+from core.errors import DataError, InfeasibleError
+from core.exodata import Constraint, DemandCharge, comfort_band, comfort_constraints, time_of_use
 from core.models import two_r_two_c
 from core.optimization import Problem
 
@@ -107,8 +107,9 @@ def test_thermostat_tracks_set_point():
     sp = band["TZonMin_zon"].reindex(T.index, method="ffill") + 0.5
     occupied = (sp > 295.0) & (T.index >= START + pd.Timedelta("4h"))
     # the 4 kW heater is large against the ~1 kW loss: the PI loop settles within 0.3 K,
-    # except in the first hour after the set point steps up at 08:00
-    settled = occupied & ((T.index.hour >= 15) | (T.index.hour < 0))
+    # except in the first hour after the set point steps up at 08:00 local (14:00 UTC)
+    settled = occupied & (T.index.hour >= 15)
+    assert settled.sum() >= 30  # 09:00-18:00 local at 5 min: the check covers the day
     assert (T[settled] - sp[settled]).abs().max() < 0.3
     hyst = run_baseline(
         ModelSystem(m, x0, output_step=300.0),
@@ -140,7 +141,7 @@ def test_fixed_schedule_applies_its_controls():
     np.testing.assert_array_equal(u, np.where((local_hour >= 6) & (local_hour < 18), 0.4, 0.0))
     # the plant's heater power is that signal times its 4 kW capacity
     P = res.measurements["PTot"].iloc[1:].to_numpy()
-    np.testing.assert_allclose(P, np.repeat(u, 1) * 4000.0, rtol=1e-12)
+    np.testing.assert_allclose(P, u * 4000.0, rtol=1e-12)
 
 
 def test_noisy_forecasts_are_seeded_and_start_exact():
@@ -206,3 +207,66 @@ def test_noisy_forecast_runs_are_reproducible():
     assert not np.allclose(a.steps["objective"], exact.steps["objective"], rtol=1e-6)
     # the first interval uses the measured present (no noise at lead 0): still exact
     assert a.steps["err:TZon_zon"].abs().max() < 1e-6
+
+
+def test_demand_charge_running_peak_is_measured_not_predicted():
+    """The plant's heater is 25 % larger than the model's: the same signal draws 1.25x the power
+    the controller predicts. The running peak must follow the plant's measured power, the mean
+    over each completed 15-min step of the 1-min samples, within the charge's window."""
+    m, ex, band, x0 = _setup(days=1.0)
+    plant = m.with_parameters({"QHeaMax_zon": 5000.0})
+    charge = DemandCharge(price=10.0 / 1000.0, start_hour=6.0, end_hour=22.0, tz=TZ, name="day")
+    problem = Problem(
+        m, "cost_demand", 32, 900.0, comfort_constraints(band, soft_weight=1e-3), [charge]
+    )
+    end = START + pd.Timedelta("12h")
+    res = run_closed_loop(
+        ModelSystem(plant, x0, output_step=60.0),
+        m,
+        problem,
+        ex,
+        START,
+        end,
+        estimator="plant",
+        x_init=x0,
+    )
+    u = res.controls["conHea_zon"]
+    active = charge.active(u.index).to_numpy()
+    assert active.any() and not active.all()
+    # independent: the peak known at step k is the largest 5 kW * u_j over active steps j < k
+    measured = np.where(active, 5000.0 * u.to_numpy(), 0.0)
+    expected = np.maximum.accumulate(np.concatenate([[0.0], measured[:-1]]))
+    got = res.steps["peak:day"].reindex(u.index).fillna(0.0).to_numpy()
+    np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-6)
+    assert expected[-1] > 1000.0  # the heater ran inside the window: the check is not vacuous
+    # the plant's 1-min PTot samples agree (held power, left limits)
+    P = res.measurements["PTot"].iloc[1:]
+    assert P[charge.active(P.index - pd.Timedelta("1min")).to_numpy()].max() == pytest.approx(
+        np.max(measured), rel=1e-9
+    )
+
+
+def test_infeasible_step_names_constraint_and_time():
+    """A 100 W heater cannot hold a 40 m2 zone at 22 C in -5 C weather (the loss is ~1.6 kW):
+    the loop stops at its first step, naming the bound, the control step and when it fails."""
+    m, ex, _, _ = _setup(days=1.0)
+    weak = m.with_parameters({"QHeaMax_zon": 100.0})
+    cons = [Constraint("TZon_zon", "GTE", 295.15), Constraint("TZon_zon", "LTE", 298.15)]
+    problem = Problem(weak, "cost", 8, 900.0, cons)
+    x_start = {"TZon_zon": 295.5, "TMas_zon": 295.5}
+    with pytest.raises(InfeasibleError) as info:
+        run_closed_loop(
+            ModelSystem(weak, x_start),
+            weak,
+            problem,
+            ex,
+            START,
+            START + pd.Timedelta("2h"),
+            estimator="plant",
+            x_init=x_start,
+        )
+    msg = str(info.value)
+    assert f"MPC step at {START}" in msg and "'TZon_zon GTE'" in msg and "cannot hold" in msg
+    (where,) = info.value.violations
+    assert where["constraint"] == "TZon_zon GTE"
+    assert START < where["first"] <= where["last"] <= START + pd.Timedelta("2h")

@@ -213,5 +213,5 @@ def test_hourly_weather_is_interpolated_and_gaps_are_named(synth):
     # outdoor random walk: the fit then misses by ~0.07 K; 0.1 K bounds that input error
     assert max(res.rmse.values()) < 0.1
     short = hourly.loc[: ex.index[150]]
-    with pytest.raises(DataError, match="do not cover the period"):
+    with pytest.raises(DataError, match="does not cover the period"):
         estimate(truth, meas, short, (ex.index[0], ex.index[-1]), outs, u)

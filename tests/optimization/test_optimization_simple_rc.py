@@ -170,3 +170,39 @@ def test_infeasible_names_constraint_and_hours(simple_model, ambient_weather):
     assert used.max() > 0.1
     T = soft.states["TZon_zon"]
     np.testing.assert_allclose((293.0 - T).clip(lower=0).iloc[1:], used.iloc[1:], atol=1e-6)
+
+
+def test_band_binds_both_ends_of_each_interval(simple_model, ambient_weather):
+    """Band 296 K from 08:00 to 18:00, 293 K outside. The node at 18:00 ends the last occupied
+    interval, so it must keep 296 K too; with the heat held over each interval the temperature
+    is monotone between nodes, so then no instant of 08:00-18:00 is below 296 K. Checked on an
+    independent simulation of the optimal controls (scipy ODE, inputs held per interval)."""
+    ex = ambient_weather(900.0)
+    occupied = (ex.index.hour >= 8) & (ex.index.hour < 18)
+    lo = pd.Series(np.where(occupied, 296.0, 293.0), index=ex.index)
+    cons = [Constraint("TZon_zon", "GTE", lo), Constraint("TZon_zon", "LTE", 298.0)]
+    sol = solve(
+        simple_model, ex.index[0], ex.index[-1], 900.0, ex, cons, "energy", x0={"TZon_zon": 293.0}
+    )
+    T = sol.states["TZon_zon"]
+    day = ex.index[0]
+    assert T[day + pd.Timedelta("18h")] == pytest.approx(296.0, abs=1e-6)
+    assert T[day + pd.Timedelta("18h15min")] < 295.0  # after it, the zone coasts down at once
+    q = sol.controls["QHea_zon"].to_numpy()
+    ta = ex["weaTDryBul"].to_numpy()  # held over each interval, the model's convention
+
+    def rhs(t, y):
+        k = min(int(t // 900.0), len(q) - 1)
+        return [(ta[k] - y[0]) / (R * C) + q[k] / C]
+
+    # integrate interval by interval (each held heat step resolved exactly), every minute
+    T_fine, y = [], [float(T[day])]
+    for k in range(72):  # 00:00 to 18:00
+        span = (k * 900.0, (k + 1) * 900.0)
+        pts = np.linspace(*span, 16)
+        out = solve_ivp(rhs, span, y, t_eval=pts, rtol=1e-10, atol=1e-8)
+        if k >= 32:  # from 08:00
+            T_fine += list(out.y[0])
+        y = [float(out.y[0, -1])]
+    # 1e-5 K: the ODE tolerance on a ~300 K state, against the LP's exact discretisation
+    assert min(T_fine) >= 296.0 - 1e-5

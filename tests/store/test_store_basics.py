@@ -81,8 +81,15 @@ def test_timeseries_filters(store, record_factory):
     pd.testing.assert_frame_equal(got, full.loc[t0 : full.index[19], ["PTot"]], check_freq=False)
     with pytest.raises(StoreError, match="no variable 'nope'"):
         store.timeseries(run_id, "mpc", variables=["nope"])
-    with pytest.raises(StoreError, match="no series 'forecast'"):
+    with pytest.raises(StoreError, match=r"no series 'forecast' \(it has baseline, mpc\)"):
         store.timeseries(run_id, "forecast")
+    # an unknown run is an error everywhere, not an empty answer
+    for read in (store.series_names, store.kpis, store.metrics, store.parameters):
+        with pytest.raises(StoreError, match="no run with id 99"):
+            read(99)
+    for read in (store.variables, store.timeseries):
+        with pytest.raises(StoreError, match="no run with id 99"):
+            read(99, "mpc")
 
 
 def test_variables_on_different_times_are_joined(store, record_factory):

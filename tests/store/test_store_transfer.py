@@ -72,6 +72,37 @@ def test_bad_exports_are_refused(store, tmp_path, record_factory):
         store.import_run(out)
 
 
+def test_failed_run_round_trip(store, tmp_path):
+    """A failed run has no results: its empty tables and its error survive export and import."""
+    from core.store import RunRecord
+
+    failed = RunRecord(name="broken", scenario_json='{"name": "x"}', status="failed",
+                       error="emulator crashed: killed by SIGSEGV")  # fmt: skip
+    out = store.export_run(store.save_run(failed), tmp_path / "failed")
+    new = store.import_run(out)
+    back = store.load_run(new)
+    assert (back.status, back.error, back.timeseries) == ("failed", failed.error, {})
+    assert back.kpis.empty and back.metrics.empty and back.parameters.empty
+    assert list(back.kpis.columns) == ["controller", "kpi", "value", "unit"]
+
+
+def test_import_names_the_bad_field(store, tmp_path, record_factory):
+    out = store.export_run(store.save_run(record_factory(0)), tmp_path / "e")
+    info = json.loads((out / "run.json").read_text())
+    (out / "run.json").write_text(json.dumps(dict(info, started_at="yesterday")))
+    with pytest.raises(DataError, match=r"run\.json: bad time in field 'started_at'.*'yesterday'"):
+        store.import_run(out)
+    (out / "run.json").write_text(json.dumps(dict(info, format_version="2")))
+    with pytest.raises(DataError, match="bad format_version"):
+        store.import_run(out)
+    (out / "run.json").write_text(json.dumps(dict(info, format_version=2)))
+    with pytest.raises(DataError, match="exported by a newer MPC Studio"):
+        store.import_run(out)
+    with pytest.raises(DataError, match="no such folder"):
+        store.import_run(tmp_path / "nowhere")
+    assert len(store.runs()) == 1  # nothing half-imported
+
+
 def test_compare_flags_differences_and_aligns_series(store, record_factory):
     a = store.save_run(record_factory(1))
     b = store.save_run(record_factory(2))
