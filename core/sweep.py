@@ -17,9 +17,12 @@ import datetime as dt
 import itertools
 import json
 import logging
+import multiprocessing
+import os
 import sys
 import time
 import types
+import warnings
 from collections.abc import Callable
 from typing import Any
 
@@ -144,6 +147,47 @@ def _plain_main_module():
             sys.modules["__main__"] = saved
 
 
+#: What every variant imports: a forkserver imports it once, and local workers fork from it.
+STUDY_MODULES = (
+    "core.scenario",
+    "core.control",
+    "core.models",
+    "core.optimization",
+    "core.systems",
+)
+_ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def _warm_workers():
+    """Start local Dask workers from a forkserver that has imported :data:`STUDY_MODULES`.
+
+    With the default ``spawn`` each worker is a fresh interpreter that imports distributed and
+    the study code before its first variant (1-2 s each on a quiet machine, 4-6 s on a busy
+    one). The forkserver imports them once and each worker is a fork of it; it stays up for the
+    life of this process, so the next sweep (e.g. in the app) starts its workers at once. The
+    forkserver is started with one BLAS/OpenMP thread, like Dask's spawned workers.
+    """
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        yield
+        return
+    import dask
+    from distributed.utils import get_mp_context
+
+    saved = {key: os.environ.get(key) for key in _ONE_THREAD}
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        get_mp_context().set_forkserver_preload(["distributed", *STUDY_MODULES])
+        os.environ.update(dict.fromkeys(_ONE_THREAD, "1"))
+        try:
+            yield
+        finally:
+            for key, value in saved.items():
+                if value is None:
+                    os.environ.pop(key, None)
+                else:
+                    os.environ[key] = value
+
+
 def _client(scheduler: str | None, workers: int):
     from dask.distributed import Client, LocalCluster
 
@@ -153,13 +197,18 @@ def _client(scheduler: str | None, workers: int):
         except (OSError, TimeoutError) as err:
             raise ScenarioError(f"cannot reach the Dask scheduler at {scheduler}: {err}") from None
     try:
-        with _plain_main_module():
+        with _plain_main_module(), _warm_workers(), warnings.catch_warnings():
+            # the scheduler's health endpoint falls back to a free port when another cluster
+            # holds 8787: not news for a user who asked for no dashboard
+            warnings.filterwarnings("ignore", message="Port .* is already in use")
             cluster = LocalCluster(
                 n_workers=workers,
                 threads_per_worker=1,
                 processes=True,
                 dashboard_address=None,
-                silence_logs=logging.ERROR,
+                # a worker that outlives the scheduler at shutdown logs a heartbeat traceback;
+                # what a variant raises comes back as its failed run, so nothing is lost
+                silence_logs=logging.CRITICAL,
             )
     except (OSError, RuntimeError, TimeoutError) as err:
         raise ScenarioError(

@@ -7,6 +7,7 @@ import streamlit as st
 
 from app import cached, charts, mapping, state, ui
 from app import study as studies
+from app import system as systems
 from core.errors import ScenarioError
 
 PAGE = "building"
@@ -145,7 +146,7 @@ with measured_tab:
     kept = studies.measured_label()
     if kept:
         st.caption(f"Kept with the study: {kept}")
-        if studies.is_measured_system():
+        if systems.is_measured_system():
             st.info(
                 "These measured data are the study's system: the model is fitted on them and "
                 "the closed loops run on the fitted model (see **Emulator**).",

@@ -7,6 +7,7 @@ import streamlit as st
 
 from app import cached, charts, results, state, steps, ui
 from app import study as studies
+from app import system as systems
 
 PAGE = "control"
 PROBLEMS = {
@@ -95,7 +96,7 @@ with c2:
     st.caption(
         "The closed loop runs the whole study: it fits the model on the measured data, then "
         "runs MPC and the baseline on the fitted model (a recorded building cannot be driven)."
-        if studies.is_measured_system()
+        if systems.is_measured_system()
         else "The closed loop runs the whole study: it emulates the training experiment, "
         "trains the model, then runs MPC and the baseline against the emulator over the period."
     )

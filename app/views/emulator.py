@@ -7,6 +7,7 @@ import streamlit as st
 
 from app import cached, charts, state, steps, ui
 from app import study as studies
+from app import system as systems
 
 PAGE = "emulator"
 START_VALUE = "(start value)"
@@ -60,15 +61,15 @@ st.caption(
     "measured data of the building instead."
 )
 OPTIONS = ["Sample three-zone emulator", "Upload an FMU", MEASURED]
-now = 2 if studies.is_measured_system() else (0 if studies.fmu_is_sample() else 1)
+now = 2 if systems.is_measured_system() else (0 if systems.fmu_is_sample() else 1)
 use = st.radio(
     "System", OPTIONS, horizontal=True, index=now, key=state.widget_key(PAGE, "which"),
     help="Measured data: upload and keep them on **Building data** first.",
 )  # fmt: skip
 if use == MEASURED:
-    if not studies.is_measured_system():
+    if not systems.is_measured_system():
         with ui.guard("using the measured data"):
-            studies.set_measured_system()
+            systems.set_measured_system()
             state.flash("The measured data are now the study's system.")
             st.rerun()
         st.stop()
@@ -86,21 +87,21 @@ if use == "Upload an FMU":
         with ui.guard(f"reading {upload.name}"):
             sha, name = cached.put_upload(upload, "fmu")
             cached.inspect_fmu(str(cached.fmu_on_disk(sha, name)))  # a bad FMU fails here
-            if studies.fmu_sha() != sha:
-                studies.set_fmu(sha, name)
+            if systems.fmu_sha() != sha:
+                systems.set_fmu(sha, name)
                 state.flash(f"{name} is now the study's emulator.")
                 st.rerun()
-    elif studies.is_measured_system():
+    elif systems.is_measured_system():
         st.info("Upload an FMU to use it instead of the measured data.")
         st.stop()
-elif not studies.fmu_is_sample():
+elif not systems.fmu_is_sample():
     with ui.guard("switching to the sample emulator"):
-        studies.set_fmu_sample()
+        systems.set_fmu_sample()
         st.rerun()
 
 info = None
 with ui.guard("inspecting the FMU"):
-    info = cached.inspect_fmu(str(studies.fmu_path()))
+    info = cached.inspect_fmu(str(systems.fmu_path()))
 if info is None:
     st.stop()
 
@@ -125,7 +126,7 @@ st.caption(
     "Each FMU input is fed from a data column of the study (weather, internal gains, heater "
     f"signals), pre-filled by name. '{START_VALUE}' leaves it at the FMU's start value."
 )
-available = studies.data_columns()
+available = systems.data_columns()
 current = sc.system.inputs_map or {}
 rows = []
 for name in info.inputs:
@@ -136,7 +137,7 @@ wiring = st.data_editor(
     hide_index=True,
     disabled=["FMU input"],
     width="stretch",
-    key=state.widget_key(PAGE, f"wiring.{studies.fmu_key()}"),
+    key=state.widget_key(PAGE, f"wiring.{systems.fmu_key()}"),
     column_config={
         "data column": st.column_config.SelectboxColumn(
             "data column", options=[START_VALUE, *available], required=True
@@ -157,7 +158,7 @@ rate = c2.selectbox(
 )
 if st.button("Save the wiring", key=state.widget_key(PAGE, "save_wiring")):
     with ui.guard("saving the wiring"):
-        studies.set_wiring(dict(zip(wiring["FMU input"], wiring["data column"], strict=True)),
+        systems.set_wiring(dict(zip(wiring["FMU input"], wiring["data column"], strict=True)),
                            outputs, rates[rate], START_VALUE)  # fmt: skip
         st.success("Wiring saved.")
 

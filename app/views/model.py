@@ -94,6 +94,10 @@ if run_id is not None:
         wide = metrics.pivot(index="output", columns="metric", values="value")
         judged = verdict(wide)
         (st.success if judged.passed else st.warning)(judged.sentence)
+        notes = results.run_notes(run_id)
+        if notes:
+            st.markdown("**Notes on this training**")
+            st.markdown("\n".join(f"- {n}" for n in notes))
         show = wide[[c for c in ("RMSE", "CVRMSE", "NMBE", "RMSE_24h") if c in wide]]
         st.dataframe(
             show.rename(columns={"RMSE": "RMSE [K]", "CVRMSE": "CV(RMSE) [%]", "NMBE": "NMBE [%]",

@@ -151,7 +151,7 @@ def _series(store, run_ids: list[int]) -> tuple[pd.DataFrame, str]:
             frame = frame.set_axis(frame.index - frame.index[0]).rename_axis("elapsed")
         for variable in frame.columns:
             columns[(series, variable, rid)] = frame[variable]
-    out = pd.concat(columns, axis=1) if columns else pd.DataFrame()
+    out = pd.concat(columns, axis=1, sort=True) if columns else pd.DataFrame()
     out.columns.names = ["series", "variable", "run_id"]
     return out.sort_index(axis=1, level=[0, 1], sort_remaining=False), align
 

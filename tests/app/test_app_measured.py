@@ -68,6 +68,7 @@ def test_measured_data_become_the_system(app, h):
     assert h.finish(at, "train").status == "done"
     assert not h.errors(at), h.errors(at)
     assert any("RMSE [K]" in d.value.columns for d in at.dataframe)
+    assert "Notes on this training" in h.texts(at) and PLANT_NOTE in h.texts(at)
 
     at.switch_page("views/emulator.py").run()
     assert not h.errors(at), h.errors(at)

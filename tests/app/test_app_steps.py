@@ -67,8 +67,19 @@ def test_bad_fmu_gets_a_sentence(study, h):
     assert not at.exception
 
 
+def _upload_prices(at, h):
+    """A tariff of 0.2 $/kWh (x5 18-21 h), then the uploaded 12/60 cents/kWh series for it."""
+    at.switch_page("views/building.py").run()
+    next(n for n in at.number_input if n.label == "Base price").set_value(0.2)
+    next(b for b in at.button if b.label == "Apply the tariff").click().run()
+    h.upload(at, "building.prices_csv", h.DATA / "prices_cents.csv")
+    at.button(key="building.use_prices").click().run()
+    assert at.session_state[state.SCENARIO].control.prices.source == "prices"
+    return at
+
+
 def test_model_control_compare(study, h, store_path):
-    at = _short_periods(study, h)
+    at = _short_periods(_upload_prices(study, h), h)
     assert not h.errors(at), h.errors(at)
     assert "lbnl71t" in at.selectbox(key="model.template").value
     at.button(key="model.run").click().run()
@@ -119,6 +130,12 @@ def test_model_control_compare(study, h, store_path):
     assert not h.errors(at), h.errors(at)
     titles = [f["layout"]["title"]["text"] for f in h.figures(at)]
     assert "Zone temperatures and the comfort band (MPC)" in titles
+    # the run priced energy with the uploaded series, not the tariff (0.2 and 1.0 $/kWh)
+    fig = next(f for f in h.figures(at) if f["layout"]["title"]["text"].startswith("Heater power"))
+    assert {round(v, 12) for v in h.trace(fig, "price")} == {0.12, 0.6}
+    assert "energy price: sources.prices (prices_cents.csv) used from 2026-01-12 00:00" in (
+        h.texts(at)
+    )
     kpis = next(d.value for d in at.dataframe if "MPC saving [%]" in d.value.columns)
     assert {"MPC", "baseline", "MPC saving [%]"} <= set(kpis.columns)
     energy = kpis.loc["energy"]

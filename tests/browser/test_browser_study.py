@@ -137,6 +137,13 @@ def test_new_user_study(page, app_url, chicago_epw):
     page.get_by_role("button", name="Keep these prices with the study").click()
     _idle(page)
     page.get_by_text("Kept with the study: prices_cents.csv").wait_for()
+    # the runs now price energy with the upload, and the page says so
+    page.get_by_text(
+        "Energy price the runs use (uploaded series prices_cents.csv)"
+    ).first.wait_for()
+    page.get_by_text(
+        "The runs use the energy price: sources.prices (prices_cents.csv) used from"
+    ).first.wait_for()
     _no_errors(page, "Building data / prices")
     _shot(page, "3_building_prices")
 
@@ -184,6 +191,8 @@ def test_new_user_study(page, app_url, chicago_epw):
         _wait_text(page, re.compile(rf"Closed loop: browser {problem} 1 day: finished"))
         page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
         page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
+        # the run's notes: energy was priced with the uploaded series
+        page.get_by_text("energy price: sources.prices (prices_cents.csv) used from").wait_for()
         _no_errors(page, f"Control ({problem})")
     _shot(page, "6_control")
 
@@ -199,15 +208,31 @@ def test_new_user_study(page, app_url, chicago_epw):
 
 
 def test_dark_theme_reopens_the_study_and_is_readable(browser, app_url):
-    """A new session (system dark theme) reopens the last study; charts keep their units."""
-    context = browser.new_context(viewport={"width": 1400, "height": 1000}, color_scheme="dark")
-    page = context.new_page()
-    page.set_default_timeout(30_000)
+    """A study started in one session (system dark theme) is reopened by a new session; the
+    charts keep their units. Independent of the other test: it starts its own study."""
+
+    def dark_page():
+        context = browser.new_context(viewport={"width": 1400, "height": 1000}, color_scheme="dark")
+        page = context.new_page()
+        page.set_default_timeout(30_000)
+        return context, page
+
+    context, page = dark_page()
+    try:
+        page.goto(app_url)
+        page.get_by_role("heading", name="MPC Studio").wait_for()
+        _idle(page)
+        page.get_by_label("Name").fill("Dark study")
+        page.get_by_role("button", name="Start a new study").click()
+        page.get_by_text("Study 'Dark study' started").wait_for()
+    finally:
+        context.close()
+    context, page = dark_page()  # a new browser session
     try:
         page.goto(f"{app_url}/site")
         page.get_by_role("heading", name="Site and weather").wait_for()
         _idle(page)
-        page.get_by_text("Study: Browser study").wait_for()  # reopened from the store
+        page.get_by_text("Study: Dark study").wait_for()  # reopened from the store
         page.locator(".js-plotly-plot").first.wait_for()
         background = page.evaluate(
             "() => getComputedStyle(document.querySelector('[data-testid=\"stApp\"]'))"

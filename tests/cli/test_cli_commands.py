@@ -302,3 +302,13 @@ def test_run_of_a_measured_study_shows_the_plant_note_after_the_kpis(tmp_path, c
     assert "  - conHea_wes = PHea_wes / 1850 (the model's heater factor)" in lines[notes:]
     issues = lines[lines.index("Data issues:") + 1 :]
     assert any("interpolated" in line for line in issues)  # the fixture's N/A cells
+
+
+def test_a_file_that_is_not_a_store_is_one_sentence(tmp_path, capsys):
+    weather = tmp_path / "weather.epw"
+    weather.write_text("LOCATION,Chicago Ohare Intl Ap,IL,USA,TMY3,725300\n" * 50)
+    for argv in (["runs"], ["run", str(SAMPLE_DATA / "sample_study.json")]):
+        assert main([*argv, "--db", str(weather)]) == 1
+        err = capsys.readouterr().err
+        assert err == f"error: {weather} is not an MPC Studio store: it is not a DuckDB database\n"
+    assert weather.read_text().startswith("LOCATION,Chicago")  # left as it was

@@ -1,0 +1,125 @@
+"""The study's system: the FMU emulator (sample or uploaded), its wiring, or measured data.
+
+Edits go through :func:`app.study.change` like every other page's, so they are validated and
+saved at once.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from app import cached
+from app.study import MEASURED_SOURCE, change, scenario, zones
+from core.errors import ScenarioError
+
+
+def _fmu_source():
+    sc = scenario()
+    return sc.sources.get(sc.system.source) if sc.system.kind == "fmu" else None
+
+
+def fmu_is_sample() -> bool:
+    from core.scenario import BUILTIN_SAMPLE_FMU
+
+    src = _fmu_source()
+    return src is not None and src.path == BUILTIN_SAMPLE_FMU
+
+
+def fmu_sha() -> str | None:
+    src = _fmu_source()
+    return src.sha256 if src is not None else None
+
+
+def fmu_key() -> str:
+    """A short key of the FMU in use (for widget keys that must reset with the FMU)."""
+    return (fmu_sha() or "sample")[:12]
+
+
+def fmu_path() -> Path:
+    """The FMU of the study on disk (the sample is built on first use)."""
+    src = _fmu_source()
+    if src is None:
+        raise ScenarioError("The study's system is measured data, not an FMU: pick an FMU above.")
+    if fmu_is_sample():
+        return cached.sample_fmu_path()
+    if src.sha256 is not None:
+        return cached.fmu_on_disk(src.sha256, src.original_name or "system.fmu")
+    path = Path(src.path)
+    return path if path.is_absolute() else scenario().base_dir / path
+
+
+def set_fmu(sha: str, name: str) -> None:
+    """Make a stored FMU the study's emulator (its wiring starts over)."""
+    change(
+        {
+            "sources.emulator": {"kind": "fmu", "sha256": sha, "original_name": name},
+            "system.kind": "fmu",
+            "system.source": "emulator",
+            "system.inputs_map": None,
+            "system.outputs": None,
+        }
+    )
+
+
+def is_measured_system() -> bool:
+    return scenario().system.kind == "measured"
+
+
+def set_measured_system() -> None:
+    """Make the measured data kept with the study (source ``measured``) the study's system:
+    the model is fitted on them and the closed loops run on the fitted model."""
+    if MEASURED_SOURCE not in scenario().sources:
+        raise ScenarioError(
+            "No measured data are kept with the study: upload and map them on **Building "
+            "data** (tab Measured data), then press 'Keep as the study's measured data'."
+        )
+    change(
+        {
+            "system.kind": "measured",
+            "system.source": MEASURED_SOURCE,
+            "system.inputs_map": None,
+            "system.outputs": None,
+            "system.parameters": {},
+        }
+    )
+
+
+def set_fmu_sample() -> None:
+    from core.scenario import BUILTIN_SAMPLE_FMU
+
+    change(
+        {
+            "sources.emulator": {"kind": "fmu", "path": BUILTIN_SAMPLE_FMU},
+            "system.kind": "fmu",
+            "system.source": "emulator",
+            "system.inputs_map": None,
+            "system.outputs": None,
+        }
+    )
+
+
+def data_columns() -> list[str]:
+    """Glossary names the study's data offers to an FMU's inputs (weather, gains, controls)."""
+    from core.variables import names
+
+    z = zones()
+    return [
+        *names("weather"),
+        *names("gains", zones=z),
+        *names("control", zones=z),
+        *names("price"),
+    ]
+
+
+def set_wiring(wiring: dict[str, str], outputs: list[str], step: float, unset: str) -> None:
+    """Store FMU input -> data column where the names differ, the outputs and the sample step."""
+    inputs_map = {k: v for k, v in wiring.items() if v != unset and v != k}
+    if not outputs:
+        raise ScenarioError("Pick at least one measured output of the FMU.")
+    change(
+        {
+            "system.inputs_map": inputs_map or None,
+            "system.outputs": list(outputs),
+            "system.step": float(step),
+        }
+    )
