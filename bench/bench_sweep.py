@@ -16,11 +16,15 @@ the speed-up is ``t_seq / t_par``; ``t_par`` is roughly ``fixed + n * per_varian
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
+import core.sweep
 from core.scenario import SAMPLE_DATA, Scenario, execute, resolve_inputs
 from core.store import Store
 from core.sweep import _client, run_sweep, variants
@@ -74,10 +78,25 @@ def fixed_cost(workers: int) -> tuple[float, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--fixed-cost-only", default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.fixed_cost_only:
+        core.sweep.START_METHOD = args.fixed_cost_only
+        print(json.dumps(fixed_cost(args.workers)))
+        return
     base = small_study()
     grid = variants(VARY)
-    t_cluster, t_import = fixed_cost(args.workers)
+
+    def cold_fixed_cost(method: str) -> tuple[float, float]:
+        """In a fresh process, as for a CLI sweep (no forkserver up yet)."""
+        cold = subprocess.run(
+            [sys.executable, __file__, "--fixed-cost-only", method, "--workers", str(args.workers)],
+            capture_output=True, text=True, check=True,
+        )  # fmt: skip
+        return json.loads(cold.stdout.splitlines()[-1])
+
+    t_cluster, t_import = cold_fixed_cost("forkserver")
+    spawn_cluster, spawn_import = cold_fixed_cost("spawn")
     with tempfile.TemporaryDirectory() as tmp:
         load_seq = os.getloadavg()[0]
         with Store(Path(tmp) / "seq.duckdb", preload_sample=False) as store:
@@ -96,6 +115,7 @@ def main() -> None:
             par_ok = len(result.run_ids) - len(result.failed)
             runs = store.runs(sweep_id=result.sweep_id)
             per_variant = (runs["finished_at"] - runs["started_at"]).dt.total_seconds().mean()
+    warm_cluster, warm_import = fixed_cost(args.workers)  # a second sweep in this process
     n = len(grid)
     print(f"{n} variants of a small study (1 training day, 6 h closed loop)")
     print(
@@ -109,6 +129,15 @@ def main() -> None:
     print(
         f"  fixed cost          : {t_cluster + t_import:7.1f} s  (cluster start {t_cluster:.2f} s, "
         f"study code import on the workers {t_import:.2f} s)"
+    )
+    print(
+        f"  fixed cost, warm    : {warm_cluster + warm_import:7.1f} s  (a second sweep in the "
+        "same process: its workers fork from the running forkserver)"
+    )
+    print(
+        f"  fixed cost, spawn   : {spawn_cluster + spawn_import:7.1f} s  (Dask's default start: "
+        f"cluster {spawn_cluster:.2f} s + imports {spawn_import:.2f} s; ratio forkserver/spawn "
+        f"{(t_cluster + t_import) / (spawn_cluster + spawn_import):.2f})"
     )
     print(f"  load average now    : {os.getloadavg()[0]:7.2f} (on {os.cpu_count()} cores)")
     print(f"  speed-up            : {t_seq / t_par:7.2f} x  (ideal {args.workers} x)")

@@ -235,7 +235,8 @@ def cmd_sweep(args) -> int:
             project=args.project,
             progress=_progress(args.quiet or args.json),
         )
-        runs = store.runs(sweep_id=result.sweep_id)
+        runs = store.runs(sweep_id=result.sweep_id).set_index("run_id")
+        runs = runs.loc[result.run_ids].reset_index()  # grid order, not the order they finished
         kpis = {rid: store.kpis(rid) for rid in runs["run_id"]}
     rows = []
     for rec in runs.to_dict(orient="records"):
@@ -378,6 +379,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     if not args.debug:
         logging.getLogger("pint").setLevel(logging.ERROR)  # unit redefinitions are not news
+        # a sweep's cluster chatter (dask reads this when distributed is first imported)
+        os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "error")
         warnings.showwarning = _show_warning
     try:
         return args.func(args)

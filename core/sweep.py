@@ -6,7 +6,10 @@ processes, one thread each) or on the cluster at ``scheduler``. Workers only com
 returns a :class:`~core.store.RunRecord` and this process, which owns the store, writes it. The
 input files are read here once and shipped to the workers (``scatter``), so workers need no
 access to the store or to this machine's files. A variant that fails (a bad value, a solver
-failure, a crashed worker) is stored as a failed run with its error; the others go on.
+failure, a crashed worker) is stored as a failed run with its error; the others go on. A field
+the Scenario does not have stops the sweep before anything is recorded (:func:`check_fields`).
+Local workers fork from a forkserver that has imported the study code once (see
+:func:`_warm_workers`), so they start warm.
 """
 
 from __future__ import annotations
@@ -122,7 +125,11 @@ def run_variant(
     scenario = Scenario.from_json(scenario_json).with_base_dir(base_dir)
     started = dt.datetime.now(dt.UTC)
     try:
-        return execute(scenario, inputs)
+        # a worker has no terminal of its own: the study's warnings are kept in its run record
+        # (solver_stats "warnings"), not printed on the sweep's stderr
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return execute(scenario, inputs)
     except MPCStudioError as err:
         return failed_record(scenario, str(err), started)
     except Exception as err:  # a bug or a crash in a library: still one failed variant
@@ -156,6 +163,9 @@ STUDY_MODULES = (
     "core.systems",
 )
 _ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+#: How local workers start: ``"forkserver"`` (warm, see :func:`_warm_workers`) or ``"spawn"``
+#: (Dask's default; also used where there is no forkserver, e.g. Windows).
+START_METHOD = "forkserver"
 
 
 @contextlib.contextmanager
@@ -168,7 +178,7 @@ def _warm_workers():
     life of this process, so the next sweep (e.g. in the app) starts its workers at once. The
     forkserver is started with one BLAS/OpenMP thread, like Dask's spawned workers.
     """
-    if "forkserver" not in multiprocessing.get_all_start_methods():
+    if START_METHOD != "forkserver" or "forkserver" not in multiprocessing.get_all_start_methods():
         yield
         return
     import dask

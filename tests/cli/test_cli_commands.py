@@ -155,9 +155,9 @@ def test_app_command_serves_streamlit_with_the_store(db):
     assert f"store {db}" in err
 
 
-def test_run_prints_the_run_id_kpis_and_metrics(tmp_path, chicago_epw, capsys):
-    # the sample study cut to seconds (as tests/scenario/conftest.py does) on the TMY3 file
-    tiny = Scenario.load(SAMPLE_DATA / "sample_study.json").with_changes(
+def _tiny_study(chicago_epw) -> Scenario:
+    """The sample study cut to seconds (as tests/scenario/conftest.py does) on the TMY3 file."""
+    return Scenario.load(SAMPLE_DATA / "sample_study.json").with_changes(
         {
             "name": "tiny study",
             "sources.weather.path": str(chicago_epw),
@@ -168,7 +168,10 @@ def test_run_prints_the_run_id_kpis_and_metrics(tmp_path, chicago_epw, capsys):
             "control.period": {"start": "2026-01-07T14:00", "end": "2026-01-07T20:00"},
         }
     )
-    path = tiny.save(tmp_path / "tiny.json")
+
+
+def test_run_prints_the_run_id_kpis_and_metrics(tmp_path, chicago_epw, capsys):
+    path = _tiny_study(chicago_epw).save(tmp_path / "tiny.json")
     db = tmp_path / "s.duckdb"
     assert main(["run", str(path), "--db", str(db), "--quiet"]) == 0
     text = capsys.readouterr().out.splitlines()
@@ -312,3 +315,28 @@ def test_a_file_that_is_not_a_store_is_one_sentence(tmp_path, capsys):
         err = capsys.readouterr().err
         assert err == f"error: {weather} is not an MPC Studio store: it is not a DuckDB database\n"
     assert weather.read_text().startswith("LOCATION,Chicago")  # left as it was
+
+
+def test_sweep_on_two_local_workers_prints_the_grid_quietly(tmp_path, chicago_epw):
+    """The console script in its own process, as a user runs it: the grid's results in grid
+    order, and nothing on stderr but the progress lines (no cluster logs, no worker warnings:
+    the study's warnings are kept in each run)."""
+    path = _tiny_study(chicago_epw).save(tmp_path / "tiny.json")
+    argv = ["sweep", str(path), "--vary", "control.prices.base=0.3,0.1", "--workers", "2"]
+    done = subprocess.run(
+        [sys.executable, "-m", "core.cli", *argv, "--db", str(tmp_path / "s.duckdb"), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    runs = json.loads(done.stdout)["runs"]
+    assert [r["control.prices.base"] for r in runs] == [0.3, 0.1]
+    assert [r["status"] for r in runs] == ["succeeded", "succeeded"]
+    # the thermostat ignores prices: its energy is the same and its cost scales with the price
+    # (only float rounding between them: 1e-9)
+    dear, cheap = runs
+    assert dear["baseline/ener_tot"] == pytest.approx(cheap["baseline/ener_tot"], rel=1e-9)
+    assert dear["baseline/cost_tot"] == pytest.approx(3 * cheap["baseline/cost_tot"], rel=1e-9)
+    noise = [line for line in done.stderr.splitlines() if not line.startswith("[")]
+    assert noise == [], done.stderr
