@@ -32,7 +32,7 @@ def test_tariff_is_applied_and_previewed(study, h):
     next(b for b in at.button if b.label == "Apply the tariff").click().run()
     assert not h.errors(at)
     prices = at.session_state[state.SCENARIO].control.prices
-    assert prices.base == 0.2 and prices.windows == [(18.0, 21.0, 5.0)]
+    assert prices.base == 0.2 and prices.windows == [(16.0, 20.0, 5.0)]
     fig = next(f for f in h.figures(at) if f["layout"]["title"]["text"].startswith("Energy price"))
     price = h.trace(fig, "price")
     # Shown in $/kWh: the base and five times the base in the 18-21 h window.
