@@ -14,6 +14,7 @@ import logging
 import os
 import subprocess
 import sys
+import time
 import warnings
 from pathlib import Path
 
@@ -273,19 +274,40 @@ def cmd_app(args) -> int:
         "streamlit",
         "run",
         str(APP_MAIN),
+        # always headless: a non-headless first run asks for an e-mail address on the terminal
+        # and waits; ``--open`` opens the browser from here instead
         "--server.headless",
-        "true" if args.headless else "false",
+        "true",
         "--server.port",
         str(args.port),
         "--browser.gatherUsageStats",
         "false",
         *args.streamlit_args,
     ]
-    print(f"MPC Studio on http://localhost:{args.port} (store {db})", file=sys.stderr)
+    url = f"http://localhost:{args.port}"
+    print(f"MPC Studio on {url} (store {db})", file=sys.stderr)
     try:
-        return subprocess.call(command, env=env)
+        proc = subprocess.Popen(command, env=env)
+        if args.open:
+            _open_when_up(url, proc)
+        return proc.wait()
     except KeyboardInterrupt:
         return 130
+
+
+def _open_when_up(url: str, proc: subprocess.Popen, timeout_s: float = 60.0) -> None:
+    """Open ``url`` in the default browser once the app answers its health check."""
+    import urllib.request
+    import webbrowser
+
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and proc.poll() is None:
+        try:
+            with urllib.request.urlopen(f"{url}/_stcore/health", timeout=2):
+                webbrowser.open(url)
+                return
+        except OSError:
+            time.sleep(0.5)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
@@ -363,15 +385,22 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("app", parents=[common], help="launch the web app (streamlit)")
     p.add_argument("--port", type=int, default=8501)
-    p.add_argument("--headless", action="store_true", help="do not open a browser")
-    p.add_argument("streamlit_args", nargs=argparse.REMAINDER, help="extra streamlit options")
-    p.set_defaults(func=cmd_app)
+    p.add_argument("--open", action="store_true", help="open the app in the default browser")
+    p.add_argument(
+        "--headless", action="store_true", help="(the default) serve without opening a browser"
+    )
+    p.set_defaults(func=cmd_app, streamlit_args=[])
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``mpc-studio`` console script; returns the exit code."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # unknown options are Streamlit's (``--server.address 0.0.0.0``), for ``app`` only
+        if getattr(args, "func", None) is not cmd_app:
+            parser.error(f"unrecognized arguments: {' '.join(extra)}")
+        args.streamlit_args = extra
     args.db = getattr(args, "db", None)
     args.debug = getattr(args, "debug", False)
     logging.basicConfig(

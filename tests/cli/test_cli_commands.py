@@ -123,12 +123,37 @@ def _child_env(pid: int) -> dict[str, str]:
     return dict(item.decode().split("=", 1) for item in raw if b"=" in item)
 
 
+def _child_argv(pid: int) -> list[str]:
+    """Command line of the first child process of ``pid`` (Linux /proc)."""
+    children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    return Path(f"/proc/{children[0]}/cmdline").read_bytes().decode().split("\0")
+
+
+def test_unknown_options_are_refused_outside_app(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["runs", "--server.address", "x"])
+    assert exit_info.value.code == 2
+    assert "unrecognized arguments: --server.address x" in capsys.readouterr().err
+
+
 def test_app_command_serves_streamlit_with_the_store(db):
     port = _free_port()
     env = dict(os.environ)
     env.pop("MPC_STUDIO_DB", None)
     proc = subprocess.Popen(
-        [sys.executable, "-m", "core.cli", "app", "--headless", "--port", str(port), "--db", db],
+        # as the README runs it (no --headless), plus a Streamlit option passed through
+        [
+            sys.executable,
+            "-m",
+            "core.cli",
+            "app",
+            "--port",
+            str(port),
+            "--db",
+            db,
+            "--server.address",
+            "127.0.0.1",
+        ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -149,6 +174,11 @@ def test_app_command_serves_streamlit_with_the_store(db):
         assert health == "ok", proc.stderr.read() if proc.poll() is not None else "no answer"
         # streamlit got the store path through MPC_STUDIO_DB
         assert _child_env(proc.pid)["MPC_STUDIO_DB"] == str(db.resolve())
+        # always headless (a first non-headless run waits for an e-mail address on the
+        # terminal), and the extra option reached Streamlit
+        argv = _child_argv(proc.pid)
+        assert argv[argv.index("--server.headless") + 1] == "true"
+        assert argv[argv.index("--server.address") + 1] == "127.0.0.1"
     finally:
         os.killpg(proc.pid, 15)
         _, err = proc.communicate(timeout=30)
