@@ -1,4 +1,4 @@
-"""Time helpers shared by the builders: UTC checks and local clock hours."""
+"""Time helpers shared by readers, builders, systems and models: UTC checks, local clock hours."""
 
 from __future__ import annotations
 
@@ -54,3 +54,15 @@ def in_window(hours: np.ndarray, start_h: float, end_h: float) -> np.ndarray:
     if start_h <= end_h:
         return (hours >= start_h) & (hours < end_h)
     return (hours >= start_h) | (hours < end_h)
+
+
+def utc_timestamp(value, what: str = "time") -> pd.Timestamp:
+    """A UTC timestamp from a Timestamp/str/datetime; a naive value is an error (no guessing)."""
+    ts = pd.Timestamp(value)
+    if ts.tzinfo is None:
+        raise DataError(
+            f"{what} has no time zone",
+            expected="a tz-aware time (e.g. '2017-01-02 00:00+00:00')",
+            found=str(value),
+        )
+    return ts.tz_convert("UTC")

@@ -17,18 +17,9 @@ import numpy as np
 import pandas as pd
 
 from core.errors import DataError
+from core.exodata._time import utc_timestamp
 
-
-def utc_timestamp(value, what: str = "time") -> pd.Timestamp:
-    """A UTC timestamp from a Timestamp/str/datetime; a naive value is an error (no guessing)."""
-    ts = pd.Timestamp(value)
-    if ts.tzinfo is None:
-        raise DataError(
-            f"{what} has no time zone",
-            expected="a tz-aware time (e.g. '2017-01-02 00:00+00:00')",
-            found=str(value),
-        )
-    return ts.tz_convert("UTC")
+__all__ = ["utc_timestamp"]  # re-exported: models, OCP and loop import it from here
 
 
 def check_index(frame: pd.DataFrame | pd.Series, what: str) -> None:

@@ -26,6 +26,7 @@ import pandas as pd
 
 from core import units
 from core.errors import DataError, FMUError
+from core.exodata._time import utc_timestamp
 from core.systems.archive import binary_path, remove_tree, require_binary, safe_extract
 from core.systems.inspect import FMUInfo, inspect_fmu, load_model_description
 from core.systems.sandbox import SandboxLimits, SandboxWorker, new_scratch
@@ -42,17 +43,6 @@ _OUTPUT_GROUPS = {
 }
 #: Type names of real-valued inputs (the values wired from data).
 _REAL_TYPES = ("Real", "Float64")
-
-
-def _utc(ts, what: str) -> pd.Timestamp:
-    t = pd.Timestamp(ts)
-    if t.tzinfo is None:
-        raise DataError(
-            f"{what} must be a time-zone aware timestamp",
-            expected="e.g. '2026-01-05 00:00+00:00'",
-            found=str(ts),
-        )
-    return t.tz_convert("UTC")
 
 
 def _known_base_unit(name: str) -> str | None:
@@ -318,7 +308,7 @@ class FMUSystem:
         initialization, or a glossary output ``X`` for which the FMU has a parameter
         ``X_start``, like the sample emulator's ``TZon_wes_start``) [FMU unit].
         """
-        start = _utc(start, "start")
+        start = utc_timestamp(start, "start")
         init = {}
         for name, value in (x_init or {}).items():
             key = f"{name}_start" if f"{name}_start" in self._vars.index else name
@@ -348,7 +338,7 @@ class FMUSystem:
         """
         if self._pending is None and self._t is None:
             raise FMUError(f"{self.label}: call reset(start) before advance(until)")
-        until = _utc(until, "until")
+        until = utc_timestamp(until, "until")
         now = self.time
         h = self._h
         n_float = (until - now).total_seconds() / h

@@ -12,17 +12,9 @@ import logging
 import pandas as pd
 
 from core.errors import DataError
+from core.exodata._time import utc_timestamp
 
 log = logging.getLogger(__name__)
-
-
-def _utc(ts, what: str) -> pd.Timestamp:
-    t = pd.Timestamp(ts)
-    if t.tzinfo is None:
-        raise DataError(
-            f"{what} must be time-zone aware", expected="a UTC timestamp", found=str(ts)
-        )
-    return t.tz_convert("UTC")
 
 
 class MeasuredSystem:
@@ -74,7 +66,7 @@ class MeasuredSystem:
     def reset(self, start, x_init=None, step=None) -> None:
         """Start replay at ``start``; ``x_init`` and ``step`` are accepted for the common
         interface and have no effect (the recorded states are what they are)."""
-        start = _utc(start, "start")
+        start = utc_timestamp(start, "start")
         self._check_cover(start)
         self._t = start
         self._first = True
@@ -95,7 +87,7 @@ class MeasuredSystem:
         start). ``controls`` are not applied; they are appended to ``ignored_controls``."""
         if self._t is None:
             raise DataError("call reset(start) before advance(until)")
-        until = _utc(until, "until")
+        until = utc_timestamp(until, "until")
         if until <= self._t:
             raise DataError(
                 "advance must move forward", expected=f"a time after {self._t}", found=str(until)

@@ -115,7 +115,7 @@ def test_output_sample_rates(emulator_fmu, week):
 
 
 def test_naive_start_is_rejected(emulator_fmu):
-    with FMUSystem(emulator_fmu) as s, pytest.raises(DataError, match="time-zone aware"):
+    with FMUSystem(emulator_fmu) as s, pytest.raises(DataError, match="start has no time zone"):
         s.reset(pd.Timestamp("2023-01-09"))
 
 
