@@ -409,6 +409,12 @@ def run_closed_loop(
     measured zone temperatures for their zone's nodes).
     """
     step = float(problem.dt if step is None else step)
+    if step != float(problem.dt):
+        # the prediction and the open-loop state estimate are read one problem step ahead
+        raise OptimizationError(
+            f"the closed loop steps every {step:g} s but the MPC problem was built for steps of "
+            f"{problem.dt:g} s; build the Problem with dt={step:g} (or leave step out)"
+        )
     if x0 is None and x_init is not None and all(s in x_init for s in model.states):
         x0 = {s: float(x_init[s]) for s in model.states}
     ctrl = _MPC(

@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+import threading
 import time
 
 import casadi as ca
@@ -62,14 +63,19 @@ def _quiet_stdout():
         os.close(devnull)
 
 
+_BANNER_LOCK = threading.Lock()
+
+
 def _new_highs():
     global _BANNER_SHOWN
-    if _BANNER_SHOWN:
-        h = highspy.Highs()
-    else:
-        with _quiet_stdout():
+    # fd 1 is process-wide: two threads silencing it at once could leave it on /dev/null
+    with _BANNER_LOCK:
+        if _BANNER_SHOWN:
             h = highspy.Highs()
-        _BANNER_SHOWN = True
+        else:
+            with _quiet_stdout():
+                h = highspy.Highs()
+            _BANNER_SHOWN = True
     h.setOptionValue("output_flag", False)
     return h
 

@@ -318,7 +318,7 @@ class Problem:
         if x0 is None:
             pass
         elif isinstance(x0, dict | pd.Series):
-            unknown = [k for k in x0 if k not in states]
+            unknown = [k for k in x0.keys() if k not in states]  # noqa: SIM118 (a Series iterates values)
             if unknown:
                 raise OptimizationError(f"initial state names {unknown} are not states {states}")
             for i, s in enumerate(states):

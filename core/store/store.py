@@ -191,7 +191,19 @@ class Store:
             return read(cur, run_id)
 
     def query(self, sql: str, params: list | None = None) -> pd.DataFrame:
-        """Run a read-only SQL query and return a frame (for notebooks and power users)."""
+        """Run a read-only SQL query and return a frame (for notebooks and power users).
+
+        Only ``SELECT`` statements (and ``WITH ... SELECT``): writes go through the methods that
+        keep a run whole, never through here.
+        """
+        try:
+            statements = duckdb.extract_statements(sql)
+        except duckdb.Error as err:
+            raise StoreError(f"Store.query: the SQL does not parse: {err}") from None
+        if len(statements) != 1 or statements[0].type != duckdb.StatementType.SELECT:
+            raise StoreError(
+                f"Store.query runs one read-only SELECT statement, found: {sql.strip()[:80]!r}"
+            )
         with self._read() as cur:
             return cur.execute(sql, params or []).df()
 

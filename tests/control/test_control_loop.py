@@ -14,7 +14,7 @@ from core.control import (
     run_baseline,
     run_closed_loop,
 )
-from core.errors import DataError, InfeasibleError
+from core.errors import DataError, InfeasibleError, OptimizationError
 from core.exodata import Constraint, DemandCharge, comfort_band, comfort_constraints, time_of_use
 from core.models import two_r_two_c
 from core.optimization import Problem
@@ -270,3 +270,21 @@ def test_infeasible_step_names_constraint_and_time():
     (where,) = info.value.violations
     assert where["constraint"] == "TZon_zon GTE"
     assert START < where["first"] <= where["last"] <= START + pd.Timedelta("2h")
+
+
+def test_loop_step_must_match_the_problem_step():
+    """The prediction is read one problem step ahead: another loop step would be silently wrong."""
+    m, ex, band, x0 = _setup(days=0.5)
+    problem = Problem(m, "cost", 8, 900.0, comfort_constraints(band))
+    with pytest.raises(OptimizationError, match="built for steps of 900 s"):
+        run_closed_loop(
+            ModelSystem(m, x0, output_step=900.0),
+            m,
+            problem,
+            ex,
+            START,
+            START + pd.Timedelta("2h"),
+            step=3600.0,
+            estimator="plant",
+            x_init=x0,
+        )

@@ -116,6 +116,11 @@ def test_bad_records_are_refused(store, record_factory):
     # nothing of the refused runs was kept
     assert store.runs().empty
     assert store.query("SELECT count(*) AS n FROM timeseries")["n"].iloc[0] == 0
+    # query is for reading: a write through it would bypass the whole-run transactions
+    for sql in ("DELETE FROM runs", "SELECT 1; DROP TABLE runs", "SELEKT 1"):
+        with pytest.raises(StoreError, match=r"Store\.query"):
+            store.query(sql)
+    assert store.query("SELECT count(*) AS n FROM runs")["n"].iloc[0] == 0
     with pytest.raises(StoreError, match="no run with id 42"):
         store.run_info(42)
 

@@ -190,7 +190,9 @@ def test_forged_reply_from_native_code(hostile_fmus, week):
     size caps (never pickle), so a forged message is a clear error, not code execution."""
     exo, ctl = week
     with (
-        FMUSystem(hostile_fmus["forged_reply"], limits=SHORT) as system,
+        # the forged reply is the point here, not the time limit: a generous one, so that a busy
+        # machine cannot turn this into a time-out
+        FMUSystem(hostile_fmus["forged_reply"], limits=SandboxLimits(wall_time_s=30.0)) as system,
         pytest.raises(FMUCrashError, match="sent a malformed reply"),
     ):
         system.simulate(START, START + pd.Timedelta(hours=2), exo, ctl)
