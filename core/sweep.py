@@ -265,29 +265,17 @@ def run_sweep(
     project = project or scenario.name
     t0 = time.perf_counter()
     grid = variants(vary)
-    sweep_id = store.create_sweep(
-        name or f"{scenario.name} sweep", scenario.to_json(), vary, project
-    )
     run_ids: list[int | None] = [None] * len(grid)
     failed: list[tuple[dict[str, Any], str]] = []
-
-    def save(i: int, record) -> None:
-        record.project, record.sweep_id, record.variant = project, sweep_id, grid[i]
-        record.name = f"{scenario.name} [{_label(grid[i])}]"
-        run_ids[i] = store.save_run(record)
-        if record.status == "failed":
-            failed.append((grid[i], record.error or "failed"))
-        done = sum(r is not None for r in run_ids)
-        progress(done / len(grid), f"variant {_label(grid[i])}: {record.status}")
-
     jobs: dict[int, tuple] = {}
     blobs: dict[str, bytes] = {}
+    early: dict[int, str] = {}  # variants that fail before they reach a worker
     for i, change in enumerate(grid):
         try:
             variant = scenario.with_changes(change)
             inputs = resolve_inputs(variant, store)
         except MPCStudioError as err:
-            save(i, failed_record(scenario, str(err), dt.datetime.now(dt.UTC)))
+            early[i] = str(err)
             continue
         from core.store import sha256_of
 
@@ -298,9 +286,25 @@ def run_sweep(
             keys[source] = key
         base = None if variant._base_dir is None else str(variant._base_dir)
         jobs[i] = (variant.to_json(), base, keys)
-    if jobs:
-        client, cluster = _client(scheduler, workers)
-        try:
+    # the cluster first: a sweep whose workers cannot start is not recorded at all
+    client, cluster = _client(scheduler, workers) if jobs else (None, None)
+    try:
+        sweep_id = store.create_sweep(
+            name or f"{scenario.name} sweep", scenario.to_json(), vary, project
+        )
+
+        def save(i: int, record) -> None:
+            record.project, record.sweep_id, record.variant = project, sweep_id, grid[i]
+            record.name = f"{scenario.name} [{_label(grid[i])}]"
+            run_ids[i] = store.save_run(record)
+            if record.status == "failed":
+                failed.append((grid[i], record.error or "failed"))
+            done = sum(r is not None for r in run_ids)
+            progress(done / len(grid), f"variant {_label(grid[i])}: {record.status}")
+
+        for i, error in early.items():
+            save(i, failed_record(scenario, error, dt.datetime.now(dt.UTC)))
+        if client is not None:
             shared = {key: client.scatter(data, broadcast=True) for key, data in blobs.items()}
             futures = {}
             for i, (text, base, keys) in jobs.items():
@@ -316,14 +320,16 @@ def run_sweep(
                 try:
                     record = future.result()
                 except Exception as err:  # the worker died or the task could not run
+                    # the variant's own Scenario, so compare shows what this run was
                     record = failed_record(
-                        scenario, f"worker failed: {type(err).__name__}: {err}", None
+                        jobs[i][0], f"worker failed: {type(err).__name__}: {err}", None
                     )
                 save(i, record)
-        finally:
+    finally:
+        if client is not None:
             client.close()
-            if cluster is not None:
-                cluster.close()
+        if cluster is not None:
+            cluster.close()
     return SweepResult(
         sweep_id=sweep_id,
         run_ids=[r for r in run_ids if r is not None],
