@@ -405,9 +405,14 @@ def set_template(name: str, model_zones_: list[str]) -> None:
     else:
         options = {"heater": heater}
         model_zones_ = ["wes", "hal", "eas"]
+    model = scenario().model
+    same = name == model.template and options == model.options
     change(
         {
-            "model": {"template": name, "options": options, "parameters": []},
+            # a new template or zone starts from its own guesses; the same one keeps the user's
+            "model": model.model_dump(mode="json")
+            if same
+            else {"template": name, "options": options, "parameters": []},
             "estimation.outputs": [f"TZon_{z}" for z in model_zones_],
         }
     )

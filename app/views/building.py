@@ -46,7 +46,7 @@ with loads_tab:
                 areas, hide_index=True, disabled=["zone"], key=state.widget_key(PAGE, "areas")
             )
             c1, c2, c3, c4 = st.columns(4)
-            peak = c1.number_input("Peak gain [W/m2]", 0.0, 200.0, float(sc.loads.peak_w_m2))
+            peak = c1.number_input("Peak gain [W/m2]", 0.0, None, float(sc.loads.peak_w_m2))
             conv = c2.number_input("Convective share [1]", 0.0, 1.0, float(sc.loads.split[0]))
             rad = c3.number_input("Radiative share [1]", 0.0, 1.0, float(sc.loads.split[1]))
             lat = c4.number_input("Latent share [1]", 0.0, 1.0, float(sc.loads.split[2]))
@@ -209,7 +209,7 @@ with prices_tab:
     )
     with st.form(key=state.widget_key(PAGE, "prices_form"), border=False):
         c1, c2, c3 = st.columns(3)
-        base = c1.number_input("Base price", 0.0, 10.0, float(prices.base), format="%.4f")
+        base = c1.number_input("Base price", 0.0, None, float(prices.base), format="%.4f")
         unit = c2.selectbox(
             "Unit", ["$/kWh", "cents/kWh"], index=0 if prices.unit == "$/kWh" else 1
         )

@@ -33,7 +33,7 @@ with st.form(key=state.widget_key(PAGE, "form"), border=True):
         key=state.widget_key(PAGE, "problem"),
     )  # fmt: skip
     c1, c2, c3 = st.columns(3)
-    horizon_h = c1.number_input("Horizon [h]", 1.0, 168.0, ctl.horizon / 3600, step=1.0)
+    horizon_h = c1.number_input("Horizon [h]", 0.0, None, ctl.horizon / 3600, step=1.0)
     step_min = c2.selectbox(
         "Step [min]", [5, 10, 15, 30, 60], index=[5, 10, 15, 30, 60].index(int(ctl.step / 60))
         if int(ctl.step / 60) in (5, 10, 15, 30, 60) else 2,

@@ -36,11 +36,22 @@ if pick == "lbnl71t":
     model_zones = ["wes", "hal", "eas"]
     st.caption("Zones: wes, hal, eas (fixed by this template).")
 elif pick == "multizone":
+    # the widgets start from the study's own choice: Streamlit forgets a page's widgets when the
+    # user leaves it, and a default here would rewrite the study on the next visit
+    chosen = [z for z in studies.model_zones() if z in zones] or list(zones)
     model_zones = st.multiselect(
-        "Zones", zones, default=list(zones), key=state.widget_key(PAGE, "zones")
+        "Zones", zones, default=chosen, key=state.widget_key(PAGE, "zones")
     )
 else:
-    model_zones = [st.selectbox("Zone", zones, key=state.widget_key(PAGE, "zone"))]
+    current = studies.model_zones()[0] if pick == sc.model.template else zones[0]
+    model_zones = [
+        st.selectbox(
+            "Zone",
+            zones,
+            index=zones.index(current) if current in zones else 0,
+            key=state.widget_key(PAGE, "zone"),
+        )
+    ]
 
 if pick != sc.model.template or studies.model_zones() != list(model_zones):
     with ui.guard("switching the template"):
