@@ -5,7 +5,7 @@ from __future__ import annotations
 import pandas as pd
 
 from app import cached, state
-from app import study as studies
+from core.scenario import Scenario
 
 KPI_LABELS = {
     "tdis_tot": "thermal discomfort",
@@ -88,7 +88,9 @@ def summary(run_id: int) -> tuple[str, bool] | None:
     if long.empty or not {"mpc", "baseline"} <= set(long["controller"]):
         return None
     k = long.pivot_table(index="kpi", columns="controller", values="value")
-    area = sum(studies.scenario().loads.zone_areas.values())
+    # the floor area the run's KPIs were divided by (the study may have changed since)
+    run_scenario = Scenario.from_json(cached.store().run_info(run_id)["scenario_json"])
+    area = sum(run_scenario.loads.zone_areas.values())
     parts, good = [], True
     if "cost_tot" in k.index and k.at["cost_tot", "baseline"]:
         saved = (k.at["cost_tot", "baseline"] - k.at["cost_tot", "mpc"]) * area

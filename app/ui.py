@@ -89,8 +89,8 @@ def start_job(
 def current_job(kind: str) -> jobs.JobState | None:
     """This session's last job of ``kind``, else the newest one for the open study (a reload)."""
     found = jobs.get(state.job_id(kind))
-    if found is not None:
-        return found
+    if found is not None and found.meta.get("study") == state.study_name():
+        return found  # (a job of a study reopened since belongs to that study, not this one)
     for candidate in jobs.jobs(kind):
         if candidate.meta.get("study") == state.study_name():
             state.set_job_id(kind, candidate.id)
