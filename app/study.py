@@ -68,34 +68,45 @@ def saved_studies() -> pd.DataFrame:
     return table.rename(columns={"project": "study", "last": "last saved"})
 
 
+WIZARD_VERSION = "wizard"
+"""Name of the Scenario versions the wizard saves. A run saves its own snapshot in the project
+too (a re-run of an old run, a job that waited in the queue): reopening takes the wizard's."""
+
+
+def _edited(saved: pd.DataFrame) -> pd.DataFrame:
+    """The wizard's own versions among ``saved`` (all of them when it has none, e.g. a CLI run)."""
+    mine = saved[saved["name"] == WIZARD_VERSION]
+    return mine if not mine.empty else saved
+
+
 def reopen(project: str) -> None:
-    """Open the Scenario saved last in ``project``."""
+    """Open the Scenario the wizard saved last in ``project``."""
     saved = cached.store().scenarios(project=project)
     if saved.empty:
         raise ScenarioError(f"No study called '{project}' is saved in the store.")
-    _open(cached.store().load_scenario(int(saved["scenario_id"].max())), project)
+    _open(cached.store().load_scenario(int(_edited(saved)["scenario_id"].max())), project)
     state.flash(f"Study '{project}' reopened.")
 
 
 def reopen_last() -> None:
     """Open the study saved last (a new session or a page reload); nothing on a fresh store.
 
-    Opening a study saves it, so the last saved Scenario is the one the user had open. The
-    sample the store preloads (the first row of its project) is not one the user opened.
+    Opening a study saves it, so the wizard's last saved Scenario is the one the user had open.
+    The sample the store preloads and the snapshots runs save are not the wizard's versions.
     """
     saved = cached.store().scenarios()
-    if saved.empty:
+    saved = saved[saved["name"] == WIZARD_VERSION] if not saved.empty else saved
+    if saved.empty:  # nothing the user opened (the preloaded sample is not)
         return
     row = saved.sort_values("scenario_id").iloc[-1]
-    sample = saved[saved["project"] == SAMPLE_PROJECT]
-    if not sample.empty and int(row["scenario_id"]) == int(sample["scenario_id"].min()):
-        return
     state.set_study(cached.store().load_scenario(int(row["scenario_id"])), str(row["project"]))
 
 
 def save() -> int:
     """Save the edited Scenario as the latest version of its study; return the scenario id."""
-    return cached.store().save_scenario(state.scenario(), project=state.study_name() or "Default")
+    return cached.store().save_scenario(
+        state.scenario(), project=state.study_name() or "Default", name=WIZARD_VERSION
+    )
 
 
 def change(changes: dict[str, Any]) -> Scenario:

@@ -41,3 +41,23 @@ def test_pages_show_any_valid_scenario_values(app, h):
         assert not h.errors(at), (page, h.errors(at))
     at.switch_page("views/building.py").run()
     assert any(n.label == "Base price" and n.value == 12.0 for n in at.number_input)
+
+
+def test_a_run_snapshot_does_not_replace_the_edited_study(app, h, store_path):
+    """A run saves its own Scenario in the project (a re-run of an old run does too); a reload
+    must reopen what the user was editing, not that snapshot."""
+    from core.store import Store
+
+    at = app
+    at.button(key="start.sample").click().run()
+    at.switch_page("views/control.py").run()
+    next(n for n in at.number_input if n.label == "Horizon [h]").set_value(12.0)
+    next(b for b in at.button if b.label == "Apply the settings").click().run()
+    assert at.session_state[state.SCENARIO].control.horizon == 12 * 3600.0
+    with Store(store_path) as store:
+        # what core.scenario.run stores as a job starts, here the snapshot of an older run
+        snapshot = at.session_state[state.SCENARIO].with_changes({"control.horizon": "6h"})
+        store.save_scenario(snapshot, project="Sample study")
+    again = h.new_session()
+    assert again.session_state[state.STUDY] == "Sample study"
+    assert again.session_state[state.SCENARIO].control.horizon == 12 * 3600.0
