@@ -264,13 +264,14 @@ def kpis(run_id: int) -> pd.DataFrame:
 
 
 @st.cache_data(show_spinner=False, max_entries=16)
-def parameter_table(scenario_json: str) -> pd.DataFrame:
-    """The parameter table of a Scenario's model (template + overrides), with descriptions."""
+def parameter_table(scenario_json: str, names: tuple[tuple[str, str], ...] = ()) -> pd.DataFrame:
+    """The parameter table of a Scenario's model (template, parameter file, overrides), with
+    descriptions; ``names`` are the ``(source, sha256)`` of the files it reads."""
     from core.scenario import Scenario
     from core.scenario.steps import build_model
 
     scenario = Scenario.from_json(scenario_json)
-    table = build_model(scenario, {}).describe()
+    table = build_model(scenario, _inputs(names)).describe()
     cols = ["Value", "Minimum", "Maximum", "Free", "Unit", "Description"]
     return table[[c for c in cols if c in table.columns]]
 

@@ -431,7 +431,8 @@ def set_template(name: str, model_zones_: list[str]) -> None:
 
 def parameter_table() -> pd.DataFrame:
     """The template's parameter table with the study's overrides (base units)."""
-    return cached.parameter_table(scenario().to_json())
+    sc = scenario()
+    return cached.parameter_table(sc.to_json(), source_keys(sc.model.parameters_source))
 
 
 def set_parameters(edited: pd.DataFrame, original: pd.DataFrame) -> None:

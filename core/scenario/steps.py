@@ -381,6 +381,11 @@ def build_model(scenario: Scenario, inputs: dict[str, bytes]):
     if spec.parameters_source:
         from core.exodata import read_parameters
 
+        if spec.parameters_source not in inputs:
+            raise ScenarioError(
+                f"model.parameters_source: the parameter table '{spec.parameters_source}' was "
+                "not given (keep it in the study's sources, or remove parameters_source)"
+            )
         buffer = io.BytesIO(inputs[spec.parameters_source])
         buffer.name = spec.parameters_source
         given = read_parameters(buffer)

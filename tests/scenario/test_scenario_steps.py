@@ -57,3 +57,16 @@ def test_comfort_weight_is_per_kelvin_hour_in_the_objectives_unit(tiny_scenario)
         assert all(c.weight == pytest.approx(want, rel=1e-12) for c in soft)
     hard = tiny_scenario.with_changes({"control.comfort": dict(comfort, soft_weight=None)})
     assert steps.comfort_weight(hard) is None
+
+
+def test_a_missing_parameter_file_is_a_sentence_not_a_key_error(tiny_scenario):
+    from core.errors import ScenarioError
+
+    s = tiny_scenario.with_changes(
+        {
+            "sources.params": {"kind": "parameters", "path": "params.csv"},
+            "model.parameters_source": "params",
+        }
+    )
+    with pytest.raises(ScenarioError, match="model.parameters_source: the parameter table"):
+        steps.build_model(s, {})
