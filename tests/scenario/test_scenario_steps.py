@@ -68,5 +68,5 @@ def test_a_missing_parameter_file_is_a_sentence_not_a_key_error(tiny_scenario):
             "model.parameters_source": "params",
         }
     )
-    with pytest.raises(ScenarioError, match="model.parameters_source: the parameter table"):
+    with pytest.raises(ScenarioError, match=r"model\.parameters_source: the parameter table"):
         steps.build_model(s, {})
