@@ -113,7 +113,9 @@ def data_columns() -> list[str]:
 
 def set_wiring(wiring: dict[str, str], outputs: list[str], step: float, unset: str) -> None:
     """Store FMU input -> data column where the names differ, the outputs and the sample step."""
-    inputs_map = {k: v for k, v in wiring.items() if v != unset and v != k}
+    # an input the user left at "(start value)" is stored as None: leaving it out would let the
+    # run feed it from a same-named column again
+    inputs_map = {k: (None if v == unset else v) for k, v in wiring.items() if v != k}
     if not outputs:
         raise ScenarioError("Pick at least one measured output of the FMU.")
     change(

@@ -130,7 +130,10 @@ available = systems.data_columns()
 current = sc.system.inputs_map or {}
 rows = []
 for name in info.inputs:
-    guess = current.get(name) or (name if name in available else START_VALUE)
+    if name in current:  # the study's own choice; None is "(start value)"
+        guess = current[name] or START_VALUE
+    else:
+        guess = name if name in available else START_VALUE
     rows.append({"FMU input": name, "data column": guess})
 wiring = st.data_editor(
     pd.DataFrame(rows, columns=["FMU input", "data column"]),

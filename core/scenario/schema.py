@@ -211,8 +211,9 @@ class System(_Model):
     """Zone names, e.g. ``["wes", "hal", "eas"]``."""
     step: Duration = 600.0
     """[s] measurement sample interval (a measured CSV sampled otherwise is resampled to it)."""
-    inputs_map: dict[str, str] | None = None
-    """FMU only: FMU input name -> glossary name, when they differ."""
+    inputs_map: dict[str, str | None] | None = None
+    """FMU only: FMU input name -> glossary name, when they differ; None keeps the FMU's start
+    value (the input is not fed from data even if a column has its name)."""
     outputs: list[str] | None = None
     """FMU only: FMU outputs to record (default: all the FMU declares)."""
     parameters: dict[str, float] = Field(default_factory=dict)

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from core.scenario import resolve_inputs, steps
+from core.scenario import Scenario, resolve_inputs, steps
 
 
 def test_csv_loads_match_the_office_profile(tiny_scenario):
@@ -70,3 +70,13 @@ def test_a_missing_parameter_file_is_a_sentence_not_a_key_error(tiny_scenario):
     )
     with pytest.raises(ScenarioError, match=r"model\.parameters_source: the parameter table"):
         steps.build_model(s, {})
+
+
+def test_an_fmu_input_can_be_left_at_its_start_value(tiny_scenario, tmp_path):
+    """``None`` in ``system.inputs_map`` reaches FMUSystem, which then feeds that input nothing."""
+    s = tiny_scenario.with_changes({"system.inputs_map": {"weaTBlaSky": None}})
+    assert Scenario.from_json(s.to_json()).system.inputs_map == {"weaTBlaSky": None}
+    inputs = resolve_inputs(s)
+    site = steps.site_of(s, steps.read_weather(s, inputs)[1])
+    with steps.build_system(s, inputs, tmp_path, site) as system:
+        assert system.inputs_map == {"weaTBlaSky": None}
