@@ -9,9 +9,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from zoneinfo import available_timezones
 
+import pandas as pd
 import streamlit as st
 
-from app import cached, state
+from app import cached, state, ui
 from core.variables import names
 
 IGNORE = "(ignore)"
@@ -217,3 +218,47 @@ def issues_ui(meta: dict, what: str) -> None:
         return
     st.markdown(f"**What was found in the {what} and what was done about it**")
     st.markdown("\n".join(f"- {text}" for text in issues))
+
+
+@dataclass(frozen=True)
+class MappedCSV:
+    """An uploaded CSV, stored, mapped by the user and read by core (UTC, base units)."""
+
+    sha: str
+    name: str
+    mapping: Mapping
+    frame: pd.DataFrame
+    meta: dict
+
+
+def mapped_csv_ui(
+    page: str,
+    key: str,
+    label: str,
+    caption: str,
+    *,
+    zones: tuple[str, ...],
+    site: dict,
+    kinds: tuple[str, ...],
+    what: str,
+    map_key: str | None = None,
+) -> MappedCSV | None:
+    """Upload a CSV, map its columns, read it with :func:`core.exodata.read_csv` and list the
+    data issues found; ``None`` until a file is uploaded and mapped (or when reading failed: the
+    sentence is on the page). ``map_key`` names the mapping table's widgets (``page.map_key``)."""
+    upload = st.file_uploader(
+        label, type=["csv", "txt"], key=state.widget_key(page, key), help=ui.upload_note("CSV")
+    )
+    st.caption(ui.upload_note(caption))
+    if upload is None:
+        return None
+    with ui.guard(f"reading {upload.name}"):
+        sha, name = cached.put_upload(upload, "csv")
+        table = f"{page}.{map_key or key}"
+        chosen = mapping_ui(table, sha, name, zones=zones, site=site, kinds=kinds)
+        if chosen is None:
+            return None
+        frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
+        issues_ui(meta, what)
+        return MappedCSV(sha, name, chosen, frame, meta)
+    return None

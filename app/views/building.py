@@ -73,76 +73,46 @@ with loads_tab:
                 key=state.widget_key(PAGE, "loads_plot"),
             )
     else:
-        upload = st.file_uploader(
-            "Upload internal gains (CSV)",
-            type=["csv", "txt"],
-            key=state.widget_key(PAGE, "loads_csv"),
-            help=ui.upload_note("CSV"),
-        )
-        st.caption(ui.upload_note("CSV with a time column and gains per zone"))
-        if upload is not None:
-            with ui.guard(f"reading {upload.name}"):
-                sha, name = cached.put_upload(upload, "csv")
-                chosen = mapping.mapping_ui(
-                    PAGE + ".loads",
-                    sha,
-                    name,
-                    zones=zones,
-                    site=studies.site(),
-                    kinds=("gains",),
-                )
-                if chosen is not None:
-                    frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
-                    mapping.issues_ui(meta, "loads CSV")
-                    st.plotly_chart(
-                        charts.timeseries(frame, tz=tz, temp_unit=t_unit, power_unit=p_unit),
-                        width="stretch",
-                        key=state.widget_key(PAGE, "loads_csv_plot"),
-                    )
-                    if st.button("Use these loads", key=state.widget_key(PAGE, "use_loads")):
-                        studies.set_source_loads(sha, name, chosen)
-                        st.rerun()
+        got = mapping.mapped_csv_ui(
+            PAGE, "loads_csv", "Upload internal gains (CSV)",
+            "CSV with a time column and gains per zone", zones=zones, site=studies.site(),
+            kinds=("gains",), what="loads CSV", map_key="loads",
+        )  # fmt: skip
+        if got is not None:
+            st.plotly_chart(
+                charts.timeseries(got.frame, tz=tz, temp_unit=t_unit, power_unit=p_unit),
+                width="stretch",
+                key=state.widget_key(PAGE, "loads_csv_plot"),
+            )
+            if st.button("Use these loads", key=state.widget_key(PAGE, "use_loads")):
+                studies.set_source_loads(got.sha, got.name, got.mapping)
+                st.rerun()
 
 with measured_tab:
     st.caption(
         "Recorded zone temperatures, heater powers or meter data of the building. Map each "
         "column to a variable and its unit; the issues found are listed below the table."
     )
-    upload = st.file_uploader(
-        "Upload measured data (CSV)",
-        type=["csv", "txt"],
-        key=state.widget_key(PAGE, "measured_csv"),
-        help=ui.upload_note("CSV"),
-    )
-    st.caption(ui.upload_note("CSV with a time column"))
-    if upload is not None:
-        with ui.guard(f"reading {upload.name}"):
-            sha, name = cached.put_upload(upload, "csv")
-            chosen = mapping.mapping_ui(
-                PAGE + ".measured",
-                sha,
-                name,
-                zones=zones,
-                site=studies.site(),
-                kinds=("zone", "system", "control", "weather"),
-            )
-            if chosen is not None:
-                frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
-                st.metric("Rows read", f"{len(frame):,}")
-                mapping.issues_ui(meta, "measured data")
-                st.plotly_chart(
-                    charts.timeseries(
-                        frame, tz=tz, temp_unit=t_unit, power_unit=p_unit, title="Measured data"
-                    ),
-                    width="stretch",
-                    key=state.widget_key(PAGE, "measured_plot"),
-                )
-                if st.button(
-                    "Keep as the study's measured data", key=state.widget_key(PAGE, "use_measured")
-                ):
-                    studies.set_measured(sha, name, chosen)
-                    st.toast("Measured data kept with the study.")
-                    st.rerun()
+    got = mapping.mapped_csv_ui(
+        PAGE, "measured_csv", "Upload measured data (CSV)", "CSV with a time column",
+        zones=zones, site=studies.site(), kinds=("zone", "system", "control", "weather"),
+        what="measured data", map_key="measured",
+    )  # fmt: skip
+    if got is not None:
+        st.metric("Rows read", f"{len(got.frame):,}")
+        st.plotly_chart(
+            charts.timeseries(
+                got.frame, tz=tz, temp_unit=t_unit, power_unit=p_unit, title="Measured data"
+            ),
+            width="stretch",
+            key=state.widget_key(PAGE, "measured_plot"),
+        )
+        if st.button(
+            "Keep as the study's measured data", key=state.widget_key(PAGE, "use_measured")
+        ):
+            studies.set_measured(got.sha, got.name, got.mapping)
+            st.toast("Measured data kept with the study.")
+            st.rerun()
     kept = studies.measured_label()
     if kept:
         st.caption(f"Kept with the study: {kept}")
@@ -163,31 +133,22 @@ with measured_tab:
 with prices_tab:
     prices = sc.control.prices
     with st.expander("Upload a price series (CSV)", expanded=studies.price_label() is not None):
-        upload = st.file_uploader(
-            "Upload energy prices (CSV)", type=["csv", "txt"],
-            key=state.widget_key(PAGE, "prices_csv"), help=ui.upload_note("CSV"),
+        got = mapping.mapped_csv_ui(
+            PAGE, "prices_csv", "Upload energy prices (CSV)",
+            "CSV with a time column and a price column (e.g. cents/kWh)", zones=zones,
+            site=studies.site(), kinds=("price",), what="price CSV", map_key="prices",
         )  # fmt: skip
-        st.caption(ui.upload_note("CSV with a time column and a price column (e.g. cents/kWh)"))
-        if upload is not None:
-            with ui.guard(f"reading {upload.name}"):
-                sha, name = cached.put_upload(upload, "csv")
-                chosen = mapping.mapping_ui(
-                    PAGE + ".prices", sha, name, zones=zones, site=studies.site(),
-                    kinds=("price",),
-                )  # fmt: skip
-                if chosen is not None:
-                    frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
-                    mapping.issues_ui(meta, "price CSV")
-                    st.plotly_chart(
-                        charts.timeseries(frame, tz=tz, title="Uploaded prices",
-                                          step_columns=frame.columns),
-                        width="stretch", key=state.widget_key(PAGE, "prices_csv_plot"),
-                    )  # fmt: skip
-                    if st.button("Keep these prices with the study",
-                                 key=state.widget_key(PAGE, "use_prices")):  # fmt: skip
-                        studies.set_price_source(sha, name, chosen)
-                        st.toast("Price series kept with the study.")
-                        st.rerun()
+        if got is not None:
+            st.plotly_chart(
+                charts.timeseries(got.frame, tz=tz, title="Uploaded prices",
+                                  step_columns=got.frame.columns),
+                width="stretch", key=state.widget_key(PAGE, "prices_csv_plot"),
+            )  # fmt: skip
+            if st.button("Keep these prices with the study",
+                         key=state.widget_key(PAGE, "use_prices")):  # fmt: skip
+                studies.set_price_source(got.sha, got.name, got.mapping)
+                st.toast("Price series kept with the study.")
+                st.rerun()
         kept = studies.price_label()
         if kept:
             st.caption(f"Kept with the study: {kept}.")
@@ -345,35 +306,28 @@ with comfort_tab:
         for note in notes:
             st.caption(f"The runs use the {note}.")
     with st.expander("Upload constraints (CSV)", expanded=studies.constraints_label() is not None):
-        upload = st.file_uploader(
-            "Upload comfort bounds per zone (CSV)", type=["csv", "txt"],
-            key=state.widget_key(PAGE, "constraints_csv"), help=ui.upload_note("CSV"),
+        got = mapping.mapped_csv_ui(
+            PAGE, "constraints_csv", "Upload comfort bounds per zone (CSV)",
+            "CSV with a time column and TZonMin_<zone> / TZonMax_<zone>", zones=zones,
+            site=studies.site(), kinds=("constraint",), what="constraints CSV",
+            map_key="constraints",
         )  # fmt: skip
-        st.caption(ui.upload_note("CSV with a time column and TZonMin_<zone> / TZonMax_<zone>"))
-        if upload is not None:
-            with ui.guard(f"reading {upload.name}"):
-                sha, name = cached.put_upload(upload, "csv")
-                chosen = mapping.mapping_ui(
-                    PAGE + ".constraints", sha, name, zones=zones, site=studies.site(),
-                    kinds=("constraint",),
-                )  # fmt: skip
-                if chosen is not None:
-                    frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
-                    mapping.issues_ui(meta, "constraints CSV")
-                    pairs = [(f"TZonMin_{z}", f"TZonMax_{z}") for z in zones
-                             if f"TZonMin_{z}" in frame and f"TZonMax_{z}" in frame]  # fmt: skip
-                    st.plotly_chart(
-                        charts.timeseries(frame, [c for c in frame.columns
-                                                  if c not in {x for p in pairs for x in p}],
-                                          band=pairs[:1], tz=tz, temp_unit=t_unit,
-                                          title="Uploaded constraints"),
-                        width="stretch", key=state.widget_key(PAGE, "constraints_plot"),
-                    )  # fmt: skip
-                    if st.button("Keep these constraints with the study",
-                                 key=state.widget_key(PAGE, "use_constraints")):  # fmt: skip
-                        studies.set_constraints_source(sha, name, chosen)
-                        st.toast("Constraints kept with the study.")
-                        st.rerun()
+        if got is not None:
+            frame = got.frame
+            pairs = [(f"TZonMin_{z}", f"TZonMax_{z}") for z in zones
+                     if f"TZonMin_{z}" in frame and f"TZonMax_{z}" in frame]  # fmt: skip
+            st.plotly_chart(
+                charts.timeseries(frame, [c for c in frame.columns
+                                          if c not in {x for p in pairs for x in p}],
+                                  band=pairs[:1], tz=tz, temp_unit=t_unit,
+                                  title="Uploaded constraints"),
+                width="stretch", key=state.widget_key(PAGE, "constraints_plot"),
+            )  # fmt: skip
+            if st.button("Keep these constraints with the study",
+                         key=state.widget_key(PAGE, "use_constraints")):  # fmt: skip
+                studies.set_constraints_source(got.sha, got.name, got.mapping)
+                st.toast("Constraints kept with the study.")
+                st.rerun()
         kept = studies.constraints_label()
         if kept:
             on = st.toggle(
