@@ -14,6 +14,7 @@ import pandas as pd
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
+from core.errors import DataError
 from core.units import convert
 from core.variables import base_unit_of
 
@@ -37,10 +38,22 @@ def display_unit(base: str, temp_unit: str = "degC", power_unit: str = "kW") -> 
     return pick(temp_unit, power_unit) if pick else base
 
 
+#: Recorded series named after a glossary variable: ``pred:TZon_wes`` (the MPC's one-step
+#: prediction) has the variable's unit; ``peak:<charge>`` is the running demand-charge peak [W].
+#: (``err:`` series are differences: they stay in base units, an offset unit would shift them.)
+_PREFIXED = {"pred:": None, "peak:": "W"}
+
+
 def _base(column: str) -> str:
+    for prefix, unit in _PREFIXED.items():
+        if column.startswith(prefix):
+            if unit is not None:
+                return unit
+            column = column[len(prefix) :]
+            break
     try:
         return base_unit_of(column)
-    except Exception:  # a column outside the glossary (e.g. a KPI) is plotted as is
+    except DataError:  # a column outside the glossary (e.g. a KPI) is plotted as is
         return "1"
 
 
