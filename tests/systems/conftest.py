@@ -65,7 +65,9 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean nsp) 
             memset(p, 1, 16u << 20);                 /* NULL when the limit hits: crash */
         }
 #elif MODE == 5
-        for (int fd = 3; fd < 64; fd++) write(fd, "MPCS\xff\xff\xff\x7f{pickle?", 17); /* forge a reply */
+        /* forge a reply on every descriptor: the socket keeps the caller's fd number, which is
+           high when the test process has opened many files and sockets before */
+        for (int fd = 3; fd < 4096; fd++) write(fd, "MPCS\xff\xff\xff\x7f{pickle?", 17);
         for (;;) sleep(1);
 #elif MODE == 4
         for (;;) {                                   /* allocates, checks, reports an error */
