@@ -34,9 +34,16 @@ with loads_tab:
     how = st.radio(
         "Internal loads",
         ["Office schedule", "Upload a CSV"],
+        index=1 if sc.loads.kind == "source" else 0,  # what the runs use now
         horizontal=True,
         key=state.widget_key(PAGE, "loads_how"),
     )
+    if sc.loads.kind == "source":
+        src = sc.sources.get(sc.loads.source or "")
+        label = (src.original_name or src.path) if src is not None else sc.loads.source
+        st.caption(f"The runs use the uploaded gains ({label}).")
+    elif sc.loads.kind == "none":
+        st.caption("The runs use no internal gains; the office schedule below would add them.")
     if how == "Office schedule":
         areas = pd.DataFrame(
             {"zone": list(zones), "area [m2]": [sc.loads.zone_areas.get(z, 20.0) for z in zones]}

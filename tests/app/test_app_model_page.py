@@ -61,3 +61,29 @@ def test_a_run_snapshot_does_not_replace_the_edited_study(app, h, store_path):
     again = h.new_session()
     assert again.session_state[state.STUDY] == "Sample study"
     assert again.session_state[state.SCENARIO].control.horizon == 12 * 3600.0
+
+
+def test_loads_tab_says_what_the_runs_use(app, h):
+    at = app
+    at.button(key="start.sample").click().run()
+    sc = at.session_state[state.SCENARIO]
+    at.session_state[state.SCENARIO] = sc.with_changes(
+        {
+            "sources.loads": {
+                "kind": "csv",
+                "path": "gains.csv",
+                "original_name": "gains.csv",
+                "column_map": {"West": {"variable": "intConGai_wes", "unit": "W"}},
+            },
+            "loads.kind": "source",
+            "loads.source": "loads",
+        }
+    )
+    at.switch_page("views/building.py").run()
+    assert at.radio(key="building.loads_how").value == "Upload a CSV"
+    assert "The runs use the uploaded gains (gains.csv)." in h.texts(at)
+    at.session_state[state.SCENARIO] = sc.with_changes({"loads.kind": "none"})
+    at.switch_page("views/start.py").run()
+    at.switch_page("views/building.py").run()
+    assert at.radio(key="building.loads_how").value == "Office schedule"
+    assert "The runs use no internal gains" in h.texts(at)
