@@ -251,7 +251,7 @@ def convert(value, from_unit: str, to_unit: str):
     dst = parse_unit(to_unit)
     if src == dst:
         return value.copy() if hasattr(value, "copy") else value
-    if _root_key(src) != _root_key(dst) and src.dimensionality != dst.dimensionality:
+    if _root_key(src) != _root_key(dst):  # (angles and ratios share pint's empty dimension)
         raise UnitError(
             f"cannot convert '{from_unit}' to '{to_unit}'",
             expected=f"a unit of dimension {dst.dimensionality}",

@@ -137,3 +137,10 @@ def test_to_base_checks_quantity():
     np.testing.assert_allclose(values, [293.15])
     with pytest.raises(UnitError):
         to_base(np.array([1.0]), "mph", "power")
+
+
+def test_angles_and_ratios_do_not_mix():
+    # pint gives both an empty dimension; converting degrees to percent would be silent nonsense
+    with pytest.raises(UnitError, match="cannot convert 'deg' to 'percent'"):
+        convert(90.0, "deg", "percent")
+    assert convert(50.0, "percent", "1") == pytest.approx(0.5)
