@@ -10,7 +10,8 @@ Policies (each reported in plain sentences by the reader):
   (same scale and offset, e.g. ``°F`` for ``degF``, ``hPa`` for ``mbar``); a different unit
   (``13 °C`` in a ``degF`` column) is an error naming the line and column, never converted
   silently.
-* **Bounds.** Each glossary variable has a physical range. A value outside it by at most
+* **Bounds.** An infinite value (``inf``) is an error where the variable has no bound on that
+  side, and far out of range where it has one. Each glossary variable has a physical range. A value outside it by at most
   :data:`CLIP_TOLERANCE` of the range (relative humidity 100.4 %, irradiance -2 W/m2) is clipped
   to the bound; a value further out is an error of the sensor or file and becomes missing.
 * **Gaps.** The length of a run of missing values is its number of samples times the typical
@@ -89,9 +90,9 @@ def to_numbers(
     agrees with it (see the module policy); None reads bare numbers only. Returns the values,
     the count of tokens and the count of cells whose unit was removed.
     """
-    if pd.api.types.is_numeric_dtype(raw):
-        values = raw.to_numpy(dtype=float)
-        missing = np.isin(values, MISSING_CODES)
+    if pd.api.types.is_numeric_dtype(raw) and not pd.api.types.is_bool_dtype(raw):
+        values = raw.to_numpy(dtype=float, na_value=np.nan)
+        missing = np.isin(values, MISSING_CODES) | np.isnan(values)
         return np.where(missing, np.nan, values), int(missing.sum()), 0
     text = raw.astype(str).str.strip()
     text = text.where(raw.notna(), "")
@@ -173,6 +174,25 @@ def _strip_cell_units(rest, nums, bad, decimal, unit, name, column, lines, not_t
     if ok.any():
         nums[bad[ok]] = _parse_numbers(parts[0][ok], decimal)
     return bad[np.isnan(nums[bad])]
+
+
+def check_infinite(values: np.ndarray, var: Variable, name: str, column: str, lines) -> None:
+    """Refuse an infinite value where the variable has no bound on that side (a bounded side
+    treats it as far out of range, see :func:`apply_bounds`)."""
+    with np.errstate(invalid="ignore"):
+        bad = (values == np.inf) if var.maximum is None else np.zeros(len(values), bool)
+        if var.minimum is None:
+            bad |= values == -np.inf
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise DataError(
+            "an infinite value",
+            file=name,
+            line=int(lines[i]),
+            column=column,
+            expected=f"a finite number for {var.name}",
+            found=repr(float(values[i])),
+        )
 
 
 def apply_bounds(values: np.ndarray, var: Variable) -> tuple[np.ndarray, int, int]:

@@ -17,11 +17,13 @@ from __future__ import annotations
 
 import datetime as dt
 import re
+import warnings
 
 import numpy as np
 import pandas as pd
 
 from core.errors import DataError
+from core.exodata import _timeformat
 from core.exodata._time import check_tz
 from core.exodata.epw import iana_zone
 
@@ -143,52 +145,213 @@ def resolve_tz(tz, latitude=None, longitude=None):
     )
 
 
-def parse_times(
-    values: pd.Series, time_format: str | None, name: str, column: str, lines: np.ndarray
-) -> pd.DatetimeIndex:
-    """Parse time stamps; raise :class:`DataError` at the first one that does not parse.
+_CLOCK_ONLY = re.compile(r"^\d{1,2}:\d{2}(?::\d{2}(?:\.\d+)?)?\s*(?:[AaPp]\.?[Mm]\.?)?$")
+_EPOCH_NS = {"epoch_s": 1_000_000_000, "epoch_ms": 1_000_000}
 
-    ``time_format`` is a strptime format, ``"epoch_s"``/``"epoch_ms"``, or None (ISO 8601
-    first, then pandas' inference).
+
+def parse_times(
+    values: pd.Series,
+    time_format: str | None,
+    name: str,
+    column: str,
+    lines: np.ndarray,
+    issues: list[str] | None = None,
+) -> pd.DatetimeIndex:
+    """Parse time stamps; raise :class:`DataError` at the first one that cannot be read.
+
+    ``time_format`` is a strptime format, ``"epoch_s"``/``"epoch_ms"``, or None to infer it:
+    ISO 8601 (with or without offsets), or the strptime format that reads a sample of the
+    column (first, last and evenly spaced rows: 12-hour clock, day-first, two-digit years...),
+    checked on the whole column. When two formats read every row (day-first or month-first
+    with days up to 12), the one whose times run in order over the shorter span wins, and the
+    choice is reported. Rows that do not follow the format are read one by one and reported;
+    a row that still cannot be read, a time outside 1678-2262 (the range of a nanosecond
+    clock) and a column of clock times without dates are errors naming the line.
     """
-    text = values.astype(str).str.strip()
-    if time_format in ("epoch_s", "epoch_ms"):
-        nums = pd.to_numeric(text, errors="coerce")
-        parsed = pd.to_datetime(nums, unit=time_format[-1] if time_format == "epoch_s" else "ms")
-        parsed = parsed.dt.tz_localize("UTC")
-    elif time_format:
-        parsed = pd.to_datetime(text, format=time_format, errors="coerce")
+    times, _ = read_times(values, time_format, name, column, lines, issues)
+    return times
+
+
+def read_times(
+    values: pd.Series,
+    time_format: str | None,
+    name: str,
+    column: str,
+    lines: np.ndarray,
+    issues: list[str] | None = None,
+) -> tuple[pd.DatetimeIndex, str]:
+    """:func:`parse_times` and the format used (``"ISO8601"``, a strptime format, ``epoch_*``)."""
+    issues = [] if issues is None else issues
+    where = {"file": name, "column": column}
+    if time_format in _EPOCH_NS:
+        return _epoch(values, time_format, where, lines), time_format
+    text = _as_text(values)
+    empty = np.flatnonzero((text == "").to_numpy())
+    if empty.size:
+        raise DataError(
+            "a time stamp is missing", line=int(lines[empty[0]]), expected="a date and time",
+            found="an empty cell", **where,
+        )  # fmt: skip
+    if time_format:
+        if not _timeformat.has_date(time_format):
+            raise DataError(
+                "time_format has no date",
+                column=column,
+                expected="a format with the date, e.g. '%Y-%m-%d %H:%M'",
+                found=repr(time_format),
+            )
+        formats = [time_format]
     else:
-        parsed = _infer(text)
-    bad = np.flatnonzero(parsed.isna().to_numpy())
+        sample = text.iloc[_timeformat.sample_positions(len(text))].tolist()
+        if all(_CLOCK_ONLY.match(v) for v in sample):
+            raise DataError(
+                "the times have no date",
+                line=int(lines[0]),
+                expected="a date with each time (e.g. '2023-03-12 02:15'), or "
+                "time_column=(date column, time column)",
+                found=repr(text.iloc[0]),
+                **where,
+            )
+        formats = _timeformat.infer_formats(sample) or _partial_formats(sample)
+    best = None
+    for fmt in formats[:4]:
+        times, outside = _timeformat.parse_with(text, fmt)
+        score = _timeformat.order_score(times)
+        if best is None or score < best[0]:
+            best = (score, fmt, times, outside)
+    if best is None:
+        raise DataError(
+            "the time format is not recognised",
+            line=int(lines[0]),
+            expected="ISO 8601 or a date and time such as '03/12/2023 02:15 AM' (or pass "
+            "time_format=)",
+            found=repr(text.iloc[0]),
+            **where,
+        )
+    _, fmt, times, outside = best
+    if len(formats) > 1 and not time_format:
+        others = ", ".join(repr(f) for f in formats[:4] if f != fmt)
+        issues.append(
+            f"The times of '{column}' could also be read as {others}; {fmt!r} was used because "
+            "its times run in order over the shortest span."
+        )
+    if outside.size:
+        outside(text, int(outside[0]), name, column, lines)
+    bad = np.flatnonzero(times.isna())
+    if bad.size:
+        times = _one_by_one(text, times, bad, fmt, where, lines, issues)
+    return times, fmt
+
+
+def _as_text(values: pd.Series) -> pd.Series:
+    if pd.api.types.is_numeric_dtype(values):
+        values = values.astype(object).where(values.notna(), "")
+    text = values.astype(str).str.strip()
+    return text.where(values.notna(), "").reset_index(drop=True)
+
+
+def outside(text: pd.Series, i: int, name: str, column: str, lines) -> None:
+    """Raise the error for a time out of the nanosecond range at position ``i``."""
+    raise DataError(
+        "a time stamp is outside the years a time index can hold",
+        line=int(lines[i]),
+        expected="a time between 1678-01-01 and 2262-04-11",
+        found=repr(text.iloc[i]),
+        file=name,
+        column=column,
+    )
+
+
+def _epoch(values: pd.Series, time_format: str, where: dict, lines) -> pd.DatetimeIndex:
+    text = _as_text(values)
+    nums = pd.to_numeric(text, errors="coerce").to_numpy(dtype=float)
+    ns_per = _EPOCH_NS[time_format]
+    with np.errstate(invalid="ignore", over="ignore"):
+        ok = np.isfinite(nums) & (np.abs(nums) * ns_per < 9.2e18)
+    bad = np.flatnonzero(~ok)
     if bad.size:
         i = int(bad[0])
+        unit = "seconds" if time_format == "epoch_s" else "milliseconds"
+        raise DataError(
+            "a time stamp cannot be read" if not np.isfinite(nums[i]) else
+            "a time stamp is outside the years a time index can hold",
+            line=int(lines[i]),
+            expected=f"{unit} since 1970-01-01 UTC, before 2262-04-11",
+            found=repr(text.iloc[i]),
+            **where,
+        )  # fmt: skip
+    micro = np.round(nums * (ns_per // 1000)).astype(np.int64) * 1000
+    return pd.DatetimeIndex(micro.view("datetime64[ns]")).tz_localize("UTC")
+
+
+def _partial_formats(sample: list[str]) -> list[str]:
+    """The format that reads most of the sample (at least half), when none reads all of it."""
+    distinct = list(dict.fromkeys(sample))
+    tried = dict.fromkeys(f for v in distinct[:5] for f in _timeformat.candidates_for(v))
+    counts = {f: sum(_timeformat.strptime_ok(f, v) for v in distinct) for f in tried}
+    good = sorted((f for f, c in counts.items() if c >= 0.5 * len(distinct)),
+                  key=lambda f: -counts[f])  # fmt: skip
+    return good[:1]
+
+
+def _one_by_one(text, times, bad, fmt, where, lines, issues) -> pd.DatetimeIndex:
+    """Read the rows that did not follow ``fmt`` one at a time (a date is required)."""
+    dayfirst = "%d" in fmt and "%m" in fmt and fmt.index("%d") < fmt.index("%m")
+    aware = times.tz is not None
+    values = times.asi8.copy()
+    failed = []
+    read: dict[str, int | None] = {}
+    for i in bad:
+        raw = text.iloc[i]
+        if raw not in read:
+            read[raw] = _read_one(raw, dayfirst, aware)
+        value = read[raw]
+        if value is None:
+            failed.append(i)
+        elif value == "outside":
+            outside(text, int(i), where['file'], where['column'], lines)
+        else:
+            values[i] = value
+    if failed:
+        i = int(failed[0])
         raise DataError(
             "a time stamp cannot be read",
-            file=name,
             line=int(lines[i]),
-            column=column,
-            expected=f"a time in format {time_format!r}" if time_format else "a date and time",
+            expected=f"a time in format {fmt!r} like the other rows" if fmt else "a date and time",
             found=repr(text.iloc[i]),
+            **where,
         )
-    return pd.DatetimeIndex(parsed)
+    out = pd.DatetimeIndex(values.view("datetime64[ns]"))
+    out = out.tz_localize("UTC") if aware else out
+    i = int(bad[0])
+    issues.append(
+        f"{bad.size} time stamps of '{where['column']}' did not follow the format {fmt!r} of "
+        f"the others (first at line {int(lines[i])}: {text.iloc[i]!r}); they were read one by "
+        f"one (that one as {out[i].strftime('%Y-%m-%d %H:%M:%S')})."
+    )
+    return out
 
 
-def _infer(text: pd.Series) -> pd.Series:
+def _read_one(raw: str, dayfirst: bool, aware: bool):
+    """One stamp by pandas' general parser: ns since 1970 (UTC when ``aware``), ``"outside"``
+    for a time out of range, None when it cannot be read, has no date, or has an offset in a
+    column without (or none in a column with)."""
+    if not _HAS_DATE.search(raw) and not re.search(r"[A-Za-z]{3}", raw):
+        return None
     try:
-        parsed = pd.to_datetime(text, format="ISO8601", errors="raise")
-        if parsed.notna().all():
-            return parsed
-    except (ValueError, TypeError):
-        pass
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        try:
-            return pd.to_datetime(text, errors="coerce")
-        except (ValueError, TypeError):  # mixed offsets
-            return pd.to_datetime(text, errors="coerce", utc=True)
+        with warnings.catch_warnings():  # "Parsing dates in %d/%m/%Y format..."
+            warnings.simplefilter("ignore", UserWarning)
+            ts = pd.Timestamp(pd.to_datetime(raw, dayfirst=dayfirst))
+    except (ValueError, TypeError, OverflowError) as exc:
+        return "outside" if "OutOfBounds" in type(exc).__name__ else None
+    if (ts.tzinfo is not None) != aware:
+        return None
+    if ts.tzinfo is not None:
+        ts = ts.tz_convert("UTC").tz_localize(None)
+    try:
+        return int(ts.as_unit("ns").value)
+    except (ValueError, OverflowError):
+        return "outside"
 
 
 def to_utc(

@@ -18,8 +18,8 @@ import numpy as np
 import pandas as pd
 
 from core.errors import DataError, UnitError
-from core.exodata import _clean, _timeparse
-from core.exodata._source import PathOrBuffer, read_text
+from core.exodata import _clean, _timeformat, _timeparse, formats
+from core.exodata._source import PathOrBuffer
 from core.units import check_quantity, to_base
 from core.variables import Variable, lookup
 
@@ -27,7 +27,7 @@ ColumnMap = dict[str, tuple[str, str | None] | str]
 
 _DELIMITERS = (",", ";", "\t", "|")
 _BR = re.compile(r"\s*<br\s*/?>\s*$", re.IGNORECASE)
-_DECIMAL_COMMA = re.compile(r"^-?\d+,\d+$")
+_DECIMAL_COMMA = re.compile(r"^[-+]?(?:\d{1,3}(?:\.\d{3})+|\d+),\d+$")
 
 
 def read_csv(
@@ -45,6 +45,7 @@ def read_csv(
     max_gap: str | pd.Timedelta = "2h",
     resample: str | pd.Timedelta | None = None,
     raw_columns: tuple[str, ...] = (),
+    sheet: str | int | None = None,
 ) -> tuple[pd.DataFrame, dict]:
     """Read a CSV file into a UTC-indexed DataFrame of glossary variables in base units.
 
@@ -76,36 +77,74 @@ def read_csv(
     raw_columns : tuple of str
         Extra columns read as plain numbers under their own name (tokens and gaps handled, no
         unit, no bounds), e.g. rate bounds whose unit the caller converts.
+    sheet : str or int, optional
+        The sheet of a workbook (name or position; default the first).
+
+    The file may also be a ``.csv.gz``, a ZIP holding one CSV, a workbook (``.xlsx``, ``.xls``,
+    ``.ods``) or Parquet, recognised by content (:mod:`core.exodata.formats`); a file over the
+    upload limit is refused.
 
     Returns
     -------
     (DataFrame, dict)
-        Metadata: ``file, encoding, delimiter, decimal, time_column, time_format, tz, rows,
+        Metadata: ``file, format, sheet, encoding, delimiter, decimal, time_column,
+        time_format`` (the format used, inferred or given), ``tz, rows,
         start, end, step_s, columns`` (per CSV column: variable, unit, missing, clipped,
         removed, filled) ``gaps`` (variable, start, hours), ``duplicates, unsorted, issues``.
     """
-    text, name, encoding = read_text(path_or_buffer)
-    _check_kind(text, name)
-    table, lines, delim, dec = _parse_table(text, name, delimiter, decimal)
-    meta = {"file": name, "encoding": encoding, "delimiter": delim, "decimal": dec}
+    source = formats.open_table(path_or_buffer, sheet=sheet)
+    if source.frame is not None:
+        table, lines, delim, dec = source.frame, source.lines, None, "."
+    else:
+        _check_kind(source.text, source.name)
+        table, lines, delim, dec = _parse_table(source.text, source.name, delimiter, decimal)
+    name = source.name
+    meta = {
+        "file": name,
+        "format": source.format,
+        "sheet": source.sheet,
+        "encoding": source.encoding,
+        "delimiter": delim,
+        "decimal": dec,
+    }
     df, more = _pipeline(
         table, lines, name, column_map, time_column, time_format, tz, latitude, longitude,
         dec, replace, max_gap, resample, raw_columns,
     )  # fmt: skip
+    more["issues"] = source.notes + more["issues"]
     meta.update(more)
     return df, meta
 
 
-def peek_csv(path_or_buffer: PathOrBuffer, n: int = 20) -> tuple[list[str], pd.DataFrame]:
-    """Column names and the first ``n`` rows (as text) of a CSV, for a mapping table in the UI.
+def peek_csv(
+    path_or_buffer: PathOrBuffer, n: int = 20, *, sheet: str | int | None = None
+) -> tuple[list[str], pd.DataFrame]:
+    """Column names and the first ``n`` rows (as text) of a table, for a mapping table in the UI.
 
-    Uses the same decoding, delimiter and ``<br />`` handling as :func:`read_csv`; pass the
-    result to :func:`core.exodata.suggest_mapping`.
+    Reads only the head of the file (about :data:`core.exodata.formats.HEAD_BYTES` of text, more
+    only when ``n`` rows need it; the first rows of a sheet or a Parquet file), with the same
+    formats, decoding, delimiter and ``<br />`` handling as :func:`read_csv`; pass the result to
+    :func:`core.exodata.suggest_mapping`.
     """
-    text, name, _ = read_text(path_or_buffer)
-    _check_kind(text, name)
-    table, _, _, _ = _parse_table(text, name, None, None)
+    source = formats.open_table(path_or_buffer, sheet=sheet, head=True)
+    if source.frame is not None:
+        head = source.frame.head(n)
+        text = pd.DataFrame({c: _peek_text(head[c]) for c in head.columns}, dtype=object)
+        return list(head.columns), text.reset_index(drop=True)
+    _check_kind(source.text, source.name)
+    text = source.text
+    if source.truncated and text.count("\n") < n + 2:  # long rows: read more of the file
+        text = formats.open_table(path_or_buffer, sheet=sheet).text
+    table, _, _, _ = _parse_table(text, source.name, None, None, as_text=True, nrows=n)
     return list(table.columns), table.head(n).reset_index(drop=True)
+
+
+def _peek_text(column: pd.Series) -> list[str]:
+    if pd.api.types.is_datetime64_any_dtype(column):
+        return ["" if pd.isna(v) else str(v) for v in column]
+    if pd.api.types.is_numeric_dtype(column):
+        return ["" if pd.isna(v) else f"{v:g}" for v in column]
+    return ["" if v is None else str(v) for v in column]
 
 
 def from_frame(
@@ -142,51 +181,126 @@ def from_frame(
 # ---- parsing the text ------------------------------------------------------------------------
 
 
-def _parse_table(text: str, name: str, delimiter: str | None, decimal: str | None):
-    numbered = [(i + 1, _BR.sub("", ln)) for i, ln in enumerate(text.splitlines())]
-    numbered = [(i, ln) for i, ln in numbered if ln.strip()]
-    if len(numbered) < 2:
+_BR_ANY = re.compile("<br", re.IGNORECASE)
+_BLANK_LINE = re.compile(r"\n[ \t\r]*\n")
+_NUMERIC = re.compile(r"^\s*[-+]?[\d.,]*\d[\d.,]*(?:[eE][-+]?\d+)?\s*$")
+#: Longest field the csv module reads (its default ``field_size_limit``) [characters].
+FIELD_LIMIT = 131_072
+
+
+def _parse_table(
+    text: str,
+    name: str,
+    delimiter: str | None,
+    decimal: str | None,
+    *,
+    as_text: bool = False,
+    nrows: int | None = None,
+):
+    """The table of a CSV text, the file line of each row, the delimiter and decimal mark.
+
+    Columns whose sample rows are all numbers are read as numbers by pandas' parser (fast);
+    the others as text for the token and unit policies (``as_text`` reads every column as text).
+    """
+    body = text.rstrip()
+    if _needs_numbering(body):  # number the lines one by one
+        numbered = [(i + 1, _BR.sub("", ln)) for i, ln in enumerate(body.splitlines())]
+        numbered = [(i, ln) for i, ln in numbered if ln.strip()]
+        body = "\n".join(ln for _, ln in numbered)
+        first_lines = [i for i, _ in numbered[:51]]
+        sample = [ln for _, ln in numbered[:51]]
+    else:
+        numbered = None
+        sample = [ln.rstrip("\r") for ln in body[:400_000].split("\n", 51)[:51]]
+        first_lines = list(range(1, len(sample) + 1))
+    if len(sample) < 2:
         raise DataError(
             "the file has no data rows",
             file=name,
             expected="a header line and at least one data row",
-            found=f"{len(numbered)} non-empty line(s)",
+            found=f"{len(sample)} non-empty line(s)",
         )
-    sample = [ln for _, ln in numbered[:50]]
-    delim = delimiter or _sniff_delimiter(sample, name)
-    body = "\n".join(ln for _, ln in numbered)
+    sample = sample[:50]
+    delim = delimiter or _sniff_delimiter(sample, name, first_lines)
+    rows = _rows(sample, delim, name, first_lines)
+    dec = decimal or _sniff_decimal(rows, delim)
+    header = rows[0]
+    if as_text:
+        dtype = str
+    else:
+        dtype = {
+            col: str
+            for k, col in enumerate(header)
+            if not all(_NUMERIC.match(r[k]) or not r[k].strip() for r in rows[1:] if len(r) > k)
+            or not any(len(r) > k and r[k].strip() for r in rows[1:])
+        }
+    options = {
+        "sep": delim, "dtype": dtype, "keep_default_na": False, "skipinitialspace": True,
+        "engine": "c", "decimal": dec, "thousands": "." if dec == "," else None,
+        "na_values": None if as_text else [""], "nrows": nrows,
+    }  # fmt: skip
     try:
-        table = pd.read_csv(
-            io.StringIO(body),
-            sep=delim,
-            dtype=str,
-            keep_default_na=False,
-            skipinitialspace=True,
-            engine="c",
-        )
+        table = pd.read_csv(io.StringIO(body), **options)
     except pd.errors.ParserError as exc:
         m = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", str(exc))
         if not m:
-            raise DataError("the file cannot be parsed as CSV", file=name, found=str(exc)) from None
+            raise DataError("the file cannot be parsed as CSV", file=name, found=str(exc)[:200]) from None
+        line = int(m.group(2))
         raise DataError(
             "wrong number of fields in a row",
             file=name,
-            line=numbered[int(m.group(2)) - 1][0],
+            line=numbered[line - 1][0] if numbered else line,
             expected=f"{m.group(1)} fields separated by {delim!r}",
             found=f"{m.group(3)} fields",
         ) from None
     if not isinstance(table.index, pd.RangeIndex):  # rows have more fields than the header
+        if numbered is None:
+            numbered = list(enumerate(body.split("\n"), 1))
         _check_extra_fields(numbered, delim, name)
         with warnings.catch_warnings():  # "loss of data": only empty trailing fields, checked
             warnings.simplefilter("ignore", pd.errors.ParserWarning)
-            table = pd.read_csv(
-                io.StringIO(body), sep=delim, dtype=str, keep_default_na=False,
-                skipinitialspace=True, engine="c", index_col=False,
-            )  # fmt: skip
+            table = pd.read_csv(io.StringIO(body), index_col=False, **options)
     table.columns = [str(c).strip() for c in table.columns]
-    lines = np.array([i for i, _ in numbered[1 : len(table) + 1]])
-    dec = decimal or _sniff_decimal(table, delim)
+    if numbered is not None:
+        lines = np.array([i for i, _ in numbered[1 : len(table) + 1]])
+    else:
+        lines = np.arange(2, len(table) + 2)
     return table, lines, delim, dec
+
+
+def _needs_numbering(body: str) -> bool:
+    """Whether the text has ``<br />`` line ends, blank lines or old Mac line ends, so that
+    its lines must be numbered one by one (the fast path numbers rows from line 2)."""
+    if not body or body[0].isspace() or _BR_ANY.search(body) or _BLANK_LINE.search(body):
+        return True
+    return "\r" in body and body.count("\r") != body.count("\r\n")
+
+
+def _rows(sample: list[str], delim: str, name: str, first_lines: list[int]) -> list[list[str]]:
+    """The sample lines split into fields (the header first)."""
+    try:
+        return [[f.strip() for f in r] for r in csv.reader(sample, delimiter=delim)]
+    except csv.Error:
+        _field_too_long(sample, name, first_lines)
+        raise
+
+
+def _field_too_long(sample: list[str], name: str, first_lines: list[int]) -> None:
+    for line, text in zip(first_lines, sample, strict=False):
+        if len(text) > FIELD_LIMIT:
+            raise DataError(
+                "a field is too long",
+                file=name,
+                line=line,
+                expected=f"fields of at most {FIELD_LIMIT:,} characters",
+                found=f"a line of {len(text):,} characters",
+            )
+    raise DataError(
+        "the file cannot be parsed as CSV",
+        file=name,
+        expected="fields separated by a delimiter, with balanced quotes",
+        found=repr(sample[0][:60]),
+    )
 
 
 def _check_extra_fields(numbered: list[tuple[int, str]], delim: str, name: str) -> None:
@@ -226,10 +340,13 @@ def _check_kind(text: str, name: str) -> None:
         )
 
 
-def _sniff_delimiter(sample: list[str], name: str) -> str:
+def _sniff_delimiter(sample: list[str], name: str, first_lines: list[int]) -> str:
     best, best_score = None, 0
     for d in _DELIMITERS:
-        rows = list(csv.reader(sample, delimiter=d))
+        try:
+            rows = list(csv.reader(sample, delimiter=d))
+        except csv.Error:
+            _field_too_long(sample, name, first_lines)
         width = len(rows[0])
         if width < 2:
             continue
@@ -250,12 +367,12 @@ def _sniff_delimiter(sample: list[str], name: str) -> str:
     return best
 
 
-def _sniff_decimal(table: pd.DataFrame, delim: str) -> str:
+def _sniff_decimal(rows: list[list[str]], delim: str) -> str:
+    """``,`` when a sample cell is a number with a decimal comma (``12,5``, ``1.234,5``)."""
     if delim == ",":
         return "."
-    head = table.head(50)
-    for col in head.columns:
-        if head[col].astype(str).str.strip().str.match(_DECIMAL_COMMA).any():
+    for row in rows[1:]:
+        if any(_DECIMAL_COMMA.match(f) for f in row):
             return ","
     return "."
 
@@ -380,9 +497,20 @@ def _pipeline(
     if isinstance(raw_times.dtype, pd.DatetimeTZDtype) or pd.api.types.is_datetime64_any_dtype(
         raw_times
     ):
-        times = pd.DatetimeIndex(raw_times)
+        times, outside = _timeformat.to_ns(pd.DatetimeIndex(raw_times))
+        used_format = None
+        if outside.size:
+            _timeparse.outside(raw_times.astype(str), int(outside[0]), name, tcol, lines)
+        if times.isna().any():
+            i = int(np.flatnonzero(times.isna())[0])
+            raise DataError(
+                "a time stamp is missing", file=name, line=int(lines[i]), column=tcol,
+                expected="a date and time", found="an empty cell",
+            )  # fmt: skip
     else:
-        times = _timeparse.parse_times(raw_times, time_format, name, tcol, lines)
+        times, used_format = _timeparse.read_times(
+            raw_times, time_format, name, tcol, lines, issues
+        )
     utc = _timeparse.to_utc(times, zone, issues, name, tcol)
     display_tz = zone if zone is not None else (times.tz if times.tz is not None else None)
 
@@ -394,6 +522,7 @@ def _pipeline(
         )
         values, _ = to_base(values, unit, var.quantity, column=col)
         values = np.asarray(values, dtype=float)
+        _clean.check_infinite(values, var, name, col, lines)
         values, clipped, removed = _clean.apply_bounds(values, var)
         data[var.name] = values
         col_meta[col] = {
@@ -493,7 +622,7 @@ def _pipeline(
     step_s = float(np.median(np.diff(df.index.asi8)) / 1e9) if len(df) > 1 else None
     meta = {
         "time_column": time_column if tcol == "__time__" else tcol,
-        "time_format": time_format,
+        "time_format": used_format,
         "tz": None if zone is None else str(zone),
         "rows": len(table),
         "start": df.index[0],

@@ -1,0 +1,137 @@
+"""Benchmark: core.exodata.read_csv against plain pandas, and peek_csv on small and large files.
+
+Generates its files into a temporary directory:
+
+* a year of 1-minute data for two zones (525,600 rows, 7 columns, 12-hour clock
+  ``03/12/2023 02:15 AM`` in America/Chicago local time, with the DST gap and repeated hour);
+* CSV files of about 1 MB and 100 MB for ``peek_csv``.
+
+The peer is plain pandas with the right format given: ``pandas.read_csv``, ``to_datetime`` with
+the explicit format, ``tz_localize`` (repeated hour inferred), ``tz_convert("UTC")``. Ours is
+``read_csv`` with the format *inferred* (no ``time_format``). Repetitions are interleaved
+(ours, peer, ours, peer...) and the medians are compared. Aim: ratio ours/pandas <= 2;
+``peek_csv`` <= 50 ms on either file.
+
+    python bench/bench_csv.py [--repeat 3] [--peek-repeat 7] [--big-mb 100]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from core.exodata import peek_csv, read_csv
+
+FORMAT = "%m/%d/%Y %I:%M %p"
+ZONE = "America/Chicago"
+COLUMNS = {
+    "Outdoor Temp (F)": ("weaTDryBul", "degF"),
+    "Zone A Temp (F)": ("TZon_a", "degF"),
+    "Zone B Temp (F)": ("TZon_b", "degF"),
+    "Zone A Heat (kW)": ("PHea_a", "kW"),
+    "Zone B Heat (kW)": ("PHea_b", "kW"),
+    "Global Horiz (W/m2)": ("weaHGloHor", "W/m2"),
+}
+
+
+def year_frame(year: int = 2023, seed: int = 1) -> pd.DataFrame:
+    """A year of 1-minute rows in local clock time (every UTC minute of the local year)."""
+    start = pd.Timestamp(f"{year}-01-01", tz=ZONE).tz_convert("UTC")
+    end = pd.Timestamp(f"{year + 1}-01-01", tz=ZONE).tz_convert("UTC")
+    utc = pd.date_range(start, end, freq="1min", inclusive="left")
+    local = utc.tz_convert(ZONE).tz_localize(None)
+    rng = np.random.default_rng(seed)
+    n = len(utc)
+    day = np.sin(2 * np.pi * np.arange(n) / 1440.0)
+    data = {
+        "Time": local.strftime(FORMAT),
+        "Outdoor Temp (F)": np.round(50 + 20 * day + rng.normal(0, 1, n), 1),
+        "Zone A Temp (F)": np.round(70 + 2 * day + rng.normal(0, 0.2, n), 2),
+        "Zone B Temp (F)": np.round(69 + 2 * day + rng.normal(0, 0.2, n), 2),
+        "Zone A Heat (kW)": np.round(np.clip(5 - 5 * day, 0, None), 3),
+        "Zone B Heat (kW)": np.round(np.clip(4 - 4 * day, 0, None), 3),
+        "Global Horiz (W/m2)": np.round(np.clip(800 * day, 0, None), 1),
+    }
+    return pd.DataFrame(data)
+
+
+def write_sized(path: Path, megabytes: float) -> Path:
+    """A CSV of about ``megabytes`` MB (ISO stamps, 5 numeric columns)."""
+    rows_per_mb = 1e6 / 60.0
+    n = int(megabytes * rows_per_mb)
+    idx = pd.date_range("2020-01-01", periods=n, freq="1min", tz="UTC")
+    rng = np.random.default_rng(2)
+    frame = pd.DataFrame(
+        {"Time": idx.strftime("%Y-%m-%dT%H:%M:%SZ")}
+        | {f"v{k}": np.round(rng.normal(20, 5, n), 2) for k in range(5)}
+    )
+    frame.to_csv(path, index=False)
+    return path
+
+
+def pandas_peer(path: Path) -> pd.DataFrame:
+    """Plain pandas with the right format given: read, parse, localise, convert."""
+    frame = pd.read_csv(path)
+    times = pd.to_datetime(frame.pop("Time"), format=FORMAT)
+    frame.index = pd.DatetimeIndex(times).tz_localize(ZONE, ambiguous="infer").tz_convert("UTC")
+    return frame
+
+
+def ours(path: Path) -> pd.DataFrame:
+    frame, _ = read_csv(path, COLUMNS, tz=ZONE)
+    return frame
+
+
+def _timed(fn, *args) -> float:
+    t0 = time.perf_counter()
+    fn(*args)
+    return time.perf_counter() - t0
+
+
+def bench_year(path: Path, repeat: int) -> None:
+    a, b = ours(path), pandas_peer(path)  # warm-up, and the same instants
+    assert len(a) == len(b) and (a.index == b.index).all(), "ours and pandas disagree"
+    t_ours, t_pd = [], []
+    for _ in range(repeat):
+        t_ours.append(_timed(ours, path))
+        t_pd.append(_timed(pandas_peer, path))
+    mo, mp = statistics.median(t_ours), statistics.median(t_pd)
+    size = path.stat().st_size / 1e6
+    print(
+        f"year of 1-min data ({len(a):,} rows, {size:.0f} MB): read_csv (format inferred) "
+        f"{mo:.2f} s, pandas (format given) {mp:.2f} s, ratio ours/pandas {mo / mp:.2f}"
+    )
+
+
+def bench_peek(paths: list[Path], repeat: int) -> None:
+    for path in paths:
+        peek_csv(path)
+        times = [_timed(peek_csv, path) for _ in range(repeat)]
+        size = path.stat().st_size / 1e6
+        print(f"peek_csv on {size:.0f} MB: median {statistics.median(times) * 1e3:.1f} ms")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--peek-repeat", type=int, default=7)
+    parser.add_argument("--big-mb", type=float, default=100.0)
+    args = parser.parse_args()
+    print(f"pandas {pd.__version__}")
+    with tempfile.TemporaryDirectory() as tmp:
+        year = Path(tmp) / "year.csv"
+        year_frame().to_csv(year, index=False)
+        bench_year(year, args.repeat)
+        small = write_sized(Path(tmp) / "small.csv", 1)
+        big = write_sized(Path(tmp) / "big.csv", args.big_mb)
+        bench_peek([small, big], args.peek_repeat)
+
+
+if __name__ == "__main__":
+    main()
