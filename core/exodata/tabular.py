@@ -97,7 +97,9 @@ def read_csv(
         table, lines, delim, dec = source.frame, source.lines, None, "."
     else:
         _check_kind(source.text, source.name)
-        table, lines, delim, dec = _parse_table(source.text, source.name, delimiter, decimal)
+        table, lines, delim, dec = _parse_table(
+            source.text, source.name, delimiter, decimal, as_text=False
+        )
     name = source.name
     meta = {
         "file": name,
@@ -194,13 +196,14 @@ def _parse_table(
     delimiter: str | None,
     decimal: str | None,
     *,
-    as_text: bool = False,
+    as_text: bool = True,
     nrows: int | None = None,
 ):
     """The table of a CSV text, the file line of each row, the delimiter and decimal mark.
 
-    Columns whose sample rows are all numbers are read as numbers by pandas' parser (fast);
-    the others as text for the token and unit policies (``as_text`` reads every column as text).
+    Every column is read as text, or with ``as_text=False`` (what :func:`read_csv` does) the
+    columns whose sample rows are all numbers are read as numbers by pandas' parser (fast) and
+    the others as text for the token and unit policies.
     """
     body = text.rstrip()
     if _needs_numbering(body):  # number the lines one by one
