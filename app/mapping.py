@@ -13,6 +13,7 @@ import pandas as pd
 import streamlit as st
 
 from app import cached, state, ui
+from core.exodata.formats import UPLOAD_TYPES
 from core.variables import names
 
 IGNORE = "(ignore)"
@@ -247,7 +248,7 @@ def mapped_csv_ui(
     data issues found; ``None`` until a file is uploaded and mapped (or when reading failed: the
     sentence is on the page). ``map_key`` names the mapping table's widgets (``page.map_key``)."""
     upload = st.file_uploader(
-        label, type=["csv", "txt"], key=state.widget_key(page, key), help=ui.upload_note("CSV")
+        label, type=list(UPLOAD_TYPES), key=state.widget_key(page, key), help=ui.upload_note("CSV")
     )
     st.caption(ui.upload_note(caption))
     if upload is None:

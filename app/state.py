@@ -13,6 +13,8 @@ from typing import Any
 
 import streamlit as st
 
+from core.exodata import formats as _formats
+
 # Session keys (one place).
 SCENARIO = "scenario"  # the Scenario being edited
 STUDY = "study_name"  # the name it is saved under in the store
@@ -25,8 +27,9 @@ BOOTED = "booted"  # the session has tried to reopen the last study
 TEMP_UNITS = ("degC", "degF")
 POWER_UNITS = ("kW", "kBtuh")
 
-MAX_UPLOAD_MB = 50
-"""Upload limit [MB]; the same number is in app/.streamlit/config.toml (server.maxUploadSize)."""
+MAX_UPLOAD_MB = _formats.MAX_UPLOAD_MB
+"""Upload limit [MB] (core setting, env MPC_STUDIO_MAX_UPLOAD_MB); the same number is in
+app/.streamlit/config.toml (server.maxUploadSize)."""
 
 
 def db_path() -> str | None:

@@ -63,7 +63,7 @@ def year_frame(year: int = 2023, seed: int = 1) -> pd.DataFrame:
 
 def write_sized(path: Path, megabytes: float) -> Path:
     """A CSV of about ``megabytes`` MB (ISO stamps, 5 numeric columns)."""
-    rows_per_mb = 1e6 / 60.0
+    rows_per_mb = 1e6 / 50.4  # bytes per row of this layout
     n = int(megabytes * rows_per_mb)
     idx = pd.date_range("2020-01-01", periods=n, freq="1min", tz="UTC")
     rng = np.random.default_rng(2)

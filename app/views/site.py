@@ -6,6 +6,7 @@ import streamlit as st
 
 from app import cached, charts, mapping, state, ui
 from app import study as studies
+from core.exodata.formats import UPLOAD_TYPES
 
 PAGE = "site"
 
@@ -50,7 +51,7 @@ if kind == "EPW file":
 else:
     upload = st.file_uploader(
         "Upload a weather CSV",
-        type=["csv", "txt"],
+        type=list(UPLOAD_TYPES),
         key=state.widget_key(PAGE, "csv"),
         help=ui.upload_note("Comma-separated values (.csv)"),
     )

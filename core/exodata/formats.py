@@ -42,7 +42,7 @@ def _max_upload_mb() -> float:
             expected="MPC_STUDIO_MAX_UPLOAD_MB as a number of megabytes, e.g. 200",
             found=repr(text),
         )
-    return value
+    return int(value) if value.is_integer() else value
 
 
 #: Largest file read or uploaded [MB]; the app's uploader states and enforces the same number.
