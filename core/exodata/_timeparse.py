@@ -232,8 +232,9 @@ def read_times(
     if len(formats) > 1 and not time_format:
         others = ", ".join(repr(f) for f in formats[:4] if f != fmt)
         issues.append(
-            f"The times of '{column}' could also be read as {others}; {fmt!r} was used because "
-            "its times run in order over the shortest span."
+            f"The times of '{column}' could also be read as {others}; {fmt!r} was used (its "
+            "times run in order over the shortest span, month before day when equal); pass "
+            "time_format= to choose."
         )
     if outside.size:
         outside(text, int(outside[0]), name, column, lines)

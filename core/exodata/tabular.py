@@ -464,7 +464,7 @@ def _pipeline(
 ):  # fmt: skip
     issues: list[str] = []
     columns = list(table.columns)
-    sample = {c: table[c].head(5).tolist() for c in columns}
+    sample = {c: _sample_text(table[c]) for c in columns}
     if time_column is None:
         pair = _timeparse.date_and_time_columns(columns, sample)
         time_column = pair if pair else _timeparse.find_time_column(columns, name, sample)
@@ -473,9 +473,7 @@ def _pipeline(
             _require_column(col, columns, name, "the time column")
         date_col, clock_col = time_column
         table = table.copy()
-        table["__time__"] = (
-            table[date_col].astype(str).str.strip() + " " + table[clock_col].astype(str).str.strip()
-        )
+        table["__time__"] = _cell_strings(table[date_col]) + " " + _cell_strings(table[clock_col])
         issues.append(
             f"Date and time were combined from the columns '{date_col}' and '{clock_col}'."
         )
@@ -638,6 +636,20 @@ def _pipeline(
         "issues": issues,
     }
     return df, meta
+
+
+def _sample_text(column: pd.Series) -> list[str]:
+    """The first cells of a column as text (a date cell of a workbook as its date)."""
+    return _cell_strings(column.head(5)).tolist()
+
+
+def _cell_strings(column: pd.Series) -> pd.Series:
+    """A column as stripped text; datetimes all at midnight as dates (``2024-01-16``)."""
+    if pd.api.types.is_datetime64_any_dtype(column):
+        stamps = pd.DatetimeIndex(column)
+        fmt = "%Y-%m-%d" if (stamps == stamps.normalize()).all() else "%Y-%m-%d %H:%M:%S"
+        return pd.Series(stamps.strftime(fmt), index=column.index).fillna("")
+    return column.astype(str).str.strip()
 
 
 def _dur(td: pd.Timedelta) -> str:
