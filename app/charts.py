@@ -2,7 +2,8 @@
 
 Core frames are UTC, glossary names, base units. Here (the display boundary) each column is
 converted with :func:`core.units.convert` to the unit the user picked and the index is shown in
-the site's time zone. Nothing is computed beyond that.
+the site's time zone. Nothing is computed beyond that; long series are thinned for drawing
+only (:func:`core.display.downsample`, min-max per bucket).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import pandas as pd
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
+from core.display import downsample
 from core.errors import DataError
 from core.units import convert
 from core.variables import base_unit_of
@@ -105,7 +107,7 @@ def timeseries(
     columns = list(columns) if columns is not None else list(frame.columns)
     band_cols = {c for pair in band for c in pair}
     wanted = [c for c in dict.fromkeys([*columns, *band_cols]) if c in frame.columns]
-    shown, units = to_display(frame[wanted], tz, temp_unit, power_unit)
+    shown, units = to_display(downsample(frame[wanted]), tz, temp_unit, power_unit)
     rows = list(dict.fromkeys(units[c] for c in wanted))
     fig = make_subplots(rows=max(len(rows), 1), cols=1, shared_xaxes=True, vertical_spacing=0.06)
     steps = set(step_columns)
@@ -178,7 +180,7 @@ def measured_vs_predicted(
     title: str = "",
 ) -> go.Figure:
     """Measured and predicted series of one output on one axis."""
-    frame = pd.DataFrame({"measured": measured, "predicted": predicted})
+    frame = downsample(pd.DataFrame({"measured": measured, "predicted": predicted}))
     base = _base(str(measured.name))
     unit = display_unit(base, temp_unit, power_unit)
     shown = frame.apply(lambda s: convert(s, base, unit) if unit != base else s)
@@ -232,7 +234,7 @@ def overlay(
     """
     base = _base(variable)
     unit = display_unit(base, temp_unit, power_unit)
-    frame = frame.dropna(how="all")  # runs aligned on a shared index: keep their own samples
+    frame = downsample(frame.dropna(how="all"))  # runs aligned on a shared index: own samples
     fig = go.Figure()
     elapsed = isinstance(frame.index, pd.TimedeltaIndex)
     x = frame.index.total_seconds() / 3600 if elapsed else frame.index
