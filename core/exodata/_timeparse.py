@@ -105,6 +105,12 @@ def date_and_time_columns(columns: list[str], sample: dict) -> tuple[str, str] |
     return None
 
 
+def is_time_name(column: str) -> bool:
+    """Whether a column name looks like a time, date or clock column."""
+    text = str(column)
+    return any(p.match(text) for p in (_TIME_NAMES, _TIME_PREFIX, _DATE_ONLY, _TIME_ONLY))
+
+
 def zone_from_column_name(column: str) -> str | None:
     """IANA zone for a zone abbreviation at the end of a column name (``TimePDT``)."""
     m = re.search(r"(?:time|date|stamp)[\s_(\[]*([A-Za-z]{1,5})[)\]]?\s*$", column, re.I)
@@ -138,8 +144,14 @@ def resolve_tz(tz, latitude=None, longitude=None):
     m = _FIXED_OFFSET.match(text)
     if m:
         sign = -1 if m.group(1) == "-" else 1
-        delta = dt.timedelta(hours=int(m.group(2)), minutes=int(m.group(3) or 0))
-        return dt.timezone(sign * delta)
+        hours, minutes = int(m.group(2)), int(m.group(3) or 0)
+        if hours > 14 or minutes >= 60 or (hours == 14 and minutes):
+            raise DataError(
+                "the argument tz is an offset out of range",
+                expected="an offset between UTC-14 and UTC+14, e.g. 'UTC-6' or 'UTC+05:30'",
+                found=repr(text),
+            )
+        return dt.timezone(sign * dt.timedelta(hours=hours, minutes=minutes))
     return check_tz(
         text, expected="an IANA name such as 'America/Chicago', 'UTC-6' or 'from_geography'"
     )
@@ -215,10 +227,10 @@ def read_times(
         formats = _timeformat.infer_formats(sample) or _partial_formats(sample)
     best = None
     for fmt in formats[:4]:
-        times, outside = _timeformat.parse_with(text, fmt)
+        times, out_of_range = _timeformat.parse_with(text, fmt)
         score = _timeformat.order_score(times)
         if best is None or score < best[0]:
-            best = (score, fmt, times, outside)
+            best = (score, fmt, times, out_of_range)
     if best is None:
         raise DataError(
             "the time format is not recognised",
@@ -228,7 +240,7 @@ def read_times(
             found=repr(text.iloc[0]),
             **where,
         )
-    _, fmt, times, outside = best
+    _, fmt, times, out_of_range = best
     if len(formats) > 1 and not time_format:
         others = ", ".join(repr(f) for f in formats[:4] if f != fmt)
         issues.append(
@@ -236,8 +248,8 @@ def read_times(
             "times run in order over the shortest span, month before day when equal); pass "
             "time_format= to choose."
         )
-    if outside.size:
-        outside(text, int(outside[0]), name, column, lines)
+    if out_of_range.size:
+        outside(text, int(out_of_range[0]), name, column, lines)
     bad = np.flatnonzero(times.isna())
     if bad.size:
         times = _one_by_one(text, times, bad, fmt, where, lines, issues)

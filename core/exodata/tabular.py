@@ -98,8 +98,9 @@ def read_csv(
     else:
         _check_kind(source.text, source.name)
         table, lines, delim, dec = _parse_table(
-            source.text, source.name, delimiter, decimal, as_text=False
-        )
+            source.text, source.name, delimiter, decimal, as_text=False,
+            text_columns=_names(time_column),
+        )  # fmt: skip
     name = source.name
     meta = {
         "file": name,
@@ -188,6 +189,8 @@ _BLANK_LINE = re.compile(r"\n[ \t\r]*\n")
 _NUMERIC = re.compile(r"^\s*[-+]?[\d.,]*\d[\d.,]*(?:[eE][-+]?\d+)?\s*$")
 #: Longest field the csv module reads (its default ``field_size_limit``) [characters].
 FIELD_LIMIT = 131_072
+#: Most rows a resampled result may have (a year of 10-second steps is 3.2 million).
+MAX_ROWS = 20_000_000
 
 
 def _parse_table(
@@ -198,6 +201,7 @@ def _parse_table(
     *,
     as_text: bool = True,
     nrows: int | None = None,
+    text_columns: tuple[str, ...] = (),
 ):
     """The table of a CSV text, the file line of each row, the delimiter and decimal mark.
 
@@ -234,7 +238,8 @@ def _parse_table(
         dtype = {
             col: str
             for k, col in enumerate(header)
-            if not all(_NUMERIC.match(r[k]) or not r[k].strip() for r in rows[1:] if len(r) > k)
+            if col in text_columns or _timeparse.is_time_name(col)
+            or not all(_NUMERIC.match(r[k]) or not r[k].strip() for r in rows[1:] if len(r) > k)
             or not any(len(r) > k and r[k].strip() for r in rows[1:])
         }
     options = {
@@ -269,6 +274,12 @@ def _parse_table(
     else:
         lines = np.arange(2, len(table) + 2)
     return table, lines, delim, dec
+
+
+def _names(time_column) -> tuple[str, ...]:
+    if time_column is None:
+        return ()
+    return tuple(time_column) if isinstance(time_column, tuple | list) else (time_column,)
 
 
 def _needs_numbering(body: str) -> bool:
@@ -463,6 +474,8 @@ def _pipeline(
     decimal, replace, max_gap, resample, raw_columns=(),
 ):  # fmt: skip
     issues: list[str] = []
+    gap_limit = _duration(max_gap, "max_gap", zero=True)
+    step = None if resample is None else _duration(resample, "resample")
     columns = list(table.columns)
     sample = {c: _sample_text(table[c]) for c in columns}
     if time_column is None:
@@ -570,9 +583,14 @@ def _pipeline(
     df.index.name = None
     df.index = pd.DatetimeIndex(df.index).as_unit("ns")
 
-    gap_limit = pd.Timedelta(max_gap)
-    if resample is not None:
-        step = pd.Timedelta(resample)
+    if step is not None:
+        if (df.index[-1] - df.index[0]) / step > MAX_ROWS:
+            raise DataError(
+                "the argument resample makes too many rows",
+                file=name,
+                expected=f"at most {MAX_ROWS:,} steps over {df.index[0]} to {df.index[-1]}",
+                found=f"resample={resample!r}",
+            )
         grid = pd.date_range(df.index[0].ceil(step), df.index[-1].floor(step), freq=step)
         grid = grid.as_unit("ns")
         if grid.empty:
@@ -636,6 +654,21 @@ def _pipeline(
         "issues": issues,
     }
     return df, meta
+
+
+def _duration(value, argument: str, zero: bool = False) -> pd.Timedelta:
+    """A duration argument (``"15min"``, ``"2h"``, a Timedelta), or a sentence naming it."""
+    expected = f"a {'non-negative' if zero else 'positive'} duration such as '15min' or '2h'"
+    try:
+        td = pd.Timedelta(value)
+    except (ValueError, TypeError, OverflowError):
+        td = None
+    if td is None or pd.isna(td) or td < pd.Timedelta(0) or (td == pd.Timedelta(0) and not zero):
+        raise DataError(
+            f"the argument {argument} is not a usable duration", expected=expected,
+            found=f"{argument}={value!r}",
+        )  # fmt: skip
+    return td
 
 
 def _sample_text(column: pd.Series) -> list[str]:
