@@ -13,11 +13,21 @@ the explicit format, ``tz_localize`` (repeated hour inferred), ``tz_convert("UTC
 ``peek_csv`` <= 50 ms on either file.
 
     python bench/bench_csv.py [--repeat 3] [--peek-repeat 7] [--big-mb 100]
+    python bench/bench_csv.py --study [--train-days 3]
+
+``--study`` runs the measured-data sample study (``sample_data/measured``) on a year of
+1-minute BMS data instead of its 4 days of 10-minute rows: the 4 recorded days interpolated to
+1 minute (temperatures linear, heater signals held) and repeated over 2026, written like the
+export (local clock, America/Chicago). The study reads the year, resamples it to its 10-minute
+step, fits on ``--train-days`` days, validates on the next, and runs the closed loop; it prints
+the wall time of each progress report, the peak RSS of the process and the run's status.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import resource
 import statistics
 import tempfile
 import time
@@ -117,12 +127,90 @@ def bench_peek(paths: list[Path], repeat: int) -> None:
         print(f"peek_csv on {size:.0f} MB: median {statistics.median(times) * 1e3:.1f} ms")
 
 
+REPO = Path(__file__).resolve().parents[1]
+
+
+def year_of_bms(path: Path) -> int:
+    """The sample BMS export (4 days, 10 min) as a year of 1-minute rows, same layout."""
+    src = REPO / "sample_data" / "measured" / "bms_export.csv"
+    raw = pd.read_csv(src, dtype={"Notes": str}, keep_default_na=False)
+    fmt = "%m/%d/%Y %H:%M"
+    local = pd.to_datetime(raw.pop("Timestamp (local)"), format=fmt)
+    raw.pop("Notes")
+    numeric = raw.apply(pd.to_numeric, errors="coerce")
+    numeric["Zone East Temp [°F]"] = pd.to_numeric(
+        raw["Zone East Temp [°F]"].str.replace("°F", "").str.strip(), errors="coerce"
+    )
+    numeric.index = local.to_numpy()
+    fine_index = pd.date_range(local.iloc[0], local.iloc[-1], freq="1min")
+    held = [c for c in numeric.columns if "heater" in c]
+    fine = numeric.reindex(numeric.index.union(fine_index))
+    fine[held] = fine[held].ffill()
+    fine = fine.interpolate(method="time").reindex(fine_index)
+    period = len(fine)
+    year = pd.date_range("2026-01-01", "2026-12-31 23:59", freq="1min")
+    offset = int((local.iloc[0] - year[0]) / pd.Timedelta(minutes=1))
+    take = (np.arange(len(year)) - offset) % period  # the recorded days sit at their dates
+    out = pd.DataFrame(fine.to_numpy()[take], columns=fine.columns).round(3)
+    out.insert(0, "Timestamp (local)", year.strftime(fmt))
+    out.to_csv(path, index=False)
+    return len(out)
+
+
+def bench_study(tmp: Path, train_days: int) -> None:
+    from core.scenario import Scenario, run
+    from core.store import Store
+
+    rows = year_of_bms(tmp / "bms_year.csv")
+    spec = json.loads((REPO / "sample_data" / "measured" / "measured_study.json").read_text())
+    spec["sources"]["bms"]["path"] = "bms_year.csv"
+    weather = REPO / "sample_data" / "weather" / "MPCStudio_Sample_Chicago.epw"
+    (tmp / "weather.epw").write_bytes(weather.read_bytes())
+    spec["sources"]["weather"]["path"] = "weather.epw"
+    start = pd.Timestamp("2026-01-05")
+    spec["estimation"]["period"] = {
+        "start": start.isoformat(),
+        "end": (start + pd.Timedelta(days=train_days)).isoformat(),
+    }
+    spec["validation"]["period"] = {
+        "start": (start + pd.Timedelta(days=train_days)).isoformat(),
+        "end": (start + pd.Timedelta(days=train_days + 1)).isoformat(),
+    }
+    (tmp / "study.json").write_text(json.dumps(spec))
+    scenario = Scenario.load(tmp / "study.json")
+    t0 = time.perf_counter()
+    reports: list[tuple[float, float, str]] = []
+
+    def progress(fraction: float, message: str) -> None:
+        reports.append((time.perf_counter() - t0, fraction, message))
+
+    store = Store(str(tmp / "study.duckdb"))
+    run_id = run(scenario, store, progress=progress, raise_on_failure=False)
+    wall = time.perf_counter() - t0
+    info = store.run_info(run_id)
+    status = f"{info.get('status')} {info.get('error') or ''}".strip()
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # [MB] (Linux: kB)
+    size = (tmp / "bms_year.csv").stat().st_size / 1e6
+    print(f"study on a year of 1-min data ({rows:,} rows, {size:.0f} MB), training {train_days} d:")
+    shown = reports if len(reports) <= 40 else reports[:: max(1, len(reports) // 40)]
+    for t, f, m in shown:
+        print(f"  {t:7.1f} s  {f:5.0%}  {m}")
+    print(f"  run {run_id} status {status}, wall {wall:.1f} s, peak RSS {rss:.0f} MB, "
+          f"{len(reports)} progress reports")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--peek-repeat", type=int, default=7)
     parser.add_argument("--big-mb", type=float, default=100.0)
+    parser.add_argument("--study", action="store_true", help="run the year study instead")
+    parser.add_argument("--train-days", type=int, default=3)
     args = parser.parse_args()
+    if args.study:
+        with tempfile.TemporaryDirectory() as tmp:
+            bench_study(Path(tmp), args.train_days)
+        return
     print(f"pandas {pd.__version__}")
     with tempfile.TemporaryDirectory() as tmp:
         year = Path(tmp) / "year.csv"
