@@ -307,10 +307,32 @@ def _partial_formats(sample: list[str]) -> list[str]:
     return good[:1]
 
 
+def _second_format(text, times, bad, fmt):
+    """Many rows in a second format: infer it from them and parse them vectorised."""
+    rest = text.iloc[bad].reset_index(drop=True)
+    sample = rest.iloc[_timeformat.sample_positions(len(rest))].tolist()
+    formats = [f for f in _timeformat.infer_formats(sample) if f != fmt]
+    if not formats:
+        return times
+    more, _ = _timeformat.parse_with(rest, formats[0])
+    if (more.tz is not None) != (times.tz is not None):
+        return times
+    values = times.asi8.copy()
+    ok = ~more.isna()
+    values[bad[ok]] = more.asi8[ok]
+    out = pd.DatetimeIndex(values.view("datetime64[ns]"))
+    return out.tz_localize("UTC") if times.tz is not None else out
+
+
 def _one_by_one(text, times, bad, fmt, where, lines, issues) -> pd.DatetimeIndex:
-    """Read the rows that did not follow ``fmt`` one at a time (a date is required)."""
+    """Read the rows that did not follow ``fmt``: a second format when many rows share one,
+    else one at a time (a date is required)."""
     dayfirst = "%d" in fmt and "%m" in fmt and fmt.index("%d") < fmt.index("%m")
     aware = times.tz is not None
+    first_bad = bad
+    if bad.size > 100:
+        times = _second_format(text, times, bad, fmt)
+        bad = bad[times.isna()[bad]]
     values = times.asi8.copy()
     failed = []
     read: dict[str, int | None] = {}
@@ -336,11 +358,12 @@ def _one_by_one(text, times, bad, fmt, where, lines, issues) -> pd.DatetimeIndex
         )
     out = pd.DatetimeIndex(values.view("datetime64[ns]"))
     out = out.tz_localize("UTC") if aware else out
+    bad = first_bad
     i = int(bad[0])
     issues.append(
         f"{bad.size} time stamps of '{where['column']}' did not follow the format {fmt!r} of "
-        f"the others (first at line {int(lines[i])}: {text.iloc[i]!r}); they were read one by "
-        f"one (that one as {out[i].strftime('%Y-%m-%d %H:%M:%S')})."
+        f"the others (first at line {int(lines[i])}: {text.iloc[i]!r}); they were read on their "
+        f"own (that one as {out[i].strftime('%Y-%m-%d %H:%M:%S')})."
     )
     return out
 

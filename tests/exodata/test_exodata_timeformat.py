@@ -115,3 +115,13 @@ def test_read_csv_reports_the_inferred_format(tmp_path):
     df, meta = read_csv(path, {"T": ("TZon_a", "degC")}, tz="UTC")
     assert meta["time_format"] == "%m/%d/%y %I:%M %p"
     assert df.index[2] == pd.Timestamp("2015-01-01 13:00", tz="UTC")
+
+
+def test_many_rows_in_a_second_format_are_parsed_together_and_reported():
+    first = _stamps("%m/%d/%Y %I:%M %p", "2023-05-01", 300, "10min")
+    second = _stamps("%Y-%m-%d %H:%M", "2023-05-03 02:00", 300, "10min")
+    times, used, issues = _read(first + second)
+    assert used == "%m/%d/%Y %I:%M %p"
+    expected = pd.date_range("2023-05-01", periods=600, freq="10min").as_unit("ns")
+    pd.testing.assert_index_equal(times, expected, check_freq=False)
+    assert len(issues) == 1 and issues[0].startswith("300 time stamps") and "line 302" in issues[0]
