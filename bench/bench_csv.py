@@ -192,8 +192,9 @@ def bench_study(tmp: Path, train_days: int) -> None:
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # [MB] (Linux: kB)
     size = (tmp / "bms_year.csv").stat().st_size / 1e6
     print(f"study on a year of 1-min data ({rows:,} rows, {size:.0f} MB), training {train_days} d:")
-    shown = reports if len(reports) <= 40 else reports[:: max(1, len(reports) // 40)]
-    for t, f, m in shown:
+    loop = [r for r in reports if " of " in r[2] and "step" in r[2]]
+    shown = [r for r in reports if r not in loop] + loop[:: max(1, len(loop) // 8)]
+    for t, f, m in sorted(shown):
         print(f"  {t:7.1f} s  {f:5.0%}  {m}")
     print(f"  run {run_id} status {status}, wall {wall:.1f} s, peak RSS {rss:.0f} MB, "
           f"{len(reports)} progress reports")

@@ -158,6 +158,7 @@ def resolve_tz(tz, latitude=None, longitude=None):
 
 
 _CLOCK_ONLY = re.compile(r"^\d{1,2}:\d{2}(?::\d{2}(?:\.\d+)?)?\s*(?:[AaPp]\.?[Mm]\.?)?$")
+NAT_NS = np.iinfo(np.int64).min
 _EPOCH_NS = {"epoch_s": 1_000_000_000, "epoch_ms": 1_000_000}
 
 
@@ -231,15 +232,10 @@ def read_times(
         score = _timeformat.order_score(times)
         if best is None or score < best[0]:
             best = (score, fmt, times, out_of_range)
-    if best is None:
-        raise DataError(
-            "the time format is not recognised",
-            line=int(lines[0]),
-            expected="ISO 8601 or a date and time such as '03/12/2023 02:15 AM' (or pass "
-            "time_format=)",
-            found=repr(text.iloc[0]),
-            **where,
-        )
+    if best is None:  # no known format: pandas' general parser, stamp by stamp (slow)
+        nat = pd.DatetimeIndex(np.full(len(text), NAT_NS).view("datetime64[ns]"))
+        times = _one_by_one(text, nat, np.arange(len(text)), None, where, lines, issues)
+        return times, None
     _, fmt, times, out_of_range = best
     if len(formats) > 1 and not time_format:
         others = ", ".join(repr(f) for f in formats[:4] if f != fmt)
@@ -327,10 +323,13 @@ def _second_format(text, times, bad, fmt):
 def _one_by_one(text, times, bad, fmt, where, lines, issues) -> pd.DatetimeIndex:
     """Read the rows that did not follow ``fmt``: a second format when many rows share one,
     else one at a time (a date is required)."""
-    dayfirst = "%d" in fmt and "%m" in fmt and fmt.index("%d") < fmt.index("%m")
-    aware = times.tz is not None
+    dayfirst = bool(fmt) and "%d" in fmt and "%m" in fmt and fmt.index("%d") < fmt.index("%m")
     first_bad = bad
-    if bad.size > 100:
+    if fmt is None:  # every row: stamps with an offset make an aware column
+        aware = _timeformat.OFFSET.search(text.iloc[0]) is not None
+        times = times.tz_localize("UTC") if aware else times
+    aware = times.tz is not None
+    if bad.size > 100 and fmt is not None:
         times = _second_format(text, times, bad, fmt)
         bad = bad[times.isna()[bad]]
     values = times.asi8.copy()
@@ -360,6 +359,13 @@ def _one_by_one(text, times, bad, fmt, where, lines, issues) -> pd.DatetimeIndex
     out = out.tz_localize("UTC") if aware else out
     bad = first_bad
     i = int(bad[0])
+    if fmt is None:
+        issues.append(
+            f"The time format of '{where['column']}' is not one MPC Studio knows (first "
+            f"{text.iloc[0]!r}, read as {out[0].strftime('%Y-%m-%d %H:%M:%S')}); each stamp was "
+            "read on its own, which is slow: pass time_format= for a large file."
+        )
+        return out
     issues.append(
         f"{bad.size} time stamps of '{where['column']}' did not follow the format {fmt!r} of "
         f"the others (first at line {int(lines[i])}: {text.iloc[i]!r}); they were read on their "

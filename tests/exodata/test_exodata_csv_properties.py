@@ -142,7 +142,7 @@ def test_well_formed_tables_read_exactly(case):
     if offset is None:
         tz, shift = "UTC", dt.timedelta(0)
     else:
-        h, m = int(abs(offset)), int(round(abs(offset) % 1 * 60))
+        h, m = int(abs(offset)), round(abs(offset) % 1 * 60)
         tz = f"UTC{'-' if offset < 0 else '+'}{h:02d}:{m:02d}"
         shift = dt.timedelta(hours=offset)
     df, meta = read_csv(text.encode(), MAP, tz=tz)

@@ -125,3 +125,10 @@ def test_many_rows_in_a_second_format_are_parsed_together_and_reported():
     expected = pd.date_range("2023-05-01", periods=600, freq="10min").as_unit("ns")
     pd.testing.assert_index_equal(times, expected, check_freq=False)
     assert len(issues) == 1 and issues[0].startswith("300 time stamps") and "line 302" in issues[0]
+
+
+def test_an_unknown_format_is_read_stamp_by_stamp_and_said_to_be_slow():
+    stamps = ["Mon 01/02/2023 10:00", "Mon 01/02/2023 11:00", "Mon 01/02/2023 12:30"]
+    times, used, issues = _read(stamps)
+    assert used is None and times[2] == pd.Timestamp("2023-01-02 12:30")
+    assert len(issues) == 1 and "slow" in issues[0]
