@@ -193,11 +193,15 @@ def list_sheets(path_or_buffer: PathOrBuffer) -> list[str]:
     fh = _binary(path_or_buffer, name)
     if isinstance(fh, str):
         return []
-    magic = fh.read(8)
-    fh.seek(0)
-    if magic.startswith(b"\xd0\xcf\x11\xe0") or (magic.startswith(b"PK") and _is_workbook(fh)):
-        return list(_open_workbook(fh, name).sheet_names)
-    return []
+    try:
+        magic = fh.read(8)
+        fh.seek(0)
+        if magic.startswith(b"\xd0\xcf\x11\xe0") or (magic.startswith(b"PK") and _is_workbook(fh)):
+            return list(_open_workbook(fh, name).sheet_names)
+        return []
+    finally:
+        if fh is not path_or_buffer:
+            fh.close()
 
 
 def _gzip(fh, name: str, head: bool) -> Source:
