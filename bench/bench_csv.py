@@ -50,7 +50,7 @@ COLUMNS = {
 }
 
 
-def year_frame(year: int = 2023, seed: int = 1) -> pd.DataFrame:
+def year_frame(year: int = 2023, seed: int = 1, fmt: str = FORMAT) -> pd.DataFrame:
     """A year of 1-minute rows in local clock time (every UTC minute of the local year)."""
     start = pd.Timestamp(f"{year}-01-01", tz=ZONE).tz_convert("UTC")
     end = pd.Timestamp(f"{year + 1}-01-01", tz=ZONE).tz_convert("UTC")
@@ -60,7 +60,7 @@ def year_frame(year: int = 2023, seed: int = 1) -> pd.DataFrame:
     n = len(utc)
     day = np.sin(2 * np.pi * np.arange(n) / 1440.0)
     data = {
-        "Time": local.strftime(FORMAT),
+        "Time": local.strftime(fmt),
         "Outdoor Temp (F)": np.round(50 + 20 * day + rng.normal(0, 1, n), 1),
         "Zone A Temp (F)": np.round(70 + 2 * day + rng.normal(0, 0.2, n), 2),
         "Zone B Temp (F)": np.round(69 + 2 * day + rng.normal(0, 0.2, n), 2),
@@ -85,10 +85,10 @@ def write_sized(path: Path, megabytes: float) -> Path:
     return path
 
 
-def pandas_peer(path: Path) -> pd.DataFrame:
+def pandas_peer(path: Path, fmt: str = FORMAT) -> pd.DataFrame:
     """Plain pandas with the right format given: read, parse, localise, convert."""
     frame = pd.read_csv(path)
-    times = pd.to_datetime(frame.pop("Time"), format=FORMAT)
+    times = pd.to_datetime(frame.pop("Time"), format=fmt)
     frame.index = pd.DatetimeIndex(times).tz_localize(ZONE, ambiguous="infer").tz_convert("UTC")
     return frame
 
@@ -104,18 +104,18 @@ def _timed(fn, *args) -> float:
     return time.perf_counter() - t0
 
 
-def bench_year(path: Path, repeat: int) -> None:
-    a, b = ours(path), pandas_peer(path)  # warm-up, and the same instants
+def bench_year(path: Path, repeat: int, fmt: str = FORMAT) -> None:
+    a, b = ours(path), pandas_peer(path, fmt)  # warm-up, and the same instants
     assert len(a) == len(b) and (a.index == b.index).all(), "ours and pandas disagree"
     t_ours, t_pd = [], []
     for _ in range(repeat):
         t_ours.append(_timed(ours, path))
-        t_pd.append(_timed(pandas_peer, path))
+        t_pd.append(_timed(pandas_peer, path, fmt))
     mo, mp = statistics.median(t_ours), statistics.median(t_pd)
     size = path.stat().st_size / 1e6
     print(
-        f"year of 1-min data ({len(a):,} rows, {size:.0f} MB): read_csv (format inferred) "
-        f"{mo:.2f} s, pandas (format given) {mp:.2f} s, ratio ours/pandas {mo / mp:.2f}"
+        f"year of 1-min data, {fmt!r} ({len(a):,} rows, {size:.0f} MB): read_csv (format "
+        f"inferred) {mo:.2f} s, pandas (format given) {mp:.2f} s, ratio ours/pandas {mo / mp:.2f}"
     )
 
 
@@ -217,6 +217,9 @@ def main() -> None:
         year = Path(tmp) / "year.csv"
         year_frame().to_csv(year, index=False)
         bench_year(year, args.repeat)
+        iso = Path(tmp) / "year_iso.csv"  # pandas' fast ISO path, for a harder peer
+        year_frame(fmt="%Y-%m-%d %H:%M").to_csv(iso, index=False)
+        bench_year(iso, args.repeat, "%Y-%m-%d %H:%M")
         small = write_sized(Path(tmp) / "small.csv", 1)
         big = write_sized(Path(tmp) / "big.csv", args.big_mb)
         bench_peek([small, big], args.peek_repeat)
