@@ -235,20 +235,25 @@ def _parse_table(
     if as_text:
         dtype = str
     else:
-        dtype = {
-            col: str
+        # pandas infers the rest: text stays text, numbers become numbers. Only time columns
+        # that look like numbers (epochs, 20230101) are held as text. (A dtype for a text
+        # column would only slow the C parser down.)
+        numeric = {
+            col
             for k, col in enumerate(header)
-            if col in text_columns or _timeparse.is_time_name(col)
-            or not all(_NUMERIC.match(r[k]) or not r[k].strip() for r in rows[1:] if len(r) > k)
-            or not any(len(r) > k and r[k].strip() for r in rows[1:])
+            if any(len(r) > k and r[k].strip() for r in rows[1:])
+            and all(_NUMERIC.match(r[k]) or not r[k].strip() for r in rows[1:] if len(r) > k)
         }
+        dtype = {c: str for c in numeric if c in text_columns or _timeparse.is_time_name(c)}
+    spaced = any(f"{delim} " in ln for ln in sample)
     options = {
-        "sep": delim, "dtype": dtype, "keep_default_na": False, "skipinitialspace": True,
+        "sep": delim, "dtype": dtype, "keep_default_na": False, "skipinitialspace": spaced,
         "engine": "c", "decimal": dec, "thousands": "." if dec == "," else None,
         "na_values": None if as_text else [""], "nrows": nrows,
     }  # fmt: skip
+    data = body.encode("utf-8")  # the C parser reads bytes faster than a text stream
     try:
-        table = pd.read_csv(io.StringIO(body), **options)
+        table = pd.read_csv(io.BytesIO(data), encoding="utf-8", **options)
     except pd.errors.ParserError as exc:
         m = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", str(exc))
         if not m:
@@ -267,7 +272,7 @@ def _parse_table(
         _check_extra_fields(numbered, delim, name)
         with warnings.catch_warnings():  # "loss of data": only empty trailing fields, checked
             warnings.simplefilter("ignore", pd.errors.ParserWarning)
-            table = pd.read_csv(io.StringIO(body), index_col=False, **options)
+            table = pd.read_csv(io.BytesIO(data), encoding="utf-8", index_col=False, **options)
     table.columns = [str(c).strip() for c in table.columns]
     if numbered is not None:
         lines = np.array([i for i, _ in numbered[1 : len(table) + 1]])
