@@ -40,6 +40,7 @@ ISO = re.compile(
 OFFSET = re.compile(r"(?:Z|[+-]\d{2}:?\d{2}|[+-]\d{2})$")
 _UTC_WORD = re.compile(r"\s*(?:UTC|GMT)$", re.IGNORECASE)
 
+_RELATIVE = [f(w) for w in ("now", "today") for f in (str.lower, str.title, str.upper)]
 _WIDTH = {"%Y": 4, "%y": 2, "%m": 2, "%d": 2, "%H": 2, "%I": 2, "%M": 2, "%S": 2, "%p": 2}
 _NS_MIN_S = -9223372036  # [s] the earliest and latest instants a datetime64[ns] holds
 _NS_MAX_S = 9223372035
@@ -193,8 +194,10 @@ def parse_with(text: pd.Series, fmt: str) -> tuple[pd.DatetimeIndex, np.ndarray]
     """Parse ``text`` with one format; return the times (naive, or UTC when the stamps carry
     offsets) and the positions that fall outside the years a nanosecond clock holds.
 
-    NaT where a row does not follow the format.
+    NaT where a row does not follow the format. ``now`` and ``today``, which pandas reads as
+    the current time whatever the format, are not times of a file and come back NaT.
     """
+    text = text.mask(text.isin(_RELATIVE), "")
     if fmt == "ISO8601":
         sample = text.iloc[sample_positions(len(text), 20)].tolist()
         if any(_UTC_WORD.search(s) for s in sample):

@@ -158,6 +158,7 @@ def resolve_tz(tz, latitude=None, longitude=None):
 
 
 _CLOCK_ONLY = re.compile(r"^\d{1,2}:\d{2}(?::\d{2}(?:\.\d+)?)?\s*(?:[AaPp]\.?[Mm]\.?)?$")
+_MONTH_NAME = re.compile(r"(?:jan|feb|mar|apr|may|jun|jul|aug|sep|oct|nov|dec)", re.IGNORECASE)
 NAT_NS = np.iinfo(np.int64).min
 _EPOCH_NS = {"epoch_s": 1_000_000_000, "epoch_ms": 1_000_000}
 
@@ -378,15 +379,15 @@ def _read_one(raw: str, dayfirst: bool, aware: bool):
     """One stamp by pandas' general parser: ns since 1970 (UTC when ``aware``), ``"outside"``
     for a time out of range, None when it cannot be read, has no date, or has an offset in a
     column without (or none in a column with)."""
-    if not _HAS_DATE.search(raw) and not re.search(r"[A-Za-z]{3}", raw):
-        return None
+    if not _HAS_DATE.search(raw) and not (_MONTH_NAME.search(raw) and re.search(r"\d", raw)):
+        return None  # no date: never "today", "now" or a clock time dated today
     try:
         with warnings.catch_warnings():  # "Parsing dates in %d/%m/%Y format..."
             warnings.simplefilter("ignore", UserWarning)
             ts = pd.Timestamp(pd.to_datetime(raw, dayfirst=dayfirst))
     except (ValueError, TypeError, OverflowError) as exc:
         return "outside" if "OutOfBounds" in type(exc).__name__ else None
-    if (ts.tzinfo is not None) != aware:
+    if ts is pd.NaT or pd.isna(ts) or (ts.tzinfo is not None) != aware:
         return None
     if ts.tzinfo is not None:
         ts = ts.tz_convert("UTC").tz_localize(None)
