@@ -7,7 +7,7 @@ well-formed tables the truth is known (the instants and numbers written), and th
 equal it.
 
 Profiles: quick (CI, the default) and long (``MPC_STUDIO_HYPOTHESIS=long``: 4,000 examples per
-test, 12,000 in all).
+test, 12,000 in all); ``MPC_STUDIO_HYPOTHESIS_EXAMPLES=N`` sets the count per test.
 """
 
 from __future__ import annotations
@@ -25,8 +25,9 @@ from core.exodata import peek_csv, read_csv
 from core.variables import lookup
 
 LONG = os.environ.get("MPC_STUDIO_HYPOTHESIS", "").lower() == "long"
+EXAMPLES = int(os.environ.get("MPC_STUDIO_HYPOTHESIS_EXAMPLES", 4000 if LONG else 60))
 SETTINGS = settings(
-    max_examples=4000 if LONG else 60,
+    max_examples=EXAMPLES,
     deadline=None,
     derandomize=not LONG,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
