@@ -9,6 +9,9 @@ Policy for local clock times (stated once, used by every tabular reader):
   name (``TimePDT``, ``DateUTC``) is used and reported; otherwise the reader refuses to guess.
 * **DST gap (spring forward).** A local time that does not exist (02:30 on the changeover day) is
   moved forward by the length of the gap (to 03:30) and reported.
+* **Formats.** Inferred from a sample of the column and checked on all of it (see
+  :func:`parse_times`); rows in another format are read on their own and reported; a column
+  of clock times without dates, a time outside 1678-2262, ``now`` or ``today`` are refused.
 * **Repeated hour (fall back).** A local time that occurs twice is read as summer time the first
   time it appears in the file and as standard time every later time; the count is reported.
 """
