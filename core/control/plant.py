@@ -1,5 +1,9 @@
 """The RC model itself as the controlled system (a plant with the FMUSystem stepping interface).
 
+Simulated exactly with the controls held and the exogenous inputs linear in time between the
+samples of ``exogenous`` (the discretisation the estimator and the MPC use,
+:meth:`core.models.RCModel.discretize_foh`).
+
 Useful when no emulator is at hand, and in tests where the true state is known. Measurements are
 reported every ``output_step`` [s]; at a sample time ``t`` the states are ``x(t)`` and the powers
 are those of the control held just before ``t`` (left limit), the convention of an FMU output
@@ -16,7 +20,8 @@ from core.models.series import hold_columns, interpolate, utc_timestamp
 
 
 class ModelSystem:
-    """An :class:`core.models.RCModel` simulated exactly (zero-order hold) as a plant.
+    """An :class:`core.models.RCModel` simulated exactly (controls held, exogenous inputs
+    linear between samples) as a plant.
 
     model: the plant model; x0: initial state ``{state: K}`` or array (set again by
     :meth:`reset`); output_step: measurement interval [s]; measured: names reported (default:
@@ -51,14 +56,15 @@ class ModelSystem:
         self._t = utc_timestamp(start, "start")
         return pd.DataFrame([self._x], index=[self._t], columns=list(self.model.states))
 
-    def _zoh(self, dt: float):
+    def _foh(self, dt: float):
         key = round(dt, 6)
         if key not in self._cache:
-            self._cache[key] = self.model.discretize(dt)
+            self._cache[key] = self.model.discretize_foh(dt)
         return self._cache[key]
 
     def advance(self, until, exogenous: pd.DataFrame, controls: pd.DataFrame) -> pd.DataFrame:
-        """Simulate to ``until`` with ``controls`` held (their last row at or before each time).
+        """Simulate to ``until`` with ``controls`` held (their last row at or before each time)
+        and ``exogenous`` linear in time between its own samples.
 
         Returns measurements at the sample times in ``(t, until]`` (every ``output_step`` and
         at ``until``): the measured outputs and states on a UTC index.
@@ -73,20 +79,26 @@ class ModelSystem:
         times = list(pd.date_range(self._t, until, freq=pd.Timedelta(seconds=self.output_step)))
         if times[-1] != until:
             times.append(until)
-        times = pd.DatetimeIndex(times)
+        # the exogenous samples inside the interval are nodes too, so the inputs stay exactly
+        # piecewise linear between them however coarse the output step is
+        inner = exogenous.index[(exogenous.index > self._t) & (exogenous.index < until)]
+        sample = set(times)
+        times = pd.DatetimeIndex(sorted(sample | set(inner)))
         d = interpolate(exogenous, times, self.model.disturbances, "exogenous data")
         U = hold_columns(controls, self.model.controls, times[:-1], "controls", open_end=True)
-        rows = []
+        rows, stamps = [], []
         x = self._x
         for k in range(len(times) - 1):
             dt = (times[k + 1] - times[k]).total_seconds()
-            Ad, Bd, Ed = self._zoh(dt)
-            x = Ad @ x + Bd @ U[k] + Ed @ d[k]
-            y = self._C @ x + self._D @ U[k] + self._F @ d[k + 1]
-            rows.append(np.concatenate([x, y]))
+            Ad, Bd, E0, E1 = self._foh(dt)
+            x = Ad @ x + Bd @ U[k] + E0 @ d[k] + E1 @ d[k + 1]
+            if times[k + 1] in sample:
+                y = self._C @ x + self._D @ U[k] + self._F @ d[k + 1]
+                rows.append(np.concatenate([x, y]))
+                stamps.append(times[k + 1])
         self._x, self._t = x, until
         names = list(self.model.states) + list(self.model.outputs)
-        frame = pd.DataFrame(rows, index=times[1:], columns=names)
+        frame = pd.DataFrame(rows, index=pd.DatetimeIndex(stamps), columns=names)
         frame = frame.loc[:, ~frame.columns.duplicated()]
         keep = list(dict.fromkeys([*self.measured, *self.model.states]))
         return frame.loc[:, [c for c in keep if c in frame.columns]]

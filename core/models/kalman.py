@@ -1,12 +1,15 @@
-"""State estimation for control: a linear Kalman filter on the exact ZOH discretisation.
+"""State estimation for control: a linear Kalman filter on the exact discretisation of the model
+(controls held over a step, disturbances linear between samples; :meth:`RCModel.discretize_foh`).
 
 The RC model is linear in x for fixed parameters, so the linear Kalman filter is the exact
 minimum-variance estimator for Gaussian noise. It estimates the unmeasured states (mass and wall
 temperatures) from the measured outputs (zone air temperatures by default).
 
 Timing convention: ``reset(x0)`` sets the estimate at the time of the next measurement; the first
-``update`` then only corrects. Every later ``update(y, u, d)`` first predicts over one step ``dt``
-with ``u, d`` = the inputs held over the step that just ended, then corrects with ``y``.
+``update`` then only corrects. Every later ``update(y, u, d, d_next)`` first predicts over one
+step ``dt`` with ``u`` = the control held over the step that just ended and the disturbances going
+linearly from ``d`` (its start) to ``d_next`` (now), then corrects with ``y``. Without
+``d_next`` the disturbances are taken as constant ``d`` over the step.
 """
 
 from __future__ import annotations
@@ -60,7 +63,8 @@ class KalmanFilter:
         unknown = [o for o in self.outputs if o not in model.outputs]
         if unknown:
             raise ModelError(f"{unknown} are not outputs of the model ({model.outputs})")
-        self.Ad, self.Bd, self.Ed = model.discretize(self.dt, p)
+        self.Ad, self.Bd, self.E0, self.E1 = model.discretize_foh(self.dt, p)
+        self.Ed = self.E0 + self.E1  # zero-order hold of d (d constant over the step)
         _, _, _, C, D, F = model.linear(p)
         idx = [model.outputs.index(o) for o in self.outputs]
         self.C, self.D, self.F = C[idx], D[idx], F[idx]
@@ -82,9 +86,12 @@ class KalmanFilter:
         self.P = self._p0.copy() if P0 is None else _diag(P0, self.model.states, "P0")
         self._fresh = True
 
-    def predict(self, u, d) -> np.ndarray:
-        """Propagate the estimate over one step with inputs ``u``, ``d`` held over it."""
-        self.x = self.Ad @ self.x + self.Bd @ np.asarray(u, float) + self.Ed @ np.asarray(d, float)
+    def predict(self, u, d, d_next=None) -> np.ndarray:
+        """Propagate the estimate over one step: control ``u`` held, disturbances linear from
+        ``d`` (start of the step) to ``d_next`` (end; None: ``d`` held)."""
+        d = np.asarray(d, float)
+        d1 = d if d_next is None else np.asarray(d_next, float)
+        self.x = self.Ad @ self.x + self.Bd @ np.asarray(u, float) + self.E0 @ d + self.E1 @ d1
         self.P = self.Ad @ self.P @ self.Ad.T + self.Q
         return self.x
 
@@ -109,25 +116,27 @@ class KalmanFilter:
         self.P = I_KC @ self.P @ I_KC.T + K @ R @ K.T  # Joseph form: stays symmetric PSD
         return self.x
 
-    def update(self, y, u, d) -> np.ndarray:
-        """Predict over the step that just ended (inputs ``u``, ``d``), then correct with ``y``.
+    def update(self, y, u, d, d_next=None) -> np.ndarray:
+        """Predict over the step that just ended (control ``u``, disturbances from ``d`` to
+        ``d_next``), then correct with ``y`` (measured now, with the disturbances ``d_next``).
 
         Right after :meth:`reset` only the correction runs. Returns the estimate [K].
         """
         if not self._fresh:
-            self.predict(u, d)
+            self.predict(u, d, d_next)
         self._fresh = False
-        return self.correct(y, u, d).copy()
+        return self.correct(y, u, d if d_next is None else d_next).copy()
 
 
 def filter_states(kf: KalmanFilter, Y: np.ndarray, U: np.ndarray, D: np.ndarray) -> np.ndarray:
-    """Run ``kf`` along arrays ``Y`` (N, ny), ``U`` (N, nu), ``D`` (N, nd) on its grid; the input
-    of row k is held over ``[t_k, t_k+1)``; the filter's current estimate is the prior at the
-    first row. Returns the filtered states (N, nx)."""
+    """Run ``kf`` along arrays ``Y`` (N, ny), ``U`` (N, nu), ``D`` (N, nd) on its grid; the
+    control of row k is held over ``[t_k, t_k+1)``, the disturbances are linear between rows;
+    the filter's current estimate is the prior at the first row. Returns the filtered states
+    (N, nx)."""
     out = np.empty((len(Y), len(kf.x)))
     for k in range(len(Y)):
         if k > 0:
-            kf.predict(U[k - 1], D[k - 1])
+            kf.predict(U[k - 1], D[k - 1], D[k])
         out[k] = kf.correct(Y[k], U[k], D[k])
     kf._fresh = False
     return out

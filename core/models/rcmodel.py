@@ -8,7 +8,11 @@ Conventions (see also :mod:`core.models.network`)
 - ``.f(x, u, d, p) -> xdot`` [K/s]; ``.h(x, u, d, p) -> y`` in ``.outputs`` order: zone air
   temperatures ``TZon_<z>`` [K], electric powers ``PHea_<z>`` [W], then ``PTot`` [W].
 - The model is linear in (x, u, d) for fixed p: ``xdot = A x + B u + E d``, ``y = C x + D u + F d``.
-- Time series follow zero-order hold: the value of u and d at ``t_k`` holds over ``[t_k, t_k+1)``.
+- Between samples, controls ``u`` are held (zero-order hold: the value at ``t_k`` holds over
+  ``[t_k, t_k+1)``) and exogenous inputs ``d`` (weather, gains) are piecewise linear (first-order
+  hold: linear from ``d(t_k)`` to ``d(t_k+1)``). :meth:`RCModel.discretize_foh` is the exact
+  discretisation of that; simulation, estimation, validation, the Kalman filter and the plant
+  model all use it. With ``d`` constant over a step it equals the zero-order hold.
 """
 
 from __future__ import annotations
@@ -188,8 +192,21 @@ class RCModel:
 
     def discretize(self, dt: float, p=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Exact zero-order-hold discretisation over ``dt`` [s]: ``x+ = Ad x + Bd u + Ed d``."""
+        Ad, Bd, E0, E1 = self.discretize_foh(dt, p)
+        return Ad, Bd, E0 + E1
+
+    def discretize_foh(
+        self, dt: float, p=None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Exact discretisation over ``dt`` [s] with ``u`` held and ``d`` linear in time.
+
+        ``x[k+1] = Ad x[k] + Bd u[k] + E0 d[k] + E1 d[k+1]``: ``u[k]`` holds over the step,
+        ``d`` goes linearly from ``d[k]`` to ``d[k+1]`` (first-order hold). From one augmented
+        matrix exponential (see :func:`phi_functions`): ``Ad = exp(A dt)``, ``Bd = dt phi1 B``,
+        ``E1 = dt phi2 E``, ``E0 = dt phi1 E - E1``. ``E0 + E1`` is the zero-order-hold ``Ed``.
+        """
         A, B, E, *_ = self.linear(p)
-        return _zoh(A, np.hstack([B, E]), float(dt), B.shape[1])
+        return foh_matrices(A, B, E, float(dt))
 
     def step_function(self, dt: float, n_sub: int = 4) -> ca.Function:
         """RK4 with ``n_sub`` sub-steps over ``dt`` [s]: ``F(x, u, d, p) -> x_next`` (SX-based).
@@ -234,15 +251,26 @@ def rk4_substeps(model: RCModel, dt: float, p=None, accuracy: float = 0.2) -> in
     return max(1, int(np.ceil(float(dt) / (accuracy * tau[0]))))
 
 
-def _zoh(A: np.ndarray, BE: np.ndarray, dt: float, nu: int):
-    n, m = A.shape[0], BE.shape[1]
-    M = np.zeros((n + m, n + m))
+def phi_functions(A: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(exp(X), phi1(X), phi2(X))`` for ``X = A dt``, with ``phi1(X) = sum X^k/(k+1)!`` and
+    ``phi2(X) = sum X^k/(k+2)!``: the blocks of the exponential of the augmented matrix
+    ``[[X, I, 0], [0, 0, I], [0, 0, 0]]`` (one ``scipy.linalg.expm`` of size 3n)."""
+    n = A.shape[0]
+    M = np.zeros((3 * n, 3 * n))
     M[:n, :n] = A * dt
-    M[:n, n:] = BE * dt
+    M[:n, n : 2 * n] = np.eye(n)
+    M[n : 2 * n, 2 * n :] = np.eye(n)
     eM = expm(M)
-    Ad = eM[:n, :n]
-    G = eM[:n, n:]
-    return Ad, G[:, :nu], G[:, nu:]
+    return eM[:n, :n], eM[:n, n : 2 * n], eM[:n, 2 * n :]
+
+
+def foh_matrices(A: np.ndarray, B: np.ndarray, E: np.ndarray, dt: float):
+    """``(Ad, Bd, E0, E1)`` of :meth:`RCModel.discretize_foh` from the continuous matrices."""
+    Ad, P1, P2 = phi_functions(A, dt)
+    Bd = dt * (P1 @ B)
+    E1 = dt * (P2 @ E)
+    E0 = dt * (P1 @ E) - E1
+    return Ad, Bd, E0, E1
 
 
 # data helpers ----------------------------------------------------------------------------------
@@ -298,22 +326,39 @@ def _step_seconds(index: pd.DatetimeIndex) -> np.ndarray:
     return np.asarray((index[1:] - index[:-1]).total_seconds(), dtype=float)
 
 
+def propagate(Ad: np.ndarray, G: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    """States ``X`` (N+1, nx) of ``x[k+1] = Ad x[k] + G[k]`` from ``x0`` (``G``: (N, nx))."""
+    X = np.empty((len(G) + 1, len(x0)))
+    X[0] = x0
+    AdT = Ad.T
+    for k in range(len(G)):
+        X[k + 1] = X[k] @ AdT + G[k]
+    return X
+
+
 def simulate_arrays(model: RCModel, dts: np.ndarray, U, D, x0, p=None):
-    """Exact-ZOH simulation over steps ``dts`` [s] (N of them) with inputs ``U``, ``D`` at the
-    N+1 times: states ``X`` (N+1, nx) and outputs ``Y`` (N+1, ny)."""
+    """Exact simulation over steps ``dts`` [s] (N of them) with inputs ``U``, ``D`` at the N+1
+    times (controls held over each step, disturbances linear between samples):
+    states ``X`` (N+1, nx) and outputs ``Y`` (N+1, ny)."""
     pv = model._p(p)
     A, B, E, C, Dm, F = model.linear(pv)
-    nx = A.shape[0]
-    X = np.empty((len(dts) + 1, nx))
-    X[0] = x0
-    cache: dict[float, tuple] = {}
-    BE = np.hstack([B, E])
-    for k, dt in enumerate(dts):
-        key = round(float(dt), 6)
-        if key not in cache:
-            cache[key] = _zoh(A, BE, float(dt), B.shape[1])
-        Ad, Bd, Ed = cache[key]
-        X[k + 1] = Ad @ X[k] + Bd @ U[k] + Ed @ D[k]
+    dts = np.asarray(dts, dtype=float)
+    U, D = np.asarray(U, dtype=float), np.asarray(D, dtype=float)
+    G = np.empty((len(dts), A.shape[0]))
+    keys = np.round(dts, 6)
+    mats = {key: foh_matrices(A, B, E, float(key)) for key in np.unique(keys)}
+    for key, (_, Bd, E0, E1) in mats.items():
+        rows = np.flatnonzero(keys == key)
+        G[rows] = U[rows] @ Bd.T + D[rows] @ E0.T + D[rows + 1] @ E1.T
+    x0 = np.asarray(x0, dtype=float)
+    if len(mats) <= 1:
+        Ad = next(iter(mats.values()))[0] if mats else np.eye(A.shape[0])
+        X = propagate(Ad, G, x0)
+    else:
+        X = np.empty((len(dts) + 1, A.shape[0]))
+        X[0] = x0
+        for k, key in enumerate(keys):
+            X[k + 1] = mats[key][0] @ X[k] + G[k]
     Y = X @ C.T + U @ Dm.T + D @ F.T
     return X, Y
 
@@ -325,15 +370,17 @@ def simulate(
     x0,
     p=None,
 ) -> pd.DataFrame:
-    """Simulate ``model`` on the index of ``exogenous`` (exact zero-order-hold discretisation).
+    """Simulate ``model`` on the index of ``exogenous`` (exact discretisation: controls held,
+    disturbances linear between samples).
 
     exogenous: disturbances (glossary names, base units) on a UTC DatetimeIndex; controls: the
     control signals (reindexed onto that index with a zero-order hold), or None to take them from
     ``exogenous``; x0: initial state at the first time [K] (mapping, array or one float);
     p: parameter values (None: the table's, a mapping, or an array in table order).
     Returns a DataFrame with the states then the outputs at each time of the index (the outputs
-    at ``t_k`` use ``x(t_k)`` and the inputs held from ``t_k``). Exact for piecewise constant
-    inputs: no discretisation error beyond floating point.
+    at ``t_k`` use ``x(t_k)``, the controls held from ``t_k`` and the disturbances at ``t_k``).
+    Exact for held controls and disturbances linear between the samples (first-order hold): no
+    discretisation error beyond floating point.
     """
     dts = _step_seconds(exogenous.index)
     U, D = signals(model, exogenous, controls)

@@ -116,13 +116,13 @@ def validate(
     kf = KalmanFilter(model, grid.dt, q=q, r=r, outputs=grid.outputs)
     kf.reset(x0v)
     Xf = filter_states(kf, Ym, grid.U, grid.D)
-    Ad, Bd, Ed = model.discretize(grid.dt)
+    Ad, Bd, E0, E1 = model.discretize_foh(grid.dt)
     _, _, _, C, Dm, F = model.linear()
     errs: list[list[float]] = [[] for _ in grid.outputs]
     for k0 in range(0, N, step_origin):
         x = X[0] if k0 == 0 else Xf[k0]
         for k in range(k0, min(k0 + n_ahead, N)):
-            x = Ad @ x + Bd @ grid.U[k] + Ed @ grid.D[k]
+            x = Ad @ x + Bd @ grid.U[k] + E0 @ grid.D[k] + E1 @ grid.D[k + 1]
             y = (C @ x + Dm @ grid.U[k + 1] + F @ grid.D[k + 1])[out_idx]
             for j in range(len(grid.outputs)):
                 if grid.mask[k + 1, j] > 0:
