@@ -2,39 +2,46 @@
 
 Method
 ------
-Single shooting with exact derivatives: the unknowns are the free parameters in log scale
-``z = log(p / p_guess)`` (bounded by the log of their bounds) and the unknown initial states
-[K]. The model is simulated with its zero-order-hold discretisation, ``x_k+1 = Phi(p) x_k +
-Gamma(p) w_k``, where ``Phi, Gamma`` come symbolically (casadi SX) from scaling and squaring a
-degree-8 Taylor series of the augmented matrix exponential: truncation error below 1e-10
-relative while ``|A dt|_1 / 2^s <= 0.5`` (``s`` is chosen from the guesses with a factor-4
-margin, and the fit is repeated with a larger ``s`` if the solution leaves that range). The
-Jacobian of the output errors comes from casadi forward AD through the simulation
-(``mapaccum``), and a projected Levenberg-Marquardt method (Marquardt scaling, active set on
-the bounds) minimises the mean squared error.
-A global option runs several starts (Latin hypercube over the log-bounds; the first start is the
-guess) and keeps the best. The Jacobian at the solution gives the parameter covariance and the
-identifiability diagnostics.
+Single shooting with exact derivatives (:mod:`core.models._shooting`): the unknowns are the free
+parameters in log scale ``z = log(p / p_guess)`` (bounded by the log of their bounds) and the
+unknown initial state of every data segment [K]. The model is simulated with its exact
+first-order-hold discretisation (controls held, weather and gains linear between samples,
+:meth:`RCModel.discretize_foh`); the discretised matrices and their parameter derivatives come
+numerically from the modal form of the network (matrix functions and their Frechet derivatives
+by divided differences), and the forward sensitivities run as vectorised first-order filters.
+``scipy.optimize.least_squares`` (trust-region reflective, our exact Jacobian, Jacobian-scaled
+variables) minimises the squared output errors, optionally with a robust loss and a Gaussian
+prior toward the template's values; ``solver="lm"`` runs our projected Levenberg-Marquardt on
+the same residuals instead.
+
+Gaps in the measurements cut the data into segments, each with its own initial state. Several
+starts (Latin hypercube over the log-bounds; the first start is the guess) are judged by how
+well they predict a held-out tail of the training period, not by their training error; the
+start kept is then refitted on the whole period. The Jacobian at the solution gives the
+parameter covariance and the identifiability diagnostics.
 """
 
 from __future__ import annotations
 
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
-import casadi as ca
 import numpy as np
 import pandas as pd
+from scipy.optimize import least_squares
 from scipy.stats import qmc
+from threadpoolctl import threadpool_limits
 
 from core.errors import EstimationError
-from core.models._data import Grid, grid_for
-from core.models.rcmodel import RCModel, simulate_arrays
+from core.models._data import Grid, segments_for
+from core.models._shooting import Shooting
+from core.models.rcmodel import RCModel
 
-_TAYLOR = 8
 _STATUS = {0: "maximum number of iterations reached", 1: "converged"}
+_COARSE = 5.0  # warn when the step exceeds this many fastest time constants
+_LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
 
 
 class EstimationWarning(UserWarning):
@@ -46,10 +53,15 @@ class EstimationResult:
     """Outcome of :func:`estimate`.
 
     model: the fitted model; parameters: its table with ``Covariance`` (variance [unit^2]) filled
-    for the free parameters; x0 / x_end: states at the start / end of the training period [K];
-    residuals: measured minus simulated outputs [output units]; rmse: per output [output units];
-    objective: mean squared error of the best start; iterations, time_s [s], status (IPOPT's
-    return status); warnings: plain sentences; starts: objective of every start.
+    for the free parameters; x0 / x_end: states at the start of the first segment / end of the
+    last one [K]; residuals: measured minus simulated outputs [output units] (NaN where not
+    measured); rmse: per output [output units]; objective: mean squared error of the final fit;
+    iterations: Jacobian evaluations over all starts; time_s [s]; status ("converged" or
+    "maximum number of iterations reached"); warnings: plain sentences; starts: training MSE
+    of every start; holdout: RMSE of every start on the held-out tail (empty without one);
+    start: the start kept; segments: ``(start, end)`` of each fitted segment; x0_segments:
+    initial state of each segment; notes: plain sentences on what the fit did (segments,
+    hold-out, solver).
     """
 
     model: RCModel
@@ -65,162 +77,42 @@ class EstimationResult:
     warnings: list[str] = field(default_factory=list)
     starts: list[float] = field(default_factory=list)
     predicted: pd.DataFrame | None = None
+    holdout: list[float] = field(default_factory=list)
+    start: int = 0
+    segments: list[tuple[pd.Timestamp, pd.Timestamp]] = field(default_factory=list)
+    x0_segments: list[dict[str, float]] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
 
     def to_frame(self) -> pd.DataFrame:
         return self.parameters
 
 
-def _discrete_sx(model: RCModel, dt: float, squarings: int) -> tuple[ca.SX, ca.SX, ca.SX]:
-    """``(p, Phi(p), Gamma(p))``: ZOH matrices as SX in the parameter symbol ``p``."""
-    s = model._sym
-    zero = [ca.DM.zeros(s["x"].shape), ca.DM.zeros(s["u"].shape), ca.DM.zeros(s["d"].shape)]
-    A = ca.jacobian(s["xdot"], s["x"])
-    BE = ca.horzcat(ca.jacobian(s["xdot"], s["u"]), ca.jacobian(s["xdot"], s["d"]))
-    A, BE = ca.substitute([A, BE], [s["x"], s["u"], s["d"]], zero)
-    h = dt / 2.0**squarings
-    Ah = A * h
-    n = A.shape[0]
-    term = ca.SX.eye(n)
-    Phi = ca.SX.eye(n)
-    S = ca.SX.eye(n)  # sum_k (A h)^k / (k+1)!
-    fact = 1.0
-    for k in range(1, _TAYLOR + 1):
-        term = ca.mtimes(term, Ah)
-        fact *= k
-        Phi = Phi + term / fact
-        S = S + term / (fact * (k + 1))
-    Gam = ca.mtimes(S, BE * h)
-    for _ in range(squarings):
-        Gam = ca.mtimes(Phi, Gam) + Gam
-        Phi = ca.mtimes(Phi, Phi)
-    return s["p"], Phi, Gam
+class _Penalised:
+    """The shooting residuals with prior rows ``w_j z_j`` appended (a Gaussian prior on
+    ``log(p_j / p_template)`` with weight ``w_j = noise / sd_j``)."""
+
+    def __init__(self, prob: Shooting, weights: np.ndarray) -> None:
+        self.prob = prob
+        self.w = weights
+        self.rows = np.flatnonzero(weights > 0)
+
+    def _prior(self, theta):
+        return self.w[self.rows] * theta[self.rows]
+
+    def residuals(self, theta):
+        return np.concatenate([self.prob.residuals(theta), self._prior(theta)])
+
+    def __call__(self, theta):
+        r, J = self.prob(theta)
+        Jp = np.zeros((len(self.rows), J.shape[1]))
+        Jp[np.arange(len(self.rows)), self.rows] = self.w[self.rows]
+        return np.concatenate([r, self._prior(theta)]), np.vstack([J, Jp])
+
+    def jacobian(self, theta):
+        return self(theta)[1]
 
 
-def _squarings(model: RCModel, dt: float, p: np.ndarray, margin: int = 2) -> int:
-    A = model.linear(p)[0]
-    norm = np.linalg.norm(A * dt, 1)
-    return max(0, int(np.ceil(np.log2(max(norm, 1e-12) / 0.25)))) + margin
-
-
-def _scaled_norm_ok(model: RCModel, dt: float, p: np.ndarray, squarings: int) -> bool:
-    return np.linalg.norm(model.linear(p)[0] * dt, 1) / 2.0**squarings <= 0.5
-
-
-@dataclass
-class _Shooting:
-    """Single-shooting residuals ``r(theta)`` and their exact Jacobian.
-
-    theta = ``[z, x0_free]`` with ``z = log(p_free / p_ref)``; r: masked output errors [K or W],
-    time-major (all outputs at t_0, then t_1 ...). ``lift(z)`` (casadi SX) gives the discrete
-    matrices and, by casadi AD, their derivatives wrt z; the forward sensitivity recursion
-    ``S_k+1 = Phi S_k + dPhi/dz x_k + dGamma/dz w_k`` then runs in numpy.
-    """
-
-    lift: ca.Function
-    res: ca.Function
-    nz: int
-    free_x0: list[int]
-    squarings: int
-    x0_fixed: np.ndarray
-    W: np.ndarray  # (N+1, nw) inputs [u, d]
-    Y: np.ndarray  # (N+1, ny)
-    mask: np.ndarray  # (N+1, ny)
-    nu: int
-
-    def residuals(self, theta: np.ndarray) -> np.ndarray:
-        return np.array(self.res(theta).full()).ravel()
-
-    def __call__(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        nz, fx = self.nz, self.free_x0
-        out = [np.array(v.full()) for v in self.lift(theta[:nz])]
-        Phi, Gam, C, Du, Fd = out[:5]
-        nx, nw, ny = Phi.shape[0], Gam.shape[1], C.shape[0]
-
-        def tens(jm, rows, cols):  # casadi vec is column-major
-            return jm.T.reshape(nz, cols, rows).transpose(0, 2, 1)
-
-        dPhi, dGam = tens(out[5], nx, nx), tens(out[6], nx, nw)
-        dC = tens(out[7], ny, nx)
-        dDF = np.concatenate([tens(out[8], ny, self.nu), tens(out[9], ny, nw - self.nu)], axis=2)
-        x = self.x0_fixed.copy()
-        x[fx] = theta[nz:]
-        W, N1 = self.W, len(self.W)
-        GW = W @ Gam.T  # (N+1, nx)
-        dGW = np.einsum("jab,kb->kaj", dGam, W)  # (N+1, nx, nz)
-        DF = np.hstack([Du, Fd])
-        dYin = np.einsum("jab,kb->kaj", dDF, W)  # (N+1, ny, nz)
-        ntheta = nz + len(fx)
-        S = np.zeros((nx, ntheta))
-        S[fx, nz + np.arange(len(fx))] = 1.0
-        X = np.empty((N1, nx))
-        J = np.empty((N1, ny, ntheta))
-        for k in range(N1):
-            X[k] = x
-            J[k] = C @ S
-            J[k, :, :nz] += np.einsum("jab,b->aj", dC, x) + dYin[k]
-            if k + 1 < N1:
-                Sx = np.einsum("jab,b->aj", dPhi, x)
-                S = Phi @ S
-                S[:, :nz] += Sx + dGW[k]
-                x = Phi @ x + GW[k]
-        Yhat = X @ C.T + W @ DF.T
-        r = ((Yhat - self.Y) * self.mask).ravel()
-        J *= self.mask[:, :, None]
-        return r, J.reshape(N1 * ny, ntheta)
-
-
-def _shooting(model: RCModel, grid: Grid, free_idx, p_ref, fixed_x0: dict[int, float], sq: int):
-    nx, N = len(model.states), len(grid.index) - 1
-    nu = len(model.controls)
-    p_sym, Phi, Gam = _discrete_sx(model, grid.dt, sq)
-    s = model._sym
-    out_idx = [model.outputs.index(o) for o in grid.outputs]
-    Ysel = s["y"][out_idx]
-    zero = [ca.DM.zeros(s["x"].shape), ca.DM.zeros(s["u"].shape), ca.DM.zeros(s["d"].shape)]
-    mats = [ca.jacobian(Ysel, v) for v in (s["x"], s["u"], s["d"])]
-    mats = ca.substitute(mats, [s["x"], s["u"], s["d"]], zero)
-    nz = len(free_idx)
-    z = ca.SX.sym("z", nz)
-    pfull = ca.SX(model.p)
-    for j, i in enumerate(free_idx):
-        pfull[i] = p_ref[j] * ca.exp(z[j])
-    lifted = ca.substitute([Phi, Gam, *mats], [p_sym], [pfull])
-    derivs = [ca.jacobian(ca.vec(m), z) for m in (lifted[0], lifted[1], *lifted[2:])]
-    lift = ca.Function("lift", [z], lifted + derivs)
-    # residuals only (for line searches): casadi simulation with mapaccum
-    nw = Gam.shape[1]
-    xs, ws = ca.SX.sym("x", nx), ca.SX.sym("w", nw)
-    ph, gm = ca.SX.sym("phi", nx, nx), ca.SX.sym("gam", nx, nw)
-    step = ca.Function("step", [xs, ws, ph, gm], [ca.mtimes(ph, xs) + ca.mtimes(gm, ws)])
-    acc = step.mapaccum("acc", N)
-    free_x0 = [i for i in range(nx) if i not in fixed_x0]
-    theta = ca.MX.sym("theta", nz + len(free_x0))
-    x0 = ca.MX(ca.DM([fixed_x0.get(i, 0.0) for i in range(nx)]))
-    for j, i in enumerate(free_x0):
-        x0[i] = theta[nz + j]
-    lift_mx = ca.Function("lift_values", [z], lifted)
-    Phi_m, Gam_m, C, Du, Fd = lift_mx(theta[:nz])
-    W = ca.DM(np.hstack([grid.U, grid.D]).T)
-    Xn = acc(x0, W[:, :N], ca.repmat(Phi_m, 1, N), ca.repmat(Gam_m, 1, N))
-    X = ca.horzcat(x0, Xn)
-    Yhat = ca.mtimes(C, X) + ca.mtimes(Du, W[:nu, :]) + ca.mtimes(Fd, W[nu:, :])
-    R = (Yhat - ca.DM(grid.Y.T)) * ca.DM(grid.mask.T)
-    res = ca.Function("residuals", [theta], [ca.vec(R)])
-    return _Shooting(
-        lift,
-        res,
-        nz,
-        free_x0,
-        sq,
-        np.array([fixed_x0.get(i, 0.0) for i in range(nx)]),
-        np.hstack([grid.U, grid.D]),
-        grid.Y,
-        grid.mask,
-        nu,
-    )
-
-
-def _levenberg_marquardt(prob: _Shooting, theta0, lb, ub, max_iter: int, tol: float = 1e-12):
+def _levenberg_marquardt(prob, theta0, lb, ub, max_iter: int, tol: float = 1e-12):
     """Projected Levenberg-Marquardt (Marquardt's diagonal scaling) within box bounds.
 
     Variables on a bound whose gradient points outwards are held there (active set). Stops when
@@ -292,7 +184,8 @@ def _x0_guess(model: RCModel, grid: Grid, x0: dict[str, float]) -> np.ndarray:
 
 
 def _diagnose(model, free_idx, z, lbz, ubz, J, resid, nobs) -> tuple[np.ndarray, list[str]]:
-    """Variances of the free parameters [unit^2] and warnings (bounds, identifiability)."""
+    """Variances of the free parameters [unit^2] and warnings (bounds, identifiability) with
+    advice for measured data."""
     names = [model.parameters.index[i] for i in free_idx]
     notes: list[str] = []
     nf = len(free_idx)
@@ -303,8 +196,7 @@ def _diagnose(model, free_idx, z, lbz, ubz, J, resid, nobs) -> tuple[np.ndarray,
             which = "lower" if at_lo[j] else "upper"
             notes.append(
                 f"parameter '{name}' hit its {which} bound; widen the bound if it is physical, "
-                "or give data that excites it (heater steps, a wider outdoor temperature swing, "
-                "sunny days for solar apertures)"
+                f"else fix it. {_advice(name)}"
             )
     var_p = np.full(nf, np.nan)
     active = ~(at_lo | at_hi)
@@ -320,7 +212,8 @@ def _diagnose(model, free_idx, z, lbz, ubz, J, resid, nobs) -> tuple[np.ndarray,
         notes.append(
             "the data cannot tell these apart (unidentifiable): "
             + ", ".join(labels)
-            + "; fix some of them or use richer data (heater excitation, several days)"
+            + "; fix some of them at known values, or "
+            + _advice(act_names[weak[0]] if weak[0] < len(act_names) else "")
         )
         return var_p, notes
     cov = (Vt.T / sv**2) @ Vt * sigma2
@@ -332,9 +225,124 @@ def _diagnose(model, free_idx, z, lbz, ubz, J, resid, nobs) -> tuple[np.ndarray,
         notes.append(
             "poorly identifiable (relative standard error above 50 %): "
             + ", ".join(poor)
-            + "; their values are guesses the data barely constrain"
+            + "; their values are guesses the data barely constrain. "
+            + _advice(poor[0])
         )
     return var_p, notes
+
+
+def _advice(name: str) -> str:
+    """What measured data would pin parameter ``name`` down."""
+    base = name.split("_", 1)[0]
+    if base.startswith("aSol"):
+        return (
+            "Solar apertures need sunny days with the heating off or steady, and a measured "
+            "irradiance on the facade (or global horizontal irradiance and the site)."
+        )
+    if base.startswith(("RExt", "R", "RWin")) and not base.startswith("RMas"):
+        return (
+            "Envelope resistances need days with a wide outdoor-indoor temperature difference "
+            "(cold nights, several days) and the heater power metered."
+        )
+    if base.startswith(("CMas", "RMas", "CWal", "RWal")):
+        return (
+            "Mass and wall nodes need slow excitation: heater steps held for hours (a PRBS or a "
+            "night set-back) over several days, or a free-floating weekend."
+        )
+    if base.startswith(("CAir", "C")):
+        return (
+            "Air capacities need fast excitation: heater steps of 10-60 minutes sampled every "
+            "few minutes."
+        )
+    if base.startswith(("RInt", "RAdj")):
+        return (
+            "Links between zones need the zones heated differently (one on, the other off) "
+            "and every zone's air temperature measured."
+        )
+    return (
+        "Richer data help: several days, heater steps held for hours, a measured outdoor "
+        "temperature and irradiance, and one air-temperature sensor per zone."
+    )
+
+
+def _start_points(lbz, ubz, n_starts: int, seed: int) -> list[np.ndarray]:
+    starts = [np.zeros(len(lbz))]
+    if n_starts > 1:
+        lhs = qmc.LatinHypercube(d=len(lbz), seed=seed).random(n_starts - 1)
+        starts += list(lbz + lhs * (ubz - lbz))
+    return starts
+
+
+def _prior_weights(model, free_idx, prior, noise: float) -> np.ndarray:
+    """Weights of the prior rows per free parameter (0: no prior)."""
+    names = [model.parameters.index[i] for i in free_idx]
+    if prior is None:
+        return np.zeros(len(names))
+    if isinstance(prior, Mapping):
+        unknown = [k for k in prior if k not in names]
+        if unknown:
+            raise EstimationError(f"prior names {unknown}, which are not free parameters {names}")
+        sd = np.array([float(prior.get(n, np.inf)) for n in names])
+    else:
+        sd = np.full(len(names), float(prior))
+    if np.any(sd <= 0):
+        raise EstimationError("prior standard deviations must be > 0 (in log scale, e.g. 0.5)")
+    return np.where(np.isfinite(sd), float(noise) / sd, 0.0)
+
+
+def _solve(prob, theta0, lb, ub, max_iter: int, solver: str, loss: str, f_scale: float):
+    """Minimise ``0.5 |r|^2`` (or the robust loss) within bounds: ``(theta, n_jac, code)``."""
+    if solver == "lm":
+        theta, _, _, n_jac, code = _levenberg_marquardt(prob, theta0, lb, ub, max_iter)
+        return theta, n_jac, code
+    sol = least_squares(
+        prob.residuals,
+        theta0,
+        jac=prob.jacobian,
+        bounds=(lb, ub),
+        method="trf",
+        x_scale="jac",
+        loss=loss,
+        f_scale=f_scale,
+        ftol=1e-12,
+        xtol=1e-12,
+        gtol=1e-12,
+        max_nfev=max_iter,
+    )
+    return sol.x, int(sol.njev or 0), 1 if sol.status > 0 else 0
+
+
+def _holdout_time(grids: list[Grid], holdout) -> pd.Timestamp | None:
+    if holdout is None:
+        return None
+    t0, t1 = grids[0].index[0], grids[-1].index[-1]
+    if isinstance(holdout, int | float):
+        if not 0 < float(holdout) < 1:
+            raise EstimationError(f"holdout must be a fraction in (0, 1), found {holdout}")
+        return t1 - (t1 - t0) * float(holdout)
+    return t1 - pd.Timedelta(holdout)
+
+
+def _head(grid: Grid, t: pd.Timestamp) -> Grid | None:
+    keep = grid.index < t
+    if keep.sum() < 3 or grid.mask[keep].sum() < 3:
+        return None
+    n = int(keep.sum())
+    return Grid(grid.index[:n], grid.dt, grid.U[:n], grid.D[:n], grid.Y[:n], grid.mask[:n],
+                grid.outputs)
+
+
+def _tail_rmse(prob: Shooting, theta, t_split) -> float:
+    """RMSE over the measured values at or after ``t_split``."""
+    r = prob.residuals(theta)
+    sel, row = [], 0
+    for g in prob.grids:
+        n = len(g.index) * prob.ny
+        late = np.repeat(g.index >= t_split, prob.ny) & (g.mask.ravel() > 0)
+        sel.append(r[row : row + n][late])
+        row += n
+    e = np.concatenate(sel)
+    return float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
 
 
 def estimate(
@@ -351,28 +359,67 @@ def estimate(
     max_iter: int = 300,
     max_rmse: float = 2.0,
     progress: Callable[[float, str], None] | None = None,
+    loss: str = "linear",
+    loss_scale: float = 0.1,
+    prior: float | Mapping[str, float] | None = None,
+    prior_noise: float = 0.1,
+    holdout: float | str | None = "auto",
+    gap: str | pd.Timedelta | None = "2h",
+    solver: str = "trf",
 ) -> EstimationResult:
     """Fit the free parameters and the initial states of ``model`` to measured outputs.
 
-    measurements: measured outputs (e.g. ``TZon_<z>`` [K]) on a uniform UTC grid, NaN where
-    missing; exogenous: the model's disturbances (interpolated linearly onto that grid if
-    needed); period: ``(start, end)`` of the training data; outputs: which outputs to fit;
-    controls: the applied controls (else taken from ``measurements`` or ``exogenous``); x0:
-    initial states to hold fixed [K] (the others are estimated); n_starts: number of starts
-    (> 1: Latin hypercube over the log-bounds, best kept); seed: of the Latin hypercube;
-    max_iter: Gauss-Newton iterations per start; max_rmse: a temperature output fitted worse
-    than this [K] raises (wrong units or mismatched data); progress: ``progress(fraction,
-    message)`` after each start.
+    measurements: measured outputs (e.g. ``TZon_<z>`` [K]) on a uniform UTC grid (rows may be
+    missing), NaN where missing; exogenous: the model's disturbances (interpolated linearly onto
+    that grid if needed, and linear between its samples in the model); period: ``(start, end)``
+    of the training data; outputs: which outputs to fit; controls: the applied controls (held
+    between samples; else taken from ``measurements`` or ``exogenous``); x0: initial states to
+    hold fixed [K] (the others are estimated, per segment); n_starts: number of starts (> 1:
+    Latin hypercube over the log-bounds); seed: of the Latin hypercube; max_iter: Jacobian
+    evaluations per start; max_rmse: a temperature output fitted worse than this [K] raises
+    (wrong units or mismatched data); progress: ``progress(fraction, message)`` after each
+    start.
+    loss: ``"linear"`` (least squares) or a robust loss of ``scipy.optimize.least_squares``
+    (``"soft_l1"``, ``"huber"``, ``"cauchy"``, ``"arctan"``) with residual scale
+    ``loss_scale`` [output unit]: outliers beyond it weigh less.
+    prior: standard deviation of ``log(p / p_template)`` (one number for every free parameter,
+    or ``{name: sd}``; e.g. 0.7 = "within a factor 2"), pulling the fit toward the template's
+    physical defaults; ``prior_noise`` [K] is the measurement noise it is weighed against.
+    holdout: with several starts, the tail of the training period (a fraction, or a duration
+    such as ``"12h"``; ``"auto"``: a quarter) on which each start, fitted on the rest,
+    predicts; the start that predicts it best is refitted on the whole period. None: keep the
+    lowest training error. gap: a stretch this long without measurements cuts the data into
+    segments, each with its own initial state (None: never cut). solver: ``"trf"``
+    (scipy's trust-region reflective) or ``"lm"`` (our projected Levenberg-Marquardt; linear
+    loss only).
 
     Raises :class:`EstimationError` if no start gives a finite fit or the best fit misses a
     temperature by more than ``max_rmse``. Warns with :class:`EstimationWarning` (and lists the
     sentences in ``.warnings``) when the fit did not converge, parameters hit their bounds or
-    the data cannot identify them.
+    the data cannot identify them, or the sampling is coarse against the fitted dynamics.
+
+    The dense linear algebra here is small (a few thousand rows, tens of columns): it runs on
+    one BLAS thread, which is faster than several, and much faster on a busy machine.
     """
+    kw = {k: v for k, v in locals().items() if k not in ("model", "measurements", "exogenous")}
+    with threadpool_limits(limits=1):
+        return _estimate(model, measurements, exogenous, **kw)
+
+
+def _estimate(
+    model, measurements, exogenous, period, outputs, controls, *, x0, n_starts, seed, max_iter,
+    max_rmse, progress, loss, loss_scale, prior, prior_noise, holdout, gap, solver,
+) -> EstimationResult:
     t0 = time.perf_counter()
     report = progress or (lambda f, m: None)
     outputs = list(outputs)
-    grid = grid_for(model, measurements, exogenous, period, outputs, controls)
+    if loss not in _LOSSES:
+        raise EstimationError(f"loss must be one of {_LOSSES}, found '{loss}'")
+    if solver not in ("trf", "lm"):
+        raise EstimationError(f"solver must be 'trf' or 'lm', found '{solver}'")
+    if solver == "lm" and loss != "linear":
+        raise EstimationError("a robust loss needs solver='trf'")
+    grids, notes_fit = segments_for(model, measurements, exogenous, period, outputs, controls, gap)
     table = model.parameters
     free_idx = [i for i, n in enumerate(table.index) if table.at[n, "Free"]]
     if not free_idx:
@@ -391,72 +438,103 @@ def estimate(
     if unknown:
         raise EstimationError(f"x0 names unknown states {unknown}; states are {model.states}")
     fixed = {model.states.index(k): float(v) for k, v in x0.items()}
-    x0_guess = _x0_guess(model, grid, x0)
     lbz, ubz = np.log(lo / p_ref), np.log(hi / p_ref)
-    starts = [np.zeros(len(free_idx))]
-    if n_starts > 1:
-        lhs = qmc.LatinHypercube(d=len(free_idx), seed=seed).random(n_starts - 1)
-        starts += list(lbz + lhs * (ubz - lbz))
+    starts = _start_points(lbz, ubz, n_starts, seed)
+    weights = _prior_weights(model, free_idx, prior, prior_noise)
+    full = Shooting(model, grids, free_idx, p_ref, fixed)
+    fx = full.free_x0
+    guesses = [_x0_guess(model, g, x0)[fx] for g in grids]
 
-    def pfull(z):
-        p = model.p.copy()
-        p[free_idx] = np.clip(p_ref * np.exp(z), lo, hi)
-        return p
+    def bounds(n_seg):
+        lb = np.concatenate([lbz, np.full(len(fx) * n_seg, 150.0)])
+        ub = np.concatenate([ubz, np.full(len(fx) * n_seg, 450.0)])
+        return lb, ub
 
-    sq = max(_squarings(model, grid.dt, pfull(zs)) for zs in starts)
-    report(
-        0.0, f"building the estimation problem ({len(grid.index)} samples, {len(starts)} starts)"
-    )
-    prob = _shooting(model, grid, free_idx, p_ref, fixed, sq)
-    fx = prob.free_x0
-    lb = np.concatenate([lbz, np.full(len(fx), 150.0)])
-    ub = np.concatenate([ubz, np.full(len(fx), 450.0)])
-    nobs = max(float(grid.mask.sum()), 1.0)
-    best, objectives, iters, statuses = None, [], 0, []
-    for k, zs in enumerate(starts):
-        theta0 = np.clip(np.concatenate([zs, x0_guess[fx]]), lb, ub)
-        for _attempt in range(3):
-            theta, cost, J, n_jac, code = _levenberg_marquardt(prob, theta0, lb, ub, max_iter)
-            iters += n_jac
-            z = theta[: prob.nz]
-            accurate = _scaled_norm_ok(model, grid.dt, pfull(z), prob.squarings)
-            if accurate:
-                break
-            prob = _shooting(
-                model, grid, free_idx, p_ref, fixed, _squarings(model, grid.dt, pfull(z))
+    def problem(prob):
+        padded = np.concatenate([weights, np.zeros(prob.ntheta - len(weights))])
+        return _Penalised(prob, padded) if weights.any() else prob
+
+    # with several starts, fit each on the head of the period and judge it on the tail
+    t_split = _holdout_time(grids, 0.25 if holdout == "auto" else holdout)
+    head = None
+    if n_starts > 1 and t_split is not None:
+        heads = [h for h in (_head(g, t_split) for g in grids) if h is not None]
+        if heads:
+            head = Shooting(model, heads, free_idx, p_ref, fixed)
+            notes_fit.append(
+                f"{len(starts)} starts fitted up to {t_split} and judged on how they predict "
+                f"the held-out rest of the training period; the best was refitted on all of it"
             )
-            theta0 = theta
-        status = _STATUS[code]
-        statuses.append(status)
-        obj = float(2.0 * cost / nobs)
-        ok = np.isfinite(obj)
-        objectives.append(obj if ok else float("nan"))
-        if ok and (best is None or obj < best[0]):
-            best = (obj, theta.copy(), status, J, accurate)
-        report((k + 1) / len(starts), f"start {k + 1} of {len(starts)}: {status}, MSE {obj:.3g}")
-    if best is None:
+    fit_prob = head if head is not None else full
+    lb, ub = bounds(len(fit_prob.grids))
+    report(0.0, f"fitting {sum(len(g.index) for g in grids)} samples, {len(starts)} starts")
+    objectives, held, thetas, iters, codes = [], [], [], 0, []
+    nobs_fit = max(float(sum(g.mask.sum() for g in fit_prob.grids)), 1.0)
+    for k, zs in enumerate(starts):
+        theta0 = np.clip(np.concatenate([zs, *guesses[: len(fit_prob.grids)]]), lb, ub)
+        try:
+            theta, n_jac, code = _solve(
+                problem(fit_prob), theta0, lb, ub, max_iter, solver, loss, loss_scale
+            )
+            r = fit_prob.residuals(theta)
+            obj = float(r @ r / nobs_fit)
+        except (np.linalg.LinAlgError, ValueError, EstimationError):
+            theta, n_jac, code, obj = theta0, 0, 0, float("nan")
+        iters += n_jac
+        codes.append(code)
+        objectives.append(obj if np.isfinite(obj) else float("nan"))
+        thetas.append(theta)
+        if head is not None:
+            th_full = np.concatenate([theta, *guesses[len(fit_prob.grids) :]])
+            held.append(_tail_rmse(full, th_full, t_split) if np.isfinite(obj) else np.nan)
+        msg = f"start {k + 1} of {len(starts)}: {_STATUS[code]}, MSE {obj:.3g}"
+        if held:
+            msg += f", held-out RMSE {held[-1]:.3g}"
+        report((k + 1) / len(starts), msg)
+    score = np.array(held if head is not None else objectives, dtype=float)
+    if not np.isfinite(score).any():
         raise EstimationError(
-            f"the estimation did not converge from any of {len(starts)} starts "
-            f"({sorted(set(statuses))}); check that the measurements and inputs belong together "
-            "and are in base units (K, W), or try more starts"
+            f"the estimation did not converge from any of {len(starts)} starts; check that the "
+            "measurements and inputs belong together and are in base units (K, W), or try "
+            "more starts"
         )
-    obj, theta, status, J, accurate = best
+    best = int(np.nanargmin(score))
+    theta, code = thetas[best], codes[best]
+    if head is not None:  # refit the chosen start on the whole period
+        lb, ub = bounds(len(grids))
+        theta0 = np.clip(np.concatenate([theta, *guesses[len(head.grids) :]]), lb, ub)
+        theta, n_jac, code = _solve(problem(full), theta0, lb, ub, max_iter, solver, loss,
+                                    loss_scale)
+        iters += n_jac
+    return _result(
+        model, full, theta, code, grids, free_idx, lbz, ubz, fixed, max_iter, max_rmse, outputs,
+        objectives, held, best, iters, t0, notes_fit,
+    )
+
+
+def _result(model, prob, theta, code, grids, free_idx, lbz, ubz, fixed, max_iter, max_rmse,
+            outputs, objectives, held, best, iters, t0, notes_fit) -> EstimationResult:
+    table = model.parameters
     z = theta[: prob.nz]
-    p_hat = pfull(z)
+    p_hat = prob.pfull(z)
     fitted = model.with_parameters({table.index[i]: p_hat[i] for i in free_idx})
-    x0_hat = x0_guess.copy()
-    x0_hat[fx] = theta[prob.nz :]
-    Xsim, _ = simulate_arrays(fitted, np.full(len(grid.index) - 1, grid.dt), grid.U, grid.D, x0_hat)
-    out_idx = [model.outputs.index(o) for o in grid.outputs]
+    _, J = prob(theta)
+    Xs = prob.states(theta)
+    nobs = max(float(sum(g.mask.sum() for g in grids)), 1.0)
+    index = grids[0].index.append([g.index for g in grids[1:]]) if len(grids) > 1 else grids[0].index
+    Ym = np.vstack([np.where(g.mask > 0, g.Y, np.nan) for g in grids])
     _, _, _, Cm, Dm, Fm = fitted.linear()
-    Ysim = (Xsim @ Cm.T + grid.U @ Dm.T + grid.D @ Fm.T)[:, out_idx]
-    resid = np.where(grid.mask > 0, grid.Y - Ysim, np.nan)
-    residuals = pd.DataFrame(resid, index=grid.index, columns=list(grid.outputs))
-    rmse = {o: float(np.sqrt(np.nanmean(resid[:, j] ** 2))) for j, o in enumerate(grid.outputs)}
+    out_idx = [model.outputs.index(o) for o in outputs]
+    Ysim = np.vstack(
+        [(X @ Cm.T + g.U @ Dm.T + g.D @ Fm.T)[:, out_idx] for X, g in zip(Xs, grids, strict=True)]
+    )
+    resid = Ym - Ysim
+    residuals = pd.DataFrame(resid, index=index, columns=list(outputs))
+    rmse = {o: float(np.sqrt(np.nanmean(resid[:, j] ** 2))) for j, o in enumerate(outputs)}
     bad_fit = {o: v for o, v in rmse.items() if o.startswith("T") and v > max_rmse}
     if bad_fit:
         worst = max(bad_fit, key=bad_fit.get)
-        level = float(np.nanmean(np.where(grid.mask > 0, grid.Y, np.nan)[:, outputs.index(worst)]))
+        level = float(np.nanmean(Ym[:, outputs.index(worst)]))
         raise EstimationError(
             f"the best fit misses {worst} by {bad_fit[worst]:.2f} K RMSE (limit {max_rmse:g} K); "
             f"the measurements average {level:.2f}, expected kelvin (about 290): check the unit, "
@@ -465,18 +543,28 @@ def estimate(
         )
     rvec = np.nan_to_num(resid).ravel()
     var_p, notes = _diagnose(fitted, free_idx, z, lbz, ubz, np.asarray(J), rvec, int(nobs))
-    if not accurate:
-        notes.insert(
-            0,
-            "the fitted model is much faster than the sampling step allows to discretise "
-            "accurately; its fastest time constant is below the data's step: use finer data",
+    tau = fitted.time_constants()
+    tau = tau[np.isfinite(tau) & (tau > 0)]
+    dt = max(g.dt for g in grids)
+    if tau.size and dt > tau[0]:
+        sentence = (
+            f"the sampling step ({dt / 60:g} min) is longer than the fitted model's fastest time "
+            f"constant ({tau[0] / 60:.3g} min): the data cannot show that fast response, so the "
+            "parameters behind it (air capacities, links to the air node) are weakly "
+            "determined; use data sampled every few minutes if the controls need that response"
         )
-    if status == _STATUS[0]:
+        # within one step the fastest mode decays by exp(-dt/tau): below 1 % (dt > 5 tau) the
+        # data hardly hold it at all, and that deserves a warning; otherwise a note
+        if dt > _COARSE * tau[0]:
+            notes.insert(0, sentence)
+        else:
+            notes_fit.append(sentence)
+    if code == 0:
         notes.insert(
             0,
             f"the fit stopped after {max_iter} iterations without converging; the data may not "
             "identify every parameter (see below) or the guesses are far off: raise max_iter, "
-            "use n_starts > 1, or fix some parameters",
+            "use n_starts > 1, add a prior toward the template values, or fix some parameters",
         )
     new_table = fitted.parameters.copy()
     new_table["Covariance"] = np.nan
@@ -485,19 +573,27 @@ def estimate(
         new_table.iloc[i, col] = var_p[j]
     fitted = fitted.with_table(new_table)
     for note in notes:
-        warnings.warn(note, EstimationWarning, stacklevel=2)
+        warnings.warn(note, EstimationWarning, stacklevel=4)
+    x0s = []
+    for s in range(len(grids)):
+        x0s.append(dict(zip(model.states, map(float, prob.x0_of(theta, s)), strict=True)))
     return EstimationResult(
         model=fitted,
         parameters=fitted.parameters,
-        x0=dict(zip(model.states, map(float, x0_hat), strict=True)),
-        x_end=dict(zip(model.states, map(float, Xsim[-1]), strict=True)),
+        x0=x0s[0],
+        x_end=dict(zip(model.states, map(float, Xs[-1][-1]), strict=True)),
         residuals=residuals,
         rmse=rmse,
-        objective=obj,
+        objective=float(np.nansum(resid**2) / nobs),
         iterations=iters,
         time_s=time.perf_counter() - t0,
-        status=status,
+        status=_STATUS[code],
         warnings=notes,
         starts=objectives,
-        predicted=pd.DataFrame(Ysim, index=grid.index, columns=list(grid.outputs)),
+        predicted=pd.DataFrame(Ysim, index=index, columns=list(outputs)),
+        holdout=list(held),
+        start=best,
+        segments=[(g.index[0], g.index[-1]) for g in grids],
+        x0_segments=x0s,
+        notes=list(notes_fit),
     )

@@ -17,7 +17,7 @@ from core.models import (
     two_r_two_c,
 )
 from core.models._data import grid_for
-from core.models.estimation import _shooting, _squarings
+from core.models._shooting import Shooting
 from core.models.rcmodel import simulate_arrays
 
 
@@ -54,8 +54,8 @@ def test_noise_free_fit_from_3x_guesses_recovers_parameters_within_1pct(synth, f
         res = estimate(_off_by_three(truth), meas, ex, period, outs, u)
     assert not res.warnings, res.warnings  # the diagnostics call every parameter identifiable
     rel = (res.parameters["Value"] / truth.parameters["Value"] - 1).abs()
-    # exact data: only the 1e-12 stopping tolerances and the 1e-10 Taylor truncation remain, so
-    # 1 % (the bar) is a loose ceiling; 1e-4 shows it is far from marginal
+    # exact data: only the 1e-12 stopping tolerances and rounding remain, so 1 % (the issue's
+    # bar) is a loose ceiling; 1e-4 shows it is far from marginal
     assert rel.max() < 1e-2
     assert rel.max() < 1e-4, rel.sort_values().tail()
     for s, v in x0.items():
@@ -88,10 +88,10 @@ def test_exact_jacobian_matches_finite_differences(synth):
     ex, u, meas, outs, _ = _truth_data(m, synth, days=1)
     grid = grid_for(m, meas, ex, (ex.index[0], ex.index[-1]), outs, u)
     free = [i for i, n in enumerate(m.parameters.index) if m.parameters.at[n, "Free"]]
-    prob = _shooting(m, grid, free, m.p[free], {}, _squarings(m, grid.dt, m.p))
+    prob = Shooting(m, [grid], free, m.p[free], {})
     theta = np.concatenate([np.full(len(free), 0.1), np.full(len(m.states), 292.0)])
     r, J = prob(theta)
-    # second method: exact-ZOH simulation (scipy expm) with central differences, h = 1e-6
+    # second method: the FOH simulation (scipy expm) with central differences, h = 1e-6
     out_idx = [m.outputs.index(o) for o in outs]
 
     def resid(th):
@@ -168,23 +168,26 @@ def test_failed_fit_raises_estimation_error(synth):
         estimate(truth, meas, ex, (ex.index[0], ex.index[-1]), ["TZon_nope"], u)
 
 
-def test_multistart_keeps_best_and_reports_progress(synth):
+def test_multistart_keeps_the_start_that_predicts_the_held_out_tail_best(synth):
     truth = two_r_two_c(solar="Sou")
     ex, u, meas, outs, _ = _truth_data(truth, synth, noise=0.05, days=2)
     calls = []
+    period = (ex.index[0], ex.index[-1])
     res = estimate(
-        truth,
-        meas,
-        ex,
-        (ex.index[0], ex.index[-1]),
-        outs,
-        u,
-        n_starts=4,
+        truth, meas, ex, period, outs, u, n_starts=4,
         progress=lambda f, msg: calls.append((f, msg)),
     )
-    assert len(res.starts) == 4
-    assert res.objective == pytest.approx(np.nanmin(res.starts))
+    assert len(res.starts) == 4 and len(res.holdout) == 4
+    # the start kept is the one with the lowest error on the held-out quarter, not on training
+    assert res.start == int(np.nanargmin(res.holdout))
+    assert any("held-out" in n for n in res.notes)
     assert calls[-1][0] == pytest.approx(1.0) and all(0 <= f <= 1 for f, _ in calls)
+    assert "held-out RMSE" in calls[-1][1]
+    # refitted on the whole period: the noise level remains (0.05 K, +-20 % for 2 days)
+    assert max(res.rmse.values()) == pytest.approx(0.05, rel=0.2)
+    plain = estimate(truth, meas, ex, period, outs, u, n_starts=4, holdout=None)
+    assert plain.holdout == [] and plain.start == int(np.nanargmin(plain.starts))
+    assert plain.objective == pytest.approx(np.nanmin(plain.starts))
 
 
 def test_parameter_table_roundtrips_through_mpcpy_csv(tmp_path, synth):

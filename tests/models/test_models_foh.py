@@ -36,15 +36,15 @@ def _ode_reference(model, ex, u, x0):
     D = ex[list(model.disturbances)].to_numpy()
     U = u[list(model.controls)].to_numpy()
 
-    def d_at(s):
-        return np.array([np.interp(s, t, D[:, j]) for j in range(D.shape[1])])
-
     x = np.asarray(x0, float)
     out = [x]
     for k in range(len(t) - 1):
-        uk = U[k]
-        sol = solve_ivp(lambda s, x, uk=uk: A @ x + B @ uk + E @ d_at(s), (t[k], t[k + 1]), x,
-                        method="Radau", rtol=1e-10, atol=1e-9)
+        uk, dk, slope = U[k], D[k], (D[k + 1] - D[k]) / (t[k + 1] - t[k])
+
+        def rhs(s, x, uk=uk, dk=dk, slope=slope, t0=t[k]):
+            return A @ x + B @ uk + E @ (dk + (s - t0) * slope)
+
+        sol = solve_ivp(rhs, (t[k], t[k + 1]), x, method="Radau", jac=A, rtol=1e-10, atol=1e-9)
         x = sol.y[:, -1]
         out.append(x)
     return np.array(out)

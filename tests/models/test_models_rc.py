@@ -72,22 +72,21 @@ def test_rk4_step_error_within_stated_bound():
     assert np.max(np.abs(rk4 - exact)) < n_sub * 2.7e-6 * 60.0
 
 
-def test_zoh_matches_fine_rk4_over_a_day():
+def test_zoh_discretisation_matches_fine_rk4_over_a_day():
     m = lbnl71t()
-    idx = _grid(145)
     rng = np.random.default_rng(0)
-    ex = pd.DataFrame({d: 0.0 for d in m.disturbances}, index=idx)
-    ex["weaTDryBul"] = 268.0 + 5 * np.sin(np.arange(145) / 20)
-    ex["weaHGloWes"] = np.clip(400 * np.sin(np.arange(145) / 23), 0, None)
-    u = pd.DataFrame(rng.uniform(0, 1, (145, 3)), index=idx, columns=list(m.controls))
-    out = simulate(m, ex, u, x0=293.0)
+    D = np.zeros((145, len(m.disturbances)))
+    D[:, m.disturbances.index("weaTDryBul")] = 268.0 + 5 * np.sin(np.arange(145) / 20)
+    D[:, m.disturbances.index("weaHGloWes")] = np.clip(400 * np.sin(np.arange(145) / 23), 0, None)
+    U = rng.uniform(0, 1, (145, 3))
+    Ad, Bd, Ed = m.discretize(600.0)  # zero-order hold of u and d (simulate holds only u)
     F = m.step_function(600.0, 40)
-    x = np.full(len(m.states), 293.0)
-    U, D = u.to_numpy(), ex[list(m.disturbances)].to_numpy()
+    x = xz = np.full(len(m.states), 293.0)
     for k in range(144):
         x = F(x, U[k], D[k], m.p).full().ravel()
+        xz = Ad @ xz + Bd @ U[k] + Ed @ D[k]
     # RK4 with h = 15 s on tau_min ~ 1600 s: error ~ 1e-9 K, far below the 1e-6 K tolerance
-    np.testing.assert_allclose(out.iloc[-1][list(m.states)].to_numpy(), x, atol=1e-6)
+    np.testing.assert_allclose(xz, x, atol=1e-6)
 
 
 def test_templates_describe_themselves():
