@@ -5,25 +5,25 @@ log scale ``z = log(p / p_ref)`` and, per segment, the initial states that are n
 Each segment is simulated with the first-order-hold discretisation (:mod:`._sensitivity`), and
 the forward sensitivities ``S_k = dx_k/dtheta`` follow ``S_k+1 = Ad S_k + dAd x_k + dBd u_k +
 dE0 d_k + dE1 d_k+1``. Both recursions run in modal coordinates (``Ad = V diag(mu) V^-1``), where
-they decouple into first-order filters, one per mode, evaluated by ``scipy.signal.lfilter``
-over the whole time axis at once: no Python loop over time steps.
+they decouple into scalar first-order recursions, one per mode, run for every mode and every
+parameter at once (one vectorised update per time step); the sensitivities to the initial
+state are powers ``mu^k`` in closed form. The products with the input and output matrices are
+single matrix products over the whole time axis.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import lfilter
 
 from core.models._data import Grid
 from core.models._sensitivity import Linearization, divided_differences, modal, scalar_phis
 
 
-def _filter_modes(mu: np.ndarray, Q: np.ndarray) -> np.ndarray:
-    """``y_0 = Q_0``, ``y_k = mu * y_k-1 + Q_k`` along axis 0, mode by mode (last axis)."""
-    out = np.empty_like(Q)
-    for i, m in enumerate(mu):
-        out[..., i] = lfilter([1.0], [1.0, -m], Q[..., i], axis=0)
-    return out
+def _scan(mu: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """In place: ``Q_k += mu * Q_k-1`` along axis 0 (``mu`` broadcast over the last axis)."""
+    for k in range(1, len(Q)):
+        Q[k] += mu * Q[k - 1]
+    return Q
 
 
 class Shooting:
@@ -95,8 +95,17 @@ class Shooting:
                 dE1m = dt * (dP2m + p2[:, None] * ViDE)
                 dE0m = dt * (dP1m[1] + p1[:, None] * ViDE) - dE1m
                 d = (dAdm, dBm, dE0m, dE1m)
-            per_dt[dt] = (ex, Bm, E0m, E1m, d)
-        out = (V, Vi, mats[3:], None if dmats is None else dmats[3:], per_dt)
+            Gm = np.hstack([Bm, E0m, E1m])  # modal input matrix for [u_k, d_k, d_k+1]
+            if d is not None:
+                # Mall[c, j * nx + a] = d(modal row a of [Ad | Bd | E0 | E1])/dz_j, column c
+                dall = np.concatenate(d, axis=2)  # (nz, nx, nx + nu + 2 nd)
+                d = dall.transpose(2, 0, 1).reshape(dall.shape[2], -1)
+            per_dt[dt] = (ex, x, Gm, d)
+        dout = None
+        if dmats is not None:  # Mout[c, j * ny + o] = d(row o of [C | D | F])/dz_j, column c
+            dcdf = np.concatenate(dmats[3:], axis=2)  # (nz, ny, nx + nu + nd)
+            dout = dcdf.transpose(2, 0, 1).reshape(dcdf.shape[2], -1)
+        out = (V, Vi, mats[3:], dout, per_dt)
         if len(self._cache) > 8:
             self._cache.clear()
         self._cache[key] = out
@@ -106,35 +115,31 @@ class Shooting:
     def _segment(self, theta, s: int, disc, jacobian: bool):
         g = self.grids[s]
         V, Vi, (C, Du, Fd), dout, per_dt = disc
-        mu, Bm, E0m, E1m, d = per_dt[g.dt]
+        mu, xdt, Gm, dall = per_dt[g.dt]
         U, D = g.U, g.D
-        x0 = self.x0_of(theta, s)
-        Q = np.empty((len(U), self.nx))
-        Q[0] = Vi @ x0
-        Q[1:] = U[:-1] @ Bm.T + D[:-1] @ E0m.T + D[1:] @ E1m.T
-        Xi = _filter_modes(mu, Q)  # modal states
-        X = Xi @ V.T
-        Yhat = X @ C.T + U @ Du.T + D @ Fd.T
+        N1, nx, ny, nz = len(U), self.nx, self.ny, self.nz
+        Wk = np.hstack([U[:-1], D[:-1], D[1:]])  # inputs of each step
+        Q = np.empty((N1, nx))
+        Q[0] = Vi @ self.x0_of(theta, s)
+        Q[1:] = Wk @ Gm.T
+        X = _scan(mu, Q) @ V.T
+        UD = np.hstack([U, D])
+        Yhat = X @ C.T + UD @ np.hstack([Du, Fd]).T
         r = ((Yhat - g.Y) * g.mask).ravel()
         if not jacobian:
             return r, X, None
-        dAdm, dBm, dE0m, dE1m = d
-        nz, nfx = self.nz, self.nfx
-        nt = nz + nfx
-        R = np.zeros((len(U), nt, self.nx))
-        # (nz, N, nx) -> (N, nz, nx): modal sensitivity inputs of the parameters
-        Rz = X[:-1] @ dAdm.transpose(0, 2, 1) + U[:-1] @ dBm.transpose(0, 2, 1)
-        Rz += D[:-1] @ dE0m.transpose(0, 2, 1) + D[1:] @ dE1m.transpose(0, 2, 1)
-        R[1:, :nz] = Rz.transpose(1, 0, 2)
-        R[0, nz + np.arange(nfx)] = Vi[:, self.free_x0].T  # dx0/dx0_free in modal coordinates
-        Sm = _filter_modes(mu, R)  # (N+1, nt, nx) modal sensitivities
         CV = C @ V
-        J = Sm @ CV.T  # (N+1, nt, ny)
-        dC, dDu, dFd = dout
-        dY = X @ dC.transpose(0, 2, 1) + U @ dDu.transpose(0, 2, 1) + D @ dFd.transpose(0, 2, 1)
-        J[:, :nz, :] += dY.transpose(1, 0, 2)
-        J = J.transpose(0, 2, 1) * g.mask[:, :, None]  # (N+1, ny, nt)
-        return r, X, J.reshape(-1, nt)
+        R = np.zeros((N1, nz, nx))
+        R[1:] = (np.hstack([X[:-1], Wk]) @ dall).reshape(N1 - 1, nz, nx)
+        Sz = _scan(mu, R)  # modal sensitivities to z
+        Jz = (Sz.reshape(-1, nx) @ CV.T).reshape(N1, nz, ny)
+        Jz += (np.hstack([X, UD]) @ dout).reshape(N1, nz, ny)
+        # sensitivity to the free initial states: mu^k times the modal image of a unit state
+        powers = np.exp(np.arange(N1)[:, None] * xdt[None, :])  # (N1, nx), mu^k > 0
+        basis = Vi[:, self.free_x0].T  # (nfx, nx)
+        Jx = ((powers[:, None, :] * basis[None]).reshape(-1, nx) @ CV.T).reshape(N1, -1, ny)
+        J = np.concatenate([Jz, Jx], axis=1).transpose(0, 2, 1) * g.mask[:, :, None]
+        return r, X, J.reshape(N1 * ny, -1)
 
     def residuals(self, theta: np.ndarray) -> np.ndarray:
         disc = self._discrete(theta[: self.nz], False)

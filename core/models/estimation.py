@@ -9,10 +9,10 @@ first-order-hold discretisation (controls held, weather and gains linear between
 :meth:`RCModel.discretize_foh`); the discretised matrices and their parameter derivatives come
 numerically from the modal form of the network (matrix functions and their Frechet derivatives
 by divided differences), and the forward sensitivities run as vectorised first-order filters.
-``scipy.optimize.least_squares`` (trust-region reflective, our exact Jacobian, Jacobian-scaled
-variables) minimises the squared output errors, optionally with a robust loss and a Gaussian
-prior toward the template's values; ``solver="lm"`` runs our projected Levenberg-Marquardt on
-the same residuals instead.
+Our projected Levenberg-Marquardt (normal equations, Marquardt scaling, active set on the
+bounds) minimises the squared output errors, optionally with a Gaussian prior toward the
+template's values; with a robust loss (or ``solver="trf"``) ``scipy.optimize.least_squares``
+(trust-region reflective, our exact Jacobian, Jacobian-scaled variables) does.
 
 Gaps in the measurements cut the data into segments, each with its own initial state. Several
 starts (Latin hypercube over the log-bounds; the first start is the guess) are judged by how
@@ -204,7 +204,8 @@ def _diagnose(model, free_idx, z, lbz, ubz, J, resid, nobs) -> tuple[np.ndarray,
     Ja = J[:, cols]
     dof = max(nobs - Ja.shape[1], 1)
     sigma2 = float(resid @ resid) / dof
-    _, sv, Vt = np.linalg.svd(Ja, full_matrices=False)
+    # the singular values of J are those of its triangular factor (QR first: J is tall)
+    _, sv, Vt = np.linalg.svd(np.linalg.qr(Ja, mode="r"), full_matrices=False)
     if sv.size and sv[-1] <= 1e-10 * sv[0]:
         weak = np.argsort(-np.abs(Vt[-1]))[:3]
         act_names = [n for n, a in zip(names, active, strict=True) if a]
@@ -365,7 +366,7 @@ def estimate(
     prior_noise: float = 0.1,
     holdout: float | str | None = "auto",
     gap: str | pd.Timedelta | None = "2h",
-    solver: str = "trf",
+    solver: str = "auto",
 ) -> EstimationResult:
     """Fit the free parameters and the initial states of ``model`` to measured outputs.
 
@@ -390,8 +391,10 @@ def estimate(
     predicts; the start that predicts it best is refitted on the whole period. None: keep the
     lowest training error. gap: a stretch this long without measurements cuts the data into
     segments, each with its own initial state (None: never cut). solver: ``"trf"``
-    (scipy's trust-region reflective) or ``"lm"`` (our projected Levenberg-Marquardt; linear
-    loss only).
+    (scipy's trust-region reflective, which factorises the whole Jacobian by SVD at every
+    step), ``"lm"`` (our projected Levenberg-Marquardt on the normal equations, far cheaper per
+    step on long records; linear loss only) or ``"auto"``: ``"lm"`` for the linear loss,
+    ``"trf"`` for a robust one (``bench/bench_estimation.py`` measures both).
 
     Raises :class:`EstimationError` if no start gives a finite fit or the best fit misses a
     temperature by more than ``max_rmse``. Warns with :class:`EstimationWarning` (and lists the
@@ -415,8 +418,10 @@ def _estimate(
     outputs = list(outputs)
     if loss not in _LOSSES:
         raise EstimationError(f"loss must be one of {_LOSSES}, found '{loss}'")
-    if solver not in ("trf", "lm"):
-        raise EstimationError(f"solver must be 'trf' or 'lm', found '{solver}'")
+    if solver not in ("trf", "lm", "auto"):
+        raise EstimationError(f"solver must be 'auto', 'trf' or 'lm', found '{solver}'")
+    if solver == "auto":
+        solver = "lm" if loss == "linear" else "trf"
     if solver == "lm" and loss != "linear":
         raise EstimationError("a robust loss needs solver='trf'")
     grids, notes_fit = segments_for(model, measurements, exogenous, period, outputs, controls, gap)
