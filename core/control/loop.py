@@ -11,6 +11,7 @@ base units) and ``close()``; :class:`core.control.ModelSystem` is the RC model a
 
 from __future__ import annotations
 
+import inspect
 import logging
 import time
 from collections.abc import Callable
@@ -233,7 +234,10 @@ class _MPC:
         else:
             u = np.array([self.last_u[c] for c in self.model.controls])
             d = self.last_d
-        x = kf.update(y, u, d)
+        if "d_next" in inspect.signature(kf.update).parameters:  # disturbances linear over
+            x = kf.update(y, u, d, d_next=d_now)  # the step, as the model discretises them
+        else:
+            x = kf.update(y, u, d)
         self.last_d = d_now
         return dict(zip(self.model.states, np.asarray(x, dtype=float).ravel(), strict=True))
 

@@ -11,8 +11,8 @@ from core.errors import DataError
 from core.exodata._source import source_name
 from core.exodata.constraints import KINDS, Constraint
 from core.exodata.tabular import from_frame, read_csv
-from core.units import check_quantity, convert
-from core.variables import lookup
+from core.units import base_unit, check_quantity, convert
+from core.variables import lookup, split_zone
 
 _GAINS = ("intConGai", "intRadGai", "intLatGai", "intGai", "occ")
 
@@ -52,8 +52,26 @@ def _check_kind(source, column_map, allowed, what: str, test) -> None:
             )
 
 
-def read_internal_loads(source, column_map, **kw) -> tuple[pd.DataFrame, dict]:
-    """Internal gains per zone (``intConGai_<z> intRadGai_<z> intLatGai_<z>`` [W])."""
+def _per_area(unit) -> bool:
+    """True for a unit of power per floor area (``W/m2``, ``W/ft2``, ``Btu/(h.ft2)``...)."""
+    if unit in (None, ""):
+        return False
+    try:
+        return base_unit(str(unit)) == "W/m2"
+    except DataError:
+        return False
+
+
+def read_internal_loads(
+    source, column_map, zone_areas=None, **kw
+) -> tuple[pd.DataFrame, dict]:
+    """Internal gains per zone (``intConGai_<z> intRadGai_<z> intLatGai_<z>`` [W]).
+
+    A column in a unit of power per floor area (``W/m2``, ``W/ft2``..., as MPCPy's gain files
+    are) is multiplied by the floor area of its variable's zone from ``zone_areas``
+    (``{zone: m2}``), giving W. Without the zone's area such a column is a :class:`DataError`
+    naming it. The metadata's ``per_area`` says which columns were scaled, by what area.
+    """
     _check_kind(
         source,
         column_map,
@@ -61,7 +79,42 @@ def read_internal_loads(source, column_map, **kw) -> tuple[pd.DataFrame, dict]:
         "an internal load",
         lambda v: v.name.split("_")[0] in _GAINS,
     )
-    return _read(source, column_map, kw)
+    per_area, plain = {}, {}
+    for col, spec in column_map.items():
+        variable, unit = (spec, None) if isinstance(spec, str) else tuple(spec)[:2]
+        if not _per_area(unit):
+            plain[col] = spec
+            continue
+        zone = split_zone(variable)[1]
+        areas = dict(zone_areas or {})
+        if zone is None or zone not in areas:
+            raise DataError(
+                f"column '{col}' is in {unit}, a gain per floor area, and needs the floor area "
+                f"of zone '{zone}' to give {variable} in W",
+                file=_name(source),
+                column=str(col),
+                expected=f"zone_areas with '{zone}' [m2]",
+                found=f"zone areas for {sorted(areas)}" if areas else "no zone_areas",
+            )
+        area = float(areas[zone])
+        if not area > 0:
+            raise DataError(
+                f"the floor area of zone '{zone}' must be positive",
+                file=_name(source), column=str(col), expected="an area > 0 [m2]",
+                found=str(areas[zone]),
+            )  # fmt: skip
+        per_area[col] = (variable, str(unit), area)
+    if not per_area:
+        return _read(source, column_map, kw)
+    table, meta = _read(source, plain, {**kw, "raw_columns": tuple(per_area)})
+    for col, (variable, unit, area) in per_area.items():
+        watts = convert(table[col].astype(float), unit, "W/m2") * area
+        table = table.drop(columns=[col])
+        table[variable] = watts.rename(variable)
+    meta["per_area"] = {
+        col: {"variable": v, "unit": u, "area_m2": a} for col, (v, u, a) in per_area.items()
+    }
+    return table, meta
 
 
 def read_controls(source, column_map, **kw) -> tuple[pd.DataFrame, dict]:

@@ -522,6 +522,8 @@ def _result(model, prob, theta, code, grids, free_idx, lbz, ubz, fixed, max_iter
     table = model.parameters
     z = theta[: prob.nz]
     p_hat = prob.pfull(z)
+    lo, hi = table["Minimum"].to_numpy(), table["Maximum"].to_numpy()
+    p_hat[free_idx] = np.clip(p_hat[free_idx], lo[free_idx], hi[free_idx])  # exp(log) rounding
     fitted = model.with_parameters({table.index[i]: p_hat[i] for i in free_idx})
     _, J = prob(theta)
     Xs = prob.states(theta)
