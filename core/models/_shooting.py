@@ -105,6 +105,8 @@ class Shooting:
         if dmats is not None:  # Mout[c, j * ny + o] = d(row o of [C | D | F])/dz_j, column c
             dcdf = np.concatenate(dmats[3:], axis=2)  # (nz, ny, nx + nu + nd)
             dout = dcdf.transpose(2, 0, 1).reshape(dcdf.shape[2], -1)
+            if not dout.any():  # temperature outputs: C, D, F do not depend on the parameters
+                dout = None
         out = (V, Vi, mats[3:], dout, per_dt)
         if len(self._cache) > 8:
             self._cache.clear()
@@ -133,7 +135,8 @@ class Shooting:
         R[1:] = (np.hstack([X[:-1], Wk]) @ dall).reshape(N1 - 1, nz, nx)
         Sz = _scan(mu, R)  # modal sensitivities to z
         Jz = (Sz.reshape(-1, nx) @ CV.T).reshape(N1, nz, ny)
-        Jz += (np.hstack([X, UD]) @ dout).reshape(N1, nz, ny)
+        if dout is not None:
+            Jz += (np.hstack([X, UD]) @ dout).reshape(N1, nz, ny)
         # sensitivity to the free initial states: mu^k times the modal image of a unit state
         powers = np.exp(np.arange(N1)[:, None] * xdt[None, :])  # (N1, nx), mu^k > 0
         basis = Vi[:, self.free_x0].T  # (nfx, nx)
