@@ -215,13 +215,14 @@ def run_case(name, model, meas, exo, controls, outputs, reps: int, fd: bool):
           f"parameters, {len(meas)} samples x {len(outputs)} outputs")
     period = (meas.index[0], meas.index[-1])
     times: dict[str, list[float]] = {"ours": [], "ours trf": [], "fair peer": [], "fd peer": []}
+    cpu: dict[str, list[float]] = {k: [] for k in times}
     rmse: dict[str, np.ndarray] = {}
     peer = _Peer(model, meas, exo, controls, outputs)
     for rep in range(reps):
         for who in times:
             if who == "fd peer" and not fd:
                 continue
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 if who.startswith("ours"):
@@ -233,13 +234,18 @@ def run_case(name, model, meas, exo, controls, outputs, reps: int, fd: bool):
                     e, nfev, njev = peer.solve(exact=who == "fair peer")
                     info = f"{nfev} residuals, {njev} Jacobians"
             times[who].append(time.perf_counter() - t0)
+            cpu[who].append(time.process_time() - c0)
             rmse[who] = e
-            print(f"  rep {rep + 1} {who:10s} {times[who][-1]:7.2f} s  ({info})")
+            print(f"  rep {rep + 1} {who:10s} {times[who][-1]:7.2f} s wall "
+                  f"{cpu[who][-1]:7.2f} s CPU  ({info})")
     med = {k: float(np.median(v)) for k, v in times.items() if v}
-    print(f"  medians over {reps} interleaved repetitions:")
+    mcpu = {k: float(np.median(v)) for k, v in cpu.items() if v}
+    print(f"  medians over {reps} interleaved repetitions (CPU time: this process alone, the "
+          "wall time a machine without other load would show, single-threaded):")
     for k, v in med.items():
-        print(f"    {k:10s} {v:7.2f} s  mean RMSE {np.mean(rmse[k]):.4f} K  "
-              f"ratio {k} / ours {v / med['ours']:.2f}")
+        print(f"    {k:10s} {v:7.2f} s wall {mcpu[k]:7.2f} s CPU  mean RMSE "
+              f"{np.mean(rmse[k]):.4f} K  ratio {k} / ours {v / med['ours']:.2f} (wall) "
+              f"{mcpu[k] / mcpu['ours']:.2f} (CPU)")
     return med
 
 
