@@ -11,8 +11,9 @@ Cases
 Contestants (same model, data, parameterisation (log parameters and initial states), bounds,
 starting point and first-order-hold discretisation):
 
-- ``ours``: ``core.models.estimate`` (default solver: our Levenberg-Marquardt on the normal
-  equations) and ``ours trf`` (``solver="trf"``: scipy's TRF with our exact Jacobian);
+- ``ours``: ``core.models.estimate`` with ``solver="auto"`` (scipy's TRF with our exact
+  Jacobian on the 3-zone case, our Levenberg-Marquardt on the normal equations on the 10-zone
+  one) and ``ours trf`` / ``ours lm`` (the other solver forced);
 - ``fair peer``: ``scipy.optimize.least_squares`` (TRF, ``x_scale="jac"``) with an exact
   Jacobian written the plain scipy way: the augmented first-order-hold matrix exponential
   (``scipy.linalg.expm_frechet`` per parameter for its derivatives) and a forward sensitivity
@@ -214,7 +215,9 @@ def run_case(name, model, meas, exo, controls, outputs, reps: int, fd: bool):
     print(f"\n== {name}: {len(model.states)} states, {len(model.free_parameters)} free "
           f"parameters, {len(meas)} samples x {len(outputs)} outputs")
     period = (meas.index[0], meas.index[-1])
-    times: dict[str, list[float]] = {"ours": [], "ours trf": [], "fair peer": [], "fd peer": []}
+    times: dict[str, list[float]] = {
+        "ours": [], "ours trf": [], "ours lm": [], "fair peer": [], "fd peer": []
+    }
     cpu: dict[str, list[float]] = {k: [] for k in times}
     rmse: dict[str, np.ndarray] = {}
     peer = _Peer(model, meas, exo, controls, outputs)
@@ -226,7 +229,7 @@ def run_case(name, model, meas, exo, controls, outputs, reps: int, fd: bool):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 if who.startswith("ours"):
-                    solver = "trf" if who == "ours trf" else "auto"
+                    solver = {"ours trf": "trf", "ours lm": "lm"}.get(who, "auto")
                     res = estimate(model, meas, exo, period, outputs, controls, solver=solver)
                     e = np.array([res.rmse[o] for o in outputs])
                     info = f"{res.iterations} Jacobians, {res.status}"

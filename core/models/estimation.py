@@ -9,10 +9,11 @@ first-order-hold discretisation (controls held, weather and gains linear between
 :meth:`RCModel.discretize_foh`); the discretised matrices and their parameter derivatives come
 numerically from the modal form of the network (matrix functions and their Frechet derivatives
 by divided differences), and the forward sensitivities run as vectorised first-order filters.
-Our projected Levenberg-Marquardt (normal equations, Marquardt scaling, active set on the
-bounds) minimises the squared output errors, optionally with a Gaussian prior toward the
-template's values; with a robust loss (or ``solver="trf"``) ``scipy.optimize.least_squares``
-(trust-region reflective, our exact Jacobian, Jacobian-scaled variables) does.
+``scipy.optimize.least_squares`` (trust-region reflective, our exact Jacobian, Jacobian-scaled
+variables) minimises the squared output errors (or a robust loss), optionally with a Gaussian
+prior toward the template's values; on long records, where its SVD of the whole Jacobian at
+every step dominates, our projected Levenberg-Marquardt on the normal equations (Marquardt
+scaling, active set on the bounds) does instead.
 
 Gaps in the measurements cut the data into segments, each with its own initial state. Several
 starts (Latin hypercube over the log-bounds; the first start is the guess) are judged by how
@@ -40,6 +41,7 @@ from core.models._shooting import Shooting
 from core.models.rcmodel import RCModel
 
 _STATUS = {0: "maximum number of iterations reached", 1: "converged"}
+_TRF_WORK = 5e7  # solver="auto": TRF up to this many rows x unknowns^2, our LM beyond
 _COARSE = 5.0  # warn when the step exceeds this many fastest time constants
 _LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
 
@@ -116,7 +118,8 @@ def _levenberg_marquardt(prob, theta0, lb, ub, max_iter: int, tol: float = 1e-12
     """Projected Levenberg-Marquardt (Marquardt's diagonal scaling) within box bounds.
 
     Variables on a bound whose gradient points outwards are held there (active set). Stops when
-    the relative cost decrease and the scaled step are both below ``tol``, or after ``max_iter``
+    the relative cost decrease and the scaled step are both below ``tol``, when the RMSE falls
+    below 1e-9 (exact data), or after ``max_iter``
     Jacobian evaluations. Returns ``(theta, cost, J, n_jac, status)`` with status 1 converged,
     0 stopped at ``max_iter``; cost = 0.5 |r|^2.
     """
@@ -157,7 +160,8 @@ def _levenberg_marquardt(prob, theta0, lb, ub, max_iter: int, tol: float = 1e-12
             break
         r, J = prob(theta)
         n_jac += 1
-        if (rel < tol and dx < 1e-6) or cost < 1e-30:
+        # a fit within a nanokelvin RMSE (exact data) has nothing left to gain
+        if (rel < tol and dx < 1e-6) or cost < 0.5e-18 * len(r):
             status = 1
             break
     return theta, cost, J, n_jac, status
@@ -393,8 +397,9 @@ def estimate(
     segments, each with its own initial state (None: never cut). solver: ``"trf"``
     (scipy's trust-region reflective, which factorises the whole Jacobian by SVD at every
     step), ``"lm"`` (our projected Levenberg-Marquardt on the normal equations, far cheaper per
-    step on long records; linear loss only) or ``"auto"``: ``"lm"`` for the linear loss,
-    ``"trf"`` for a robust one (``bench/bench_estimation.py`` measures both).
+    step on long records; linear loss only) or ``"auto"``: ``"trf"`` for a robust loss or a
+    small problem (rows x unknowns^2 up to 5e7, e.g. three zones over three days), ``"lm"``
+    beyond (``bench/bench_estimation.py`` measures both).
 
     Raises :class:`EstimationError` if no start gives a finite fit or the best fit misses a
     temperature by more than ``max_rmse``. Warns with :class:`EstimationWarning` (and lists the
@@ -420,11 +425,15 @@ def _estimate(
         raise EstimationError(f"loss must be one of {_LOSSES}, found '{loss}'")
     if solver not in ("trf", "lm", "auto"):
         raise EstimationError(f"solver must be 'auto', 'trf' or 'lm', found '{solver}'")
-    if solver == "auto":
-        solver = "lm" if loss == "linear" else "trf"
     if solver == "lm" and loss != "linear":
         raise EstimationError("a robust loss needs solver='trf'")
     grids, notes_fit = segments_for(model, measurements, exogenous, period, outputs, controls, gap)
+    if solver == "auto":
+        # TRF's SVD of the whole Jacobian costs rows x unknowns^2 per step: cheap on small
+        # problems (where TRF is the more robust), the bulk of the time on long records
+        rows = sum(len(g.index) for g in grids) * len(outputs)
+        unknowns = int(model.parameters["Free"].sum()) + len(model.states) * len(grids)
+        solver = "trf" if loss != "linear" or rows * unknowns**2 <= _TRF_WORK else "lm"
     table = model.parameters
     free_idx = [i for i, n in enumerate(table.index) if table.at[n, "Free"]]
     if not free_idx:

@@ -127,9 +127,9 @@ def test_unidentifiable_fit_warns_with_the_parameters(synth):
 def test_wall_node_envelope_is_flagged(synth):
     truth = envelope(wall_node=True)
     ex, u, meas, outs, _ = _truth_data(truth, synth, noise=0.05)
-    with pytest.warns(EstimationWarning):
-        res = estimate(truth, meas, ex, (ex.index[0], ex.index[-1]), outs, u)
-    assert res.warnings
+    with pytest.warns(EstimationWarning):  # 100 iterations: it crawls along a flat valley
+        res = estimate(truth, meas, ex, (ex.index[0], ex.index[-1]), outs, u, max_iter=100)
+    assert any("identifiable" in w or "bound" in w for w in res.warnings), res.warnings
 
 
 def test_bound_hit_is_reported(synth):
