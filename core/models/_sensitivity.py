@@ -46,19 +46,25 @@ def _series(x: np.ndarray, offset: int, order: int = 0) -> np.ndarray:
     return out
 
 
-def scalar_phis(x: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
-    """``([e^x, phi1, phi2], [their derivatives])`` elementwise, accurate for every real ``x``."""
+def scalar_phis(x: np.ndarray, values: bool = True, derivatives: bool = True):
+    """``([e^x, phi1, phi2], [their derivatives])`` elementwise, accurate for every real ``x``
+    (either list is None when not asked for)."""
     x = np.asarray(x, dtype=float)
     small = np.abs(x) < 1.0
     xs = np.where(small, x, 0.5)  # placeholders keep both branches finite
     xl = np.where(small, 2.0, x)
     ex = np.exp(x)
     em1 = np.expm1(xl)
-    p1 = np.where(small, _series(xs, 1), em1 / xl)
-    p2 = np.where(small, _series(xs, 2), (em1 - xl) / xl**2)
-    d1 = np.where(small, _series(xs, 1, 1), (np.exp(xl) - em1 / xl) / xl)
-    d2 = np.where(small, _series(xs, 2, 1), (em1 / xl - 2.0 * (em1 - xl) / xl**2) / xl)
-    return [ex, p1, p2], [ex, d1, d2]
+    vals = ders = None
+    if values:
+        p1 = np.where(small, _series(xs, 1), em1 / xl)
+        p2 = np.where(small, _series(xs, 2), (em1 - xl) / xl**2)
+        vals = [ex, p1, p2]
+    if derivatives:
+        d1 = np.where(small, _series(xs, 1, 1), (np.exp(xl) - em1 / xl) / xl)
+        d2 = np.where(small, _series(xs, 2, 1), (em1 / xl - 2.0 * (em1 - xl) / xl**2) / xl)
+        ders = [ex, d1, d2]
+    return vals, ders
 
 
 def divided_differences(x: np.ndarray) -> list[np.ndarray]:
@@ -68,9 +74,9 @@ def divided_differences(x: np.ndarray) -> list[np.ndarray]:
     xi, xj = x[:, None], x[None, :]
     diff = xi - xj
     close = np.abs(diff) <= 1e-5 * np.maximum(1.0, np.maximum(np.abs(xi), np.abs(xj)))
-    vals, _ = scalar_phis(x)
+    vals, _ = scalar_phis(x, derivatives=False)
     ii, jj = np.nonzero(close)
-    _, mids = scalar_phis(0.5 * (x[ii] + x[jj]))
+    _, mids = scalar_phis(0.5 * (x[ii] + x[jj]), values=False)
     safe = np.where(close, 1.0, diff)
     out = []
     for v, mid in zip(vals, mids, strict=True):
@@ -133,7 +139,7 @@ def modal(A: np.ndarray, caps: np.ndarray):
     ``C^1/2 A C^-1/2``; a network that is not of that form goes through ``numpy.linalg.eig``."""
     sq = np.sqrt(caps)
     S = sq[:, None] * A / sq[None, :]
-    if np.allclose(S, S.T, rtol=1e-9, atol=1e-12 * max(np.abs(S).max(), 1e-300)):
+    if np.abs(S - S.T).max() <= 1e-9 * max(np.abs(S).max(), 1e-300):
         lam, Q = np.linalg.eigh(0.5 * (S + S.T))
         return lam, Q / sq[:, None], Q.T * sq[None, :]
     lam, V = np.linalg.eig(A)
@@ -151,7 +157,7 @@ def foh_with_derivatives(mats, dmats, caps: np.ndarray, dt: float):
     A, B, E = mats[:3]
     lam, V, Vi = modal(A, caps)
     x = lam * dt
-    (ex, p1, p2), _ = scalar_phis(x)
+    (ex, p1, p2), _ = scalar_phis(x, derivatives=False)
     Ad = (V * ex) @ Vi
     P1 = (V * p1) @ Vi
     P2 = (V * p2) @ Vi

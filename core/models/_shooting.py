@@ -14,13 +14,23 @@ single matrix products over the whole time axis.
 from __future__ import annotations
 
 import numpy as np
+from scipy.signal import lfilter
 
 from core.models._data import Grid
 from core.models._sensitivity import Linearization, divided_differences, modal, scalar_phis
 
 
 def _scan(mu: np.ndarray, Q: np.ndarray) -> np.ndarray:
-    """In place: ``Q_k += mu * Q_k-1`` along axis 0 (``mu`` broadcast over the last axis)."""
+    """In place: ``Q_k += mu * Q_k-1`` along axis 0 (``mu`` broadcast over the last axis).
+
+    A states array (2-D) goes mode by mode through ``scipy.signal.lfilter`` (a C loop); the
+    sensitivities (3-D, many columns per mode) step all modes at once per time step, which is
+    faster there than one filter call per mode."""
+    if Q.ndim == 2:
+        Qt = np.ascontiguousarray(Q.T)
+        for i, m in enumerate(mu):
+            Q[:, i] = lfilter([1.0], [1.0, -m], Qt[i])
+        return Q
     for k in range(1, len(Q)):
         Q[k] += mu * Q[k - 1]
     return Q
@@ -75,7 +85,7 @@ class Shooting:
         per_dt = {}
         for dt in {g.dt for g in self.grids}:
             x = lam * dt
-            (ex, p1, p2), _ = scalar_phis(x)
+            (ex, p1, p2), _ = scalar_phis(x, derivatives=False)
             # input matrices in modal coordinates: Vi Bd = dt diag(phi1) Vi B, ...
             ViB, ViE = Vi @ B, Vi @ E
             Bm = dt * p1[:, None] * ViB
