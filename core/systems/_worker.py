@@ -155,15 +155,91 @@ class _NoInput:
         return None
 
 
+class _Stop(Exception):  # noqa: N818 (a request, not an error)
+    """The FMU asked to terminate the simulation (not an error: the rows so far are valid)."""
+
+    def __init__(self, time: float, reason: str) -> None:
+        super().__init__(reason)
+        self.time = float(time)
+        self.reason = reason
+
+
 def _close(a: float, b: float) -> bool:
     return abs(a - b) <= 1e-9 * max(1.0, abs(a), abs(b))
 
 
-#: FMI type names of each version for the three value groups the protocol carries.
-_GROUPS = {
-    2: {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean"},
-    3: {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"},
-}
+#: The C function suffix (``fmi2Set<X>``/``fmi3Get<X>``) of each FMI type per version.
+_C_KIND = {
+    2: {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean"},
+    3: {
+        "Float64": "Float64", "Float32": "Float32", "Boolean": "Boolean",
+        "Enumeration": "Int64",
+        **{f"{u}Int{b}": f"{u}Int{b}" for u in ("", "U") for b in (8, 16, 32, 64)},
+    },
+}  # fmt: skip
+#: Largest integer a float64 holds exactly.
+_EXACT = 2.0**53
+#: Events at one instant before the FMU is taken to chatter.
+_MAX_EVENTS_PER_STEP = 10000
+
+
+class _Group:
+    """Values of one FMI type for a set of value references, moved with one C call.
+
+    fmpy's ``setReal``/``getFloat64``... build ctypes arrays from lists on every call, which
+    dominates a year of 10-minute steps; this keeps one buffer and one pointer per group."""
+
+    def __init__(self, fmu, fmi: int, spec: dict, verb: str) -> None:
+        import ctypes
+
+        import numpy as np
+
+        self.kind, self.names = spec["kind"], spec["names"]
+        self.discrete = bool(spec.get("discrete", False))
+        self.n = int(spec["n"])
+        fname = f"fmi{fmi}{verb}{_C_KIND[fmi][self.kind]}"
+        self.call = getattr(fmu, fname)
+        ptr_type = fmu._functions[fname].argtypes[3]
+        self.buf = np.zeros(self.n, dtype=np.dtype(ptr_type._type_))
+        self.ptr = self.buf.ctypes.data_as(ptr_type)
+        vrs = spec["vrs"]
+        self.vrs = (ctypes.c_uint32 * len(vrs))(*vrs)
+        self.nvr = len(vrs)
+        self.comp = fmu.component
+        self.fmi3 = fmi == 3
+        self.is_int = np.issubdtype(self.buf.dtype, np.integer)
+        self.is_real = self.kind in ("Real", "Float64")
+
+    def put(self, values) -> None:
+        import numpy as np
+
+        if self.buf.dtype == np.bool_:
+            self.buf[:] = values != 0.0
+        elif self.is_int:
+            self.buf[:] = np.rint(values)
+        else:
+            self.buf[:] = values
+        if self.fmi3:
+            self.call(self.comp, self.vrs, self.nvr, self.ptr, self.n)
+        else:
+            self.call(self.comp, self.vrs, self.nvr, self.ptr)
+
+    def take(self, out) -> None:
+        if self.fmi3:
+            self.call(self.comp, self.vrs, self.nvr, self.ptr, self.n)
+        else:
+            self.call(self.comp, self.vrs, self.nvr, self.ptr)
+        if self.kind in ("Int64", "UInt64", "Enumeration") and self.fmi3:
+            import numpy as np
+
+            big = np.abs(self.buf.astype(float)) > _EXACT
+            if big.any():
+                name = self.names[int(np.argmax(big))]
+                raise ValueError(
+                    f"output {name!r} = {self.buf[int(np.argmax(big))]} is beyond 2**53, "
+                    "which a float64 series cannot hold exactly"
+                )
+        out[:] = self.buf
 
 
 class _Session:
@@ -193,32 +269,71 @@ class _Session:
         self.solver = None
         self.next_event = None
         self.time = 0.0
+        self.now = 0.0  # the simulated time of the call in progress [s] (for error messages)
+        self.doing = "loading the FMU"  # what the call in progress does (for error messages)
+        self.io_key = None
+        self.u_last = None
+        self.stopped: _Stop | None = None
+        self.counts = {"events": 0, "restarts": 0}
 
-    def _accessor(self, kind: str, verb: str):
-        """fmpy's ``setReal``/``getFloat64``... for a type name of either FMI version."""
-        if kind == "Enumeration":
-            kind = "Int64" if self.fmi == 3 else "Integer"
-        return getattr(self.fmu, verb + kind)
+    # ------------------------------------------------------------------ values
 
-    def _set(self, typed: list) -> None:
+    def _io(self, cmd: dict) -> tuple[list, list]:
+        """The input and output groups of ``cmd`` (built once per wiring)."""
+        import json
+
+        key = json.dumps([cmd["inputs"], cmd["outputs"]])
+        if key != self.io_key:
+            ins, offset = [], 0
+            for spec in cmd["inputs"]:
+                g = _Group(self.fmu, self.fmi, spec, "Set")
+                ins.append((offset, offset + g.n, g))
+                offset += g.n
+            outs, offset = [], 0
+            for spec in cmd["outputs"]:
+                g = _Group(self.fmu, self.fmi, spec, "Get")
+                outs.append((offset, offset + g.n, g))
+                offset += g.n
+            self.io = (ins, outs)
+            self.io_key = key
+        return self.io
+
+    def _set_typed(self, typed: list) -> None:
+        """Parameters and start values: ``[type, vr, value]`` triples."""
         for kind, vr, value in typed:
+            self.doing = f"setting {kind} value reference {vr}"
+            if kind == "String":
+                self.fmu.setString([vr], [str(value)])
+                continue
+            fname = _C_KIND[self.fmi][kind]
             if kind == "Boolean":
                 value = bool(value)
-            elif kind.startswith(("Int", "UInt")) or kind == "Enumeration":
+            elif fname.startswith(("Int", "UInt", "Integer")):
                 value = int(value)
-            self._accessor(kind, "set")([vr], [value])
+            getattr(self.fmu, "set" + fname)([vr], [value])
 
-    def _get(self, out: dict):
-        import numpy as np
+    def _put(self, groups: list, row, only_changed: bool) -> bool:
+        """Set the inputs of ``row``; with ``only_changed`` only the groups whose values
+        differ from the last ones set. Returns True if any discrete input changed."""
+        last = self.u_last
+        discrete = False
+        for a, b, g in groups:
+            values = row[a:b]
+            if only_changed and last is not None and (values == last[a:b]).all():
+                continue
+            self.doing = f"setting input {g.names[0]!r}" + (" ..." if len(g.names) > 1 else "")
+            g.put(values)
+            discrete = discrete or g.discrete
+        self.u_last = row.copy()
+        return discrete
 
-        row = np.empty(len(out["Real"]) + len(out["Integer"]) + len(out["Boolean"]))
-        k = 0
-        for group, kind in _GROUPS[self.fmi].items():
-            vrs = out[group]
-            if vrs:
-                row[k : k + len(vrs)] = self._accessor(kind, "get")(vrs)
-                k += len(vrs)
-        return row
+    def _changed(self, row) -> bool:
+        return self.u_last is None or not (row == self.u_last).all()
+
+    def _take(self, groups: list, out) -> None:
+        self.doing = "reading the outputs"
+        for a, b, g in groups:
+            g.take(out[a:b])
 
     def _discrete_states(self):
         """FMI 2.0 ``newDiscreteStates`` / FMI 3.0 ``updateDiscreteStates`` (same 6 results)."""
@@ -226,18 +341,26 @@ class _Session:
             return self.fmu.updateDiscreteStates()
         return self.fmu.newDiscreteStates()
 
-    def init(self, cmd: dict, u0) -> object:
+    # ------------------------------------------------------------------ initialization
+
+    def init(self, cmd: dict, u0):
+        import numpy as np
+
         fmu = self.fmu
-        self.time = float(cmd["t0"])
+        self.time = self.now = float(cmd["t0"])
+        ins, outs = self._io(cmd)
+        self.doing = "setting up the experiment"
         if self.fmi == 2:
             fmu.setupExperiment(startTime=self.time)
-        self._set(cmd["parameters"])
+        self._set_typed(cmd["parameters"])
+        self.doing = "entering initialization mode"
         if self.fmi == 3:
             fmu.enterInitializationMode(startTime=self.time)
         else:
             fmu.enterInitializationMode()
-        if cmd["input_vrs"]:
-            self._accessor(_GROUPS[self.fmi]["Real"], "set")(cmd["input_vrs"], list(u0[0]))
+        if ins:
+            self._put(ins, np.ascontiguousarray(u0[0], dtype=float), only_changed=False)
+        self.doing = "initializing"
         fmu.exitInitializationMode()
         if self.me:
             self._event_iteration(self.time, "during initialization")
@@ -259,102 +382,149 @@ class _Session:
                 maxNumSteps=100000,
             )
         # an FMI 3.0 co-simulation FMU instantiated without event mode is in Step Mode now
-        return self._get(cmd["outputs"])
+        y0 = np.empty(sum(g.n for _, _, g in outs))
+        self._take(outs, y0)
+        return y0
 
-    def _real_io(self, in_vrs: list, real_out: list):
-        """Set-inputs and get-outputs closures over preallocated C arrays (fmpy's
-        ``setReal``/``getReal`` build new ctypes arrays from lists on every call, which
-        dominates a year of 10-minute steps)."""
-        import ctypes
-
-        fmu = self.fmu
-        vr_in = (ctypes.c_uint32 * len(in_vrs))(*in_vrs)
-        vr_out = (ctypes.c_uint32 * len(real_out))(*real_out)
-        dbl = ctypes.POINTER(ctypes.c_double)
-        m, p = len(in_vrs), len(real_out)
-        if self.fmi == 3:
-            set_c, get_c = fmu.fmi3SetFloat64, fmu.fmi3GetFloat64
-
-            def set_in(row):
-                set_c(fmu.component, vr_in, m, row.ctypes.data_as(dbl), m)
-
-            def get_out(row):
-                get_c(fmu.component, vr_out, p, row.ctypes.data_as(dbl), p)
-
-        else:
-            set_c, get_c = fmu.fmi2SetReal, fmu.fmi2GetReal
-
-            def set_in(row):
-                set_c(fmu.component, vr_in, m, row.ctypes.data_as(dbl))
-
-            def get_out(row):
-                get_c(fmu.component, vr_out, p, row.ctypes.data_as(dbl))
-
-        return set_in, get_out
-
-    def _cs_step(self, t: float, h: float) -> None:
-        if self.fmi == 3:
-            _, terminate, _, _ = self.fmu.doStep(t, h)
-            if terminate:
-                raise RuntimeError(f"the FMU requested termination at t = {t + h} s")
-        else:
-            self.fmu.fmi2DoStep(self.fmu.component, t, h, 1)
+    # ------------------------------------------------------------------ stepping
 
     def run(self, cmd: dict, U):
-        """Step ``n`` times; inputs ``U[k]`` held over step k; outputs after each step."""
+        """Step ``n`` times; inputs ``U[k]`` held over step k; outputs after each step.
+
+        Returns ``(Y, stop)``: ``Y`` has a row per completed step, plus one row at the stop
+        time when the FMU asked to terminate between two communication points."""
         import numpy as np
 
+        if self.stopped is not None:
+            raise RuntimeError(
+                f"the FMU already stopped at t = {self.stopped.time:g} s ({self.stopped.reason})"
+            )
         t0, h, n = float(cmd["t0"]), float(cmd["h"]), int(cmd["n"])
-        in_vrs, out = cmd["input_vrs"], cmd["outputs"]
-        n_out = len(out["Real"]) + len(out["Integer"]) + len(out["Boolean"])
-        Y = np.empty((n, n_out))
-        U = np.ascontiguousarray(U, dtype=np.float64) if in_vrs else None
-        only_real = len(out["Real"]) == n_out
-        set_in, get_out = self._real_io(in_vrs, out["Real"])
-        for k in range(n):
-            t = t0 + k * h
-            if in_vrs:
-                set_in(U[k])
-            if self.me:
-                self._me_step(t, t + h)
+        ins, outs = self._io(cmd)
+        Y = np.empty((n, sum(g.n for _, _, g in outs)))
+        U = np.ascontiguousarray(U, dtype=np.float64) if ins else None
+        k = 0
+        try:
+            for k in range(n):
+                t = t0 + k * h
+                self.now = t
+                if ins and self._changed(U[k]):
+                    self._apply(ins, U[k], t)
+                if self.me:
+                    self._me_step(t, t + h)
+                else:
+                    self._cs_step(t, h)
+                self._take(outs, Y[k])
+        except _Stop as stop:
+            self.stopped = stop
+            rows = [Y[:k]]
+            last = t0 + k * h
+            if stop.time > last and not _close(stop.time, last):
+                extra = np.empty((1, Y.shape[1]))
+                try:
+                    self._take(outs, extra[0])
+                    rows.append(extra)
+                except Exception:  # (a terminated FMU may refuse reads)
+                    stop.time = last
+            elif _close(stop.time, t0 + (k + 1) * h):
+                # stopped exactly at the end of the step: that row is complete
+                extra = np.empty((1, Y.shape[1]))
+                self._take(outs, extra[0])
+                rows.append(extra)
+                stop.time = t0 + (k + 1) * h
             else:
-                self._cs_step(t, h)
-            if only_real:
-                get_out(Y[k])
-            else:
-                Y[k] = self._get(out)
+                stop.time = max(stop.time, last)
+            self.time = stop.time
+            return np.concatenate(rows), stop
         self.time = t0 + n * h
-        return Y
+        return Y, None
+
+    def _apply(self, ins: list, row, t: float) -> None:
+        """Inputs change at ``t``: co-simulation sets them before the step; model exchange
+        sets them in event mode (discrete inputs may only change there), runs the event
+        iteration and restarts CVode, since the right-hand side jumps."""
+        if not self.me:
+            self._put(ins, row, only_changed=True)
+            return
+        self.fmu.enterEventMode()
+        self._put(ins, row, only_changed=True)
+        self._event_iteration(t, "after an input change")
+        self.fmu.enterContinuousTimeMode()
+        self.solver.reset(t)
+        self.counts["restarts"] += 1
+
+    def _cs_step(self, t: float, h: float) -> None:
+        self.doing = "stepping (doStep)"
+        if self.fmi == 3:
+            _, terminate, early, last = self.fmu.doStep(t, h)
+            if terminate:
+                when = last if early and last > t else t + h
+                raise _Stop(when, "the FMU asked to terminate (doStep: terminateSimulation)")
+            return
+        from fmpy.fmi1 import FMICallException
+        from fmpy.fmi2 import fmi2Discard, fmi2LastSuccessfulTime, fmi2Terminated
+
+        try:
+            self.fmu.fmi2DoStep(self.fmu.component, t, h, 1)
+        except FMICallException as err:
+            if err.status != fmi2Discard:
+                raise
+            if not self.fmu.getBooleanStatus(fmi2Terminated):
+                raise
+            when = self.fmu.getRealStatus(fmi2LastSuccessfulTime)
+            raise _Stop(when, "the FMU asked to terminate (doStep returned fmi2Discard, "
+                        "terminated)") from None  # fmt: skip
 
     def _event_iteration(self, t: float, where: str) -> None:
         """FMI event iteration; remembers the next time event."""
-        more = True
+        self.doing = f"handling an event at t = {t:g} s"
+        more, count = True, 0
         while more:
             more, terminate, _, _, defined, next_time = self._discrete_states()
             if terminate:
-                raise RuntimeError(f"the FMU requested termination {where} (t = {t} s)")
+                raise _Stop(t, f"the FMU asked to terminate {where}")
+            count += 1
+            if count > _MAX_EVENTS_PER_STEP:
+                raise RuntimeError(f"the event iteration at t = {t:g} s does not converge")
         self.next_event = next_time if defined else None
+        self.counts["events"] += 1
 
     def _me_step(self, t: float, t_end: float) -> None:
-        """Integrate a model-exchange FMU from t to t_end, handling state, step and time
-        events. The inputs changed at t, so CVode restarts there."""
+        """Integrate a model-exchange FMU from t to t_end. CVode carries on from where it
+        stopped (its history intact) and restarts only after an event: a time event (the
+        FMU's next event time), a state event (an event indicator changed sign) or a step
+        event (``completedIntegratorStep``)."""
         fmu, solver = self.fmu, self.solver
-        solver.reset(t)
+        events = 0
+        self.doing = "integrating"
         while t < t_end and not _close(t, t_end):
-            target = t_end
-            if self.next_event is not None and t < self.next_event < t_end:
-                target = self.next_event
-            state_event, _, t = solver.step(t, target)
-            fmu.setTime(t)
-            step_event, terminate = fmu.completedIntegratorStep()
-            if terminate:
-                raise RuntimeError(f"the FMU requested termination at t = {t} s")
-            time_event = self.next_event is not None and _close(t, self.next_event)
+            nxt = self.next_event
+            if nxt is not None and (nxt <= t or _close(t, nxt)):
+                time_event, state_event, step_event = True, False, False
+            else:
+                target = nxt if nxt is not None and nxt < t_end else t_end
+                state_event, _, t = solver.step(t, target)
+                if _close(t, t_end):
+                    t = t_end
+                fmu.setTime(t)
+                self.now = t
+                step_event, terminate = fmu.completedIntegratorStep()
+                if terminate:
+                    raise _Stop(t, "the FMU asked to terminate after an integrator step")
+                time_event = nxt is not None and (t >= nxt or _close(t, nxt))
             if state_event or step_event or time_event:
+                events += 1
+                if events > _MAX_EVENTS_PER_STEP:
+                    raise RuntimeError(
+                        f"more than {_MAX_EVENTS_PER_STEP} events in one communication step "
+                        f"at t = {t:g} s (the FMU chatters)"
+                    )
                 fmu.enterEventMode()
                 self._event_iteration(t, "in an event")
                 fmu.enterContinuousTimeMode()
                 solver.reset(t)
+                self.counts["restarts"] += 1
+                self.doing = "integrating"
         fmu.setTime(t_end)
 
     def close(self) -> None:
@@ -370,6 +540,22 @@ def _error_kind(err: BaseException, info: dict, memory_bytes: int) -> str:
         return "memory"
     added = _vm_kib("VmPeak") * 1024 - info["vm_base"]
     return "memory" if added > 0.5 * memory_bytes else "fmu"
+
+
+def _stop_info(stop) -> dict | None:
+    return None if stop is None else {"time": stop.time, "reason": stop.reason}
+
+
+def _plain(err: BaseException) -> str:
+    """The error as a short clause: fmpy's ``fmi2DoStep failed with status 3 (error).``
+    becomes ``fmi2DoStep returned error``."""
+    function, status = getattr(err, "function", None), getattr(err, "status", None)
+    if function and status is not None:
+        labels = ["ok", "warning", "discard", "error", "fatal", "pending"]
+        label = labels[status] if 0 <= status < len(labels) else f"status {status}"
+        return f"{function} returned {label}"
+    text = str(err).strip().rstrip(".")
+    return f"{type(err).__name__}: {text}" if text else type(err).__name__
 
 
 def worker_main(argv: list[str]) -> int:
@@ -411,11 +597,19 @@ def worker_main(argv: list[str]) -> int:
                 session = _Session(cmd)
                 send_message(sock, {"ok": True})
             elif op == "init":
-                y0 = session.init(cmd, arrays[0] if arrays else None)
-                send_message(sock, {"ok": True}, (y0,))
+                try:
+                    y0 = session.init(cmd, arrays[0] if arrays else None)
+                    stop = None
+                except _Stop as err:
+                    session.stopped = stop = err
+                    y0 = np.empty(sum(g.n for _, _, g in session.io[1]))
+                    session._take(session.io[1], y0)
+                send_message(sock, {"ok": True, "stop": _stop_info(stop)}, (y0,))
             elif op == "run":
-                Y = session.run(cmd, arrays[0] if arrays else None)
-                send_message(sock, {"ok": True, "time": session.time}, (Y,))
+                Y, stop = session.run(cmd, arrays[0] if arrays else None)
+                reply = {"ok": True, "time": session.time, "stop": _stop_info(stop),
+                         "counts": session.counts}  # fmt: skip
+                send_message(sock, reply, (Y,))
             elif op == "close":
                 if session is not None:
                     session.close()
@@ -426,9 +620,12 @@ def worker_main(argv: list[str]) -> int:
                 send_message(sock, {"ok": False, "kind": "protocol", "message": f"unknown op {op}"})
         except BaseException as err:
             kind = _error_kind(err, info, memory_bytes)
-            text = f"{type(err).__name__}: {err}"
-            print(traceback.format_exc(), file=sys.stderr, flush=True)
-            send_message(sock, {"ok": False, "kind": kind, "message": text})
+            trace = traceback.format_exc()
+            print(trace, file=sys.stderr, flush=True)
+            reply = {"ok": False, "kind": kind, "message": _plain(err), "traceback": trace[-6000:]}
+            if session is not None:
+                reply.update(time=session.now, doing=session.doing)
+            send_message(sock, reply)
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ from __future__ import annotations
 import logging
 import math
 import weakref
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,21 +29,19 @@ from core import units
 from core.errors import DataError, FMUError
 from core.exodata._time import utc_timestamp
 from core.systems.archive import binary_path, remove_tree, require_binary, safe_extract
-from core.systems.inspect import FMUInfo, inspect_fmu, load_model_description
+from core.systems.fmitypes import (
+    REAL_TYPES,
+    check_values,
+    describe_value,
+    element_names,
+    wireable_type,
+)
+from core.systems.inspect import FMUInfo, check_runnable, inspect_fmu, load_model_description
 from core.systems.sandbox import SandboxLimits, SandboxWorker, new_scratch
 
 log = logging.getLogger(__name__)
-#: FMI 2.0 and 3.0 type names a parameter or start value may have.
-_SETTABLE_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration", "Float64", "Float32")
-_SETTABLE_TYPES += tuple(f"{u}Int{b}" for u in ("", "U") for b in (8, 16, 32, 64))
-#: The value group of an output type per FMI version (the worker reads Real, then Integer,
-#: then Boolean values).
-_OUTPUT_GROUPS = {
-    2: {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean"},
-    3: {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean"},
-}
-#: Type names of real-valued inputs (the values wired from data).
-_REAL_TYPES = ("Real", "Float64")
+#: Largest time error accepted when a step count is derived from two instants [1 of a step].
+_STEP_TOL = 1e-9
 
 
 def _known_base_unit(name: str) -> str | None:
@@ -51,53 +50,133 @@ def _known_base_unit(name: str) -> str | None:
     return base_unit_of(name) if is_known(name) else None
 
 
-def _columns_on_grid(
-    frame: pd.DataFrame | None, columns: list[str], grid: pd.DatetimeIndex, hold: bool, what: str
-) -> dict[str, np.ndarray]:
-    """Values of ``columns`` of ``frame`` at ``grid``: linear interpolation or held values."""
-    out = {}
-    if frame is None or not columns:
-        return out
-    if not isinstance(frame.index, pd.DatetimeIndex) or frame.index.tz is None:
+def _affine(from_unit: str, to_unit: str) -> tuple[float, float]:
+    """``(a, b)`` with ``convert(x, from_unit, to_unit) == a * x + b`` (pint units are affine)."""
+    if not from_unit or not to_unit or from_unit == to_unit:
+        return 1.0, 0.0
+    b = float(units.convert(0.0, from_unit, to_unit))
+    return float(units.convert(1.0, from_unit, to_unit)) - b, b
+
+
+def _check_index(frame: pd.DataFrame, what: str) -> np.ndarray:
+    """The frame's index as int64 UTC nanoseconds (the data contract: tz-aware)."""
+    idx = frame.index
+    if not isinstance(idx, pd.DatetimeIndex) or idx.tz is None:
         raise DataError(
             f"{what} must have a time-zone aware DatetimeIndex (the data contract)",
             expected="a UTC DatetimeIndex",
-            found=type(frame.index).__name__,
+            found=type(idx).__name__,
         )
-    idx = frame.index.tz_convert("UTC").as_unit("ns")
-    t = idx.asi8.astype(np.int64)
-    tg = grid.as_unit("ns").asi8.astype(np.int64)
-    for col in columns:
-        s = frame[col].to_numpy(dtype=float)
-        ok = ~np.isnan(s)
-        ts, s = t[ok], s[ok]
-        if len(s) == 0 or ts[0] > tg[0] or (not hold and ts[-1] < tg[-1]):
-            have = f"{idx[ok][0]} .. {idx[ok][-1]}" if len(s) else "no values"
+    if idx.unit != "ns":
+        idx = idx.as_unit("ns")
+    return idx.asi8
+
+
+def _stamp(ns: int) -> str:
+    return str(pd.Timestamp(int(ns), tz="UTC"))
+
+
+class _Sampler:
+    """Columns of one frame on a time grid: interpolated, or held (the last value at or before
+    each grid point). The column positions are looked up once per column layout."""
+
+    def __init__(self, columns: list[str], hold: np.ndarray, what: str) -> None:
+        self.columns = columns
+        self.hold = hold
+        self.what = what
+        self._layout = None  # (frame.columns object, positions)
+
+    def __call__(self, frame: pd.DataFrame, tg: np.ndarray) -> np.ndarray:
+        out = np.empty((len(tg), len(self.columns)))
+        if not self.columns:
+            return out
+        t = _check_index(frame, self.what)
+        layout = self._layout
+        if layout is None or layout[0] is not frame.columns:
+            pos = frame.columns.get_indexer(self.columns)
+            self._layout = layout = (frame.columns, pos)
+        V = frame.iloc[:, layout[1]].to_numpy(dtype=float)
+        if len(t) > 1 and not (t[1:] > t[:-1]).all():
+            order = np.argsort(t, kind="stable")
+            t, V = t[order], V[order]
+        nan = np.isnan(V)
+        shared = None if nan.any() else self._coverage(t, tg, None)
+        for j in range(len(self.columns)):
+            if shared is None:
+                ok = ~nan[:, j]
+                ts, s = t[ok], V[ok, j]
+                self._coverage(ts, tg, j)
+            else:
+                ts, s = t, V[:, j]
+            if self.hold[j]:
+                out[:, j] = s[np.searchsorted(ts, tg, side="right") - 1]
+            else:
+                out[:, j] = np.interp(tg, ts, s)
+        return out
+
+    def _coverage(self, ts: np.ndarray, tg: np.ndarray, j: int | None) -> bool:
+        """Raise unless the samples ``ts`` cover the grid without a gap (> 2x the median
+        spacing); ``j`` names the column (``None``: every column, none has a missing value)."""
+        cols = self.columns if j is None else [self.columns[j]]
+        hold = self.hold.all() if j is None else self.hold[j]
+        if len(ts) == 0 or ts[0] > tg[0] or (not hold and ts[-1] < tg[-1]):
+            have = f"{_stamp(ts[0])} .. {_stamp(ts[-1])}" if len(ts) else "no values"
+            bad = cols[0]
+            if j is None and len(ts):  # name a column that does not cover
+                bad = next(
+                    (c for c, hd in zip(cols, self.hold, strict=True) if ts[0] > tg[0] or not hd),
+                    cols[0],
+                )
             raise DataError(
-                f"{what} does not cover the simulated period",
-                column=col,
-                expected=f"values from {grid[0]} to {grid[-1]}",
+                f"{self.what} does not cover the simulated period",
+                column=bad,
+                expected=f"values from {_stamp(tg[0])} to {_stamp(tg[-1])}",
                 found=have,
             )
-        lo = max(int(np.searchsorted(ts, tg[0], side="right")) - 1, 0)
-        hi = int(np.searchsorted(ts, tg[-1], side="left")) + 1
-        gaps = np.diff(ts[lo:hi])
-        if len(ts) > 2 and len(gaps):
-            spacing = float(np.median(np.diff(ts)))
-            worst = int(np.argmax(gaps))
-            if gaps[worst] > 2.0 * spacing + 1:
-                where = pd.Timestamp(int(ts[lo + worst]), tz="UTC")
-                raise DataError(
-                    f"{what} has a gap inside the simulated period",
-                    column=col,
-                    expected=f"a value every {pd.Timedelta(int(spacing), unit='ns')}",
-                    found=f"no value for {pd.Timedelta(int(gaps[worst]), unit='ns')} after {where}",
-                )
-        if hold:
-            out[col] = s[np.searchsorted(ts, tg, side="right") - 1]
-        else:
-            out[col] = np.interp(tg.astype(float), ts.astype(float), s)
-    return out
+        if len(ts) > 2:
+            lo = max(int(np.searchsorted(ts, tg[0], side="right")) - 1, 0)
+            hi = int(np.searchsorted(ts, tg[-1], side="left")) + 1
+            gaps = np.diff(ts[lo:hi])
+            if len(gaps):
+                worst = int(np.argmax(gaps))
+                spacing = float(np.median(np.diff(ts)))
+                if gaps[worst] > 2.0 * spacing + 1:
+                    raise DataError(
+                        f"{self.what} has a gap inside the simulated period",
+                        column=cols[0],
+                        expected=f"a value every {pd.Timedelta(int(spacing), unit='ns')}",
+                        found=f"no value for {pd.Timedelta(int(gaps[worst]), unit='ns')} after "
+                        f"{_stamp(ts[lo + worst])}",
+                    )
+        return True
+
+
+@dataclass
+class _Inputs:
+    """The wiring of one run, computed once: what the worker gets and how data become it."""
+
+    groups: list  # worker input groups (kind, vrs, n, discrete, names)
+    names: list  # FMU input (element) per column of U
+    kinds: list  # FMI type per column of U
+    exo: _Sampler
+    ctl: _Sampler
+    exo_cols: np.ndarray  # positions in U of the exogenous columns
+    ctl_cols: np.ndarray
+    scale: np.ndarray  # data (base unit) -> FMU unit: a * x + b
+    offset: np.ndarray
+    checked: list  # (column of U, kind) whose values need a type check
+
+
+@dataclass
+class _Outputs:
+    """The recorded outputs, computed once per run."""
+
+    groups: list  # worker output groups
+    select: np.ndarray  # columns of the worker's row, in the order of ``columns``
+    columns: list  # result column names
+    scale: np.ndarray  # FMU unit -> base unit: a * y + b
+    offset: np.ndarray
+    periods: list  # sample period [s] or None per column
 
 
 class FMUSystem:
@@ -106,12 +185,13 @@ class FMUSystem:
     Parameters
     ----------
     path: the ``.fmu`` file (FMI 2.0 or 3.0, Co-Simulation and/or Model Exchange, binary for
-        this platform). FMI 3.0 inputs and outputs are Float64 (outputs may also be Int32 or
-        Boolean); arrays, clocks and Scheduled Execution are not supported.
+        this platform). Inputs and outputs of every numeric type (FMI 2.0 Real, Integer,
+        Enumeration, Boolean; FMI 3.0 Float32/64, Int8..UInt64, Enumeration, Boolean), FMI 3.0
+        arrays element by element (``name[1]``...). Clocks and Scheduled Execution are refused.
     inputs_map: ``{fmu_input: data_column}`` where names differ; ``None`` as a column leaves
         that input at its start value.
-    outputs: FMU variables to return (default: all outputs). A list of names, or a mapping
-        ``{name: sample_period_s}`` (``None`` = every step).
+    outputs: FMU variables to return (default: every output that can be recorded). A list of
+        names, or a mapping ``{name: sample_period_s}`` (``None`` = every step).
     outputs_map: ``{fmu_variable: column}`` to rename outputs in the result.
     parameters: ``{name: value}`` set before initialization; a number is in the unit the FMU
         declares (see ``inspect_fmu``), a ``(value, unit)`` pair is converted to it.
@@ -155,6 +235,7 @@ class FMUSystem:
                 f"{self.label}: simulation supports FMI 2.0 and 3.0 (found FMI "
                 f"{self.info.fmi_version}); inspect_fmu can still read it"
             )
+        check_runnable(self.info)
         if interface is None:
             interface = "cs" if self.info.co_simulation else "me"
         if interface not in ("cs", "me") or interface not in self.info.model_identifiers:
@@ -175,6 +256,7 @@ class FMUSystem:
         self._nx = int(md.numberOfContinuousStates or 0)
         self._nz = int(md.numberOfEventIndicators or 0)
         self._vars = self.info.variables.set_index("name", drop=False)
+        self._elements = self._element_table()
         self.inputs_map = dict(inputs_map or {})
         self.outputs_map = dict(outputs_map or {})
         self.parameters = dict(parameters or {})
@@ -183,12 +265,25 @@ class FMUSystem:
         if missing_inputs not in ("error", "start"):
             raise FMUError(f"missing_inputs must be 'error' or 'start', found {missing_inputs!r}")
         self.missing_inputs = missing_inputs
-        for name in [*self.inputs_map, *self.parameters]:
+        for name in self.inputs_map:
+            if name not in self._elements or name not in self.info.wireable_inputs:
+                self._var(name)
+                raise FMUError(
+                    f"{self.label}: {name!r} cannot be wired from data (expected one of the "
+                    f"inputs {', '.join(self.info.wireable_inputs[:8]) or 'none'})"
+                )
+        for name in self.parameters:
             self._var(name)
         self._outputs = self._resolve_outputs(outputs)
+        self._out_plan: _Outputs | None = None
+        self._in_plan: dict = {}
         self.epoch_setting = epoch
         self.warnings: list[str] = []
         """Plain sentences about settings that were overridden or ignored."""
+        self.notes: list[str] = []
+        """Plain sentences about the last run (an FMU that asked to stop, and when)."""
+        self.stopped: dict | None = None
+        """``{"time": UTC instant, "reason": sentence}`` once the FMU asked to terminate."""
         self.tz_offset_hours = self._tz_offset(tz_offset_hours)
         self._scratch = new_scratch()
         self._scratch_finalizer = weakref.finalize(self, remove_tree, self._scratch)
@@ -197,6 +292,8 @@ class FMUSystem:
         self._t = None  # current FMU time [s] or None before initialization
         self._pending = None  # (start, x_init, step) waiting for the first advance
         self.epoch: pd.Timestamp | None = None
+        self.stats = {"events": 0, "restarts": 0}
+        """Model exchange: event iterations and CVode restarts of the last run."""
 
     # ------------------------------------------------------------------ configuration helpers
 
@@ -208,19 +305,39 @@ class FMUSystem:
             )
         return self._vars.loc[name]
 
+    def _element_table(self) -> dict:
+        """``{element name: (variable name, position in the array)}`` of every variable that
+        can be wired or recorded (a scalar is its own element 0)."""
+        table = {}
+        v = self.info.variables
+        rows = v[v["type"].map(wireable_type)]
+        for name in rows["name"]:
+            if name in self.info.clocked:
+                continue
+            for k, element in enumerate(element_names(name, self.info.shapes.get(name, ()))):
+                table[element] = (name, k)
+        return table
+
     def _resolve_outputs(self, outputs) -> list[tuple[str, str, float | None]]:
         if outputs is None:
-            outputs = self.info.outputs
+            outputs = self.info.wireable_outputs
         items = outputs.items() if isinstance(outputs, dict) else [(n, None) for n in outputs]
         resolved = []
         for name, period in items:
-            v = self._var(name)
-            if v["type"] not in _OUTPUT_GROUPS[self.fmi]:
-                raise FMUError(
-                    f"{self.label}: output {name!r} has type {v['type']}; expected one of "
-                    + ", ".join(_OUTPUT_GROUPS[self.fmi])
-                )
-            resolved.append((name, self.outputs_map.get(name, name), period))
+            if name in self.info.shapes and name not in self._elements:
+                names = element_names(name, self.info.shapes[name])  # a whole array
+            else:
+                names = [name]
+            for element in names:
+                if element not in self._elements:
+                    base = self._var(element)
+                    raise FMUError(
+                        f"{self.label}: output {element!r} has type {base['type']}, which is "
+                        "listed but never recorded (expected one of: "
+                        + ", ".join(self.info.wireable_outputs[:8])
+                        + ")"
+                    )
+                resolved.append((element, self.outputs_map.get(element, element), period))
         return resolved
 
     def _tz_offset(self, tz_offset_hours: float | None) -> float:
@@ -257,6 +374,9 @@ class FMUSystem:
         e = pd.Timestamp(self.epoch_setting)
         return (e.tz_localize("UTC") - offset) if e.tzinfo is None else e.tz_convert("UTC")
 
+    def _clock(self, t: float) -> pd.Timestamp:
+        return self.epoch + pd.Timedelta(seconds=t)
+
     # ------------------------------------------------------------------ worker
 
     def _ensure_worker(self) -> SandboxWorker:
@@ -264,40 +384,160 @@ class FMUSystem:
             if self._unzipdir is None:
                 self._unzipdir = safe_extract(self.path, self._scratch / "fmu", self.limits.archive)
             self._worker = SandboxWorker(self._scratch, self.limits, self.label)
+            self._worker.clock = self._clock
         return self._worker
 
     def _typed(self, name: str, value) -> list:
         v = self._var(name)
-        if v["type"] not in _SETTABLE_TYPES:
-            raise FMUError(f"{self.label}: cannot set {name!r} of type {v['type']}")
+        kind = v["type"]
+        if v["causality"] == "structuralParameter" or name in self.info.shapes:
+            raise FMUError(
+                f"{self.label}: cannot set {name!r}: structural parameters and arrays are "
+                "fixed at their start values"
+            )
+        if kind in ("Binary", "Clock"):
+            raise FMUError(f"{self.label}: cannot set {name!r} of type {kind}")
         value = self._param_value(name, value)
-        if v["type"] in ("Real", "Float64", "Float32"):
-            value = float(value)
-        return [v["type"], int(v["value_reference"]), value]
+        if kind == "String":
+            return [kind, int(v["value_reference"]), str(value)]
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise FMUError(
+                f"{self.label}: {name!r} ({kind}) must be a number, found {value!r}"
+            ) from None
+        bad = check_values(np.array([number]), kind, self.fmi)
+        if bad is not None:
+            raise FMUError(
+                f"{self.label}: {name!r} ({kind}) cannot take {describe_value(number)} "
+                f"(expected {bad[1]})"
+            )
+        return [kind, int(v["value_reference"]), number if kind in REAL_TYPES else int(number)]
 
-    def _input_wiring(self, exo_cols, ctl_cols) -> list[tuple[str, str, str, str]]:
-        """(fmu input, column, source 'exo'|'ctl', fmu unit) for every input that is wired."""
-        wiring, missing = [], []
+    def _plan_inputs(self, exo_cols, ctl_cols) -> _Inputs:
+        """The wiring for data with these columns (computed once per column layout)."""
+        key = (tuple(exo_cols), tuple(ctl_cols))
+        plan = self._in_plan.get(key)
+        if plan is not None:
+            return plan
+        exo_set, ctl_set = set(exo_cols), set(ctl_cols)
+        groups: dict = {}
+        missing = []
+        columns = []  # (element, column, source, kind, unit, discrete)
         for name in self.info.inputs:
             v = self._vars.loc[name]
-            if v["type"] not in _REAL_TYPES:
+            if not wireable_type(v["type"]) or name in self.info.clocked:
                 continue
-            col = self.inputs_map.get(name, name)
-            if col is None:
+            elements = element_names(name, self.info.shapes.get(name, ()))
+            wired = []
+            for element in elements:
+                col = self.inputs_map.get(element, element)
+                if col is None:
+                    wired.append(None)
+                elif col in ctl_set:
+                    wired.append((col, "ctl"))
+                elif col in exo_set:
+                    wired.append((col, "exo"))
+                else:
+                    missing.append(col)
+                    wired.append(None)
+            if all(w is None for w in wired):
                 continue
-            if col in ctl_cols:
-                wiring.append((name, col, "ctl", v["unit"]))
-            elif col in exo_cols:
-                wiring.append((name, col, "exo", v["unit"]))
-            else:
-                missing.append(col)
+            if any(w is None for w in wired):
+                absent = [e for e, w in zip(elements, wired, strict=True) if w is None]
+                raise DataError(
+                    f"{self.label}: array input {name!r} is wired in part; every element must "
+                    "come from a column (the FMU takes the whole array at once)",
+                    expected=f"columns for {', '.join(elements)}",
+                    found=f"none for {', '.join(absent)}",
+                )
+            kind = v["type"]
+            discrete = kind not in REAL_TYPES or v["variability"] != "continuous"
+            groups.setdefault((kind, discrete), []).append((name, elements, wired, v))
         if missing and self.missing_inputs == "error":
             raise DataError(
                 f"{self.label}: no data for FMU inputs {', '.join(missing)}",
                 expected="a column of that name in exogenous or controls, or an inputs_map entry",
-                found=f"columns {sorted(set(exo_cols) | set(ctl_cols))}",
+                found=f"columns {sorted(exo_set | ctl_set)}",
             )
-        return wiring
+        worker_groups = []
+        for (kind, discrete), members in groups.items():
+            names, vrs = [], []
+            for _name, elements, wired, v in members:
+                vrs.append(int(v["value_reference"]))
+                names.extend(elements)
+                for element, (col, src) in zip(elements, wired, strict=True):
+                    columns.append((element, col, src, kind, v["unit"], discrete))
+            worker_groups.append(
+                {"kind": kind, "vrs": vrs, "n": len(names), "discrete": discrete, "names": names}
+            )
+        scale, offset, checked = [], [], []
+        for j, (_element, col, _src, kind, fmu_unit, _d) in enumerate(columns):
+            data_unit = _known_base_unit(col) or (units.base_unit(fmu_unit) if fmu_unit else "")
+            a, b = _affine(data_unit, fmu_unit) if kind in REAL_TYPES else (1.0, 0.0)
+            scale.append(a)
+            offset.append(b)
+            if kind not in ("Real", "Float64"):
+                checked.append((j, kind))
+        exo_idx = [j for j, c in enumerate(columns) if c[2] == "exo"]
+        ctl_idx = [j for j, c in enumerate(columns) if c[2] == "ctl"]
+        plan = _Inputs(
+            groups=worker_groups,
+            names=[c[0] for c in columns],
+            kinds=[c[3] for c in columns],
+            exo=_Sampler(
+                [columns[j][1] for j in exo_idx],
+                np.array([columns[j][5] for j in exo_idx], dtype=bool),  # discrete: held
+                "exogenous data",
+            ),
+            ctl=_Sampler(
+                [columns[j][1] for j in ctl_idx], np.ones(len(ctl_idx), dtype=bool), "controls"
+            ),
+            exo_cols=np.array(exo_idx, dtype=int),
+            ctl_cols=np.array(ctl_idx, dtype=int),
+            scale=np.array(scale),
+            offset=np.array(offset),
+            checked=checked,
+        )
+        self._in_plan[key] = plan
+        return plan
+
+    def _plan_outputs(self) -> _Outputs:
+        if self._out_plan is not None:
+            return self._out_plan
+        groups: dict = {}
+        for element, _col, _p in self._outputs:
+            name, _ = self._elements[element]
+            groups.setdefault(self._vars.loc[name, "type"], {})[name] = None
+        offset_of, worker_groups, k = {}, [], 0
+        for kind, names in groups.items():
+            vrs, elems = [], []
+            for name in names:
+                vrs.append(int(self._vars.loc[name, "value_reference"]))
+                for j, e in enumerate(element_names(name, self.info.shapes.get(name, ()))):
+                    offset_of[(name, j)] = k
+                    elems.append(e)
+                    k += 1
+            worker_groups.append({"kind": kind, "vrs": vrs, "n": len(elems), "names": elems})
+        select, scale, offset = [], [], []
+        for element, _col, _p in self._outputs:
+            name, j = self._elements[element]
+            select.append(offset_of[(name, j)])
+            fmu_unit = self._vars.loc[name, "unit"]
+            a, b = (1.0, 0.0)
+            if fmu_unit:
+                a, b = _affine(fmu_unit, units.base_unit(fmu_unit))
+            scale.append(a)
+            offset.append(b)
+        self._out_plan = _Outputs(
+            groups=worker_groups,
+            select=np.array(select, dtype=int),
+            columns=[col for _, col, _ in self._outputs],
+            scale=np.array(scale),
+            offset=np.array(offset),
+            periods=[p for _, _, p in self._outputs],
+        )
+        return self._out_plan
 
     # ------------------------------------------------------------------ public interface
 
@@ -321,6 +561,13 @@ class FMUSystem:
         self.epoch = self._epoch_for(start)
         self._start = start
         self._h = self._pending[2]
+        self._h_ns = round(self._h * 1e9)
+        self._epoch_ns = self.epoch.value
+        self._start_s = (start - self.epoch).total_seconds()
+        self.notes = []
+        self.stopped = None
+        self.stats = {"events": 0, "restarts": 0}
+        self._plan_outputs()
 
     @property
     def time(self) -> pd.Timestamp | None:
@@ -329,93 +576,117 @@ class FMUSystem:
             return self._pending[0] if self._pending else None
         return self.epoch + pd.Timedelta(seconds=self._t)
 
+    def _input_matrix(self, plan: _Inputs, n: int, now_ns: int, exogenous, controls):
+        """Inputs on the grid of this advance, in FMU units, type-checked [n x inputs]."""
+        U = np.empty((n, len(plan.names)))
+        if not plan.names:
+            return U
+        tg = now_ns + self._h_ns * np.arange(n, dtype=np.int64)
+        if len(plan.exo_cols):
+            U[:, plan.exo_cols] = plan.exo(exogenous, tg)
+        if len(plan.ctl_cols):
+            U[:, plan.ctl_cols] = plan.ctl(controls, tg)
+        U *= plan.scale
+        U += plan.offset
+        for j, kind in plan.checked:
+            bad = check_values(U[:, j], kind, self.fmi)
+            if bad is not None:
+                k, expected = bad
+                raise DataError(
+                    f"{self.label}: input {plan.names[j]!r} ({kind}) cannot take the value at "
+                    f"{_stamp(tg[k])}",
+                    column=(plan.exo.columns + plan.ctl.columns)[
+                        list(plan.exo_cols).index(j)
+                        if j in plan.exo_cols
+                        else len(plan.exo_cols) + list(plan.ctl_cols).index(j)
+                    ],
+                    expected=expected,
+                    found=describe_value(float(U[k, j])),
+                )
+        return U
+
     def advance(
         self, until, exogenous: pd.DataFrame | None = None, controls: pd.DataFrame | None = None
     ) -> pd.DataFrame:
         """Simulate from the current time to ``until`` and return the outputs of that interval.
 
-        The first call after ``reset`` also returns the initial outputs at ``start``.
+        The first call after ``reset`` also returns the initial outputs at ``start``. When the
+        FMU asks to stop, the rows up to the stop come back (the last one at the stop time),
+        ``.stopped`` and ``.notes`` say when and why, and the next call raises.
         """
         if self._pending is None and self._t is None:
             raise FMUError(f"{self.label}: call reset(start) before advance(until)")
-        until = utc_timestamp(until, "until")
-        now = self.time
+        if self.stopped is not None:
+            raise FMUError(
+                f"{self.label}: the FMU stopped at {self.stopped['time']} "
+                f"({self.stopped['reason']}); call reset(start) to start a new run"
+            )
+        until_ns = utc_timestamp(until, "until").value
         h = self._h
-        n_float = (until - now).total_seconds() / h
+        t_now = self._start_s if self._t is None else self._t
+        now_ns = self._epoch_ns + round(t_now * 1e9)
+        n_float = (until_ns - now_ns) / (h * 1e9)
         n = round(n_float)
-        if n < 1 or abs(n - n_float) > 1e-9:
+        if n < 1 or abs(n - n_float) > _STEP_TOL * max(1.0, n):
             raise DataError(
                 f"{self.label}: advance must move forward by whole communication steps of {h:g} s",
-                expected=f"a time after {now} by a multiple of {h:g} s",
+                expected=f"a time after {_stamp(now_ns)} by a multiple of {h:g} s",
                 found=str(until),
             )
-        exo_cols = list(exogenous.columns) if exogenous is not None else []
-        ctl_cols = list(controls.columns) if controls is not None else []
-        wiring = self._input_wiring(exo_cols, ctl_cols)
-        grid = pd.date_range(now, periods=n, freq=pd.Timedelta(seconds=h))
-        values = _columns_on_grid(
-            exogenous,
-            [c for _, c, s, _ in wiring if s == "exo"],
-            grid,
-            hold=False,
-            what="exogenous data",
-        )
-        values.update(
-            _columns_on_grid(
-                controls,
-                [c for _, c, s, _ in wiring if s == "ctl"],
-                grid,
-                hold=True,
-                what="controls",
-            )
-        )
-        U = np.empty((n, len(wiring)))
-        for j, (_name, col, _, fmu_unit) in enumerate(wiring):
-            data_unit = _known_base_unit(col) or (units.base_unit(fmu_unit) if fmu_unit else "")
-            x = values[col]
-            if fmu_unit and data_unit and data_unit != fmu_unit:
-                x = np.asarray(units.convert(x, data_unit, fmu_unit), dtype=float)
-            U[:, j] = x
-        in_vrs = [int(self._vars.loc[name, "value_reference"]) for name, *_ in wiring]
-        out = {"Real": [], "Integer": [], "Boolean": []}
-        order = []
-        for name, _, _ in self._outputs:
-            v = self._vars.loc[name]
-            group = _OUTPUT_GROUPS[self.fmi][v["type"]]
-            out[group].append(int(v["value_reference"]))
-            order.append((group, name))
-        # the worker returns Real, then Integer, then Boolean columns
-        cols = [n for kind in ("Real", "Integer", "Boolean") for (k, n) in order if k == kind]
-        rows, times = [], []
+        exo_cols = tuple(exogenous.columns) if exogenous is not None else ()
+        ctl_cols = tuple(controls.columns) if controls is not None else ()
+        plan = self._plan_inputs(exo_cols, ctl_cols)
+        U = self._input_matrix(plan, n, now_ns, exogenous, controls)
+        out = self._out_plan
+        n_out = sum(g["n"] for g in out.groups)
         worker = self._worker
         if self._t is not None and (worker is None or not worker.alive):
             raise FMUError(
                 f"{self.label}: the sandbox worker has stopped (after an earlier error or close); "
                 "call reset(start) to start a new run"
             )
+        first = None
         if self._t is None:
-            worker = self._initialize(in_vrs, U[:1], out)
-            y0 = self._y0
-            rows.append(y0)
-            times.append(self._t)
-        _, arrays = worker.request(
-            {"op": "run", "t0": self._t, "h": h, "n": n, "input_vrs": in_vrs, "outputs": out},
-            (U,),
-            what=f"simulating from {now} to {until}",
-            max_reply_bytes=n * len(cols) * 8 + 1024,
-        )
-        Y = arrays[0] if arrays else np.empty((0, len(cols)))
-        if Y.shape != (n, len(cols)):
+            worker, first = self._initialize(plan, U[:1], out)
+            if self.stopped is not None:
+                return self._frame(np.array([self._t]), first[None, :])
+        reply, arrays = worker.request(
+            {"op": "run", "t0": self._t, "h": h, "n": n, "inputs": plan.groups,
+             "outputs": out.groups},
+            (U,) if plan.groups else (),
+            what=f"simulating from {_stamp(now_ns)} to {_stamp(until_ns)}",
+            max_reply_bytes=(n + 1) * n_out * 8 + 4096,
+        )  # fmt: skip
+        Y = arrays[0] if arrays else np.empty((0, n_out))
+        stop = reply.get("stop")
+        rows = n if stop is None else len(Y)
+        if Y.shape != (rows, n_out) or rows > n + 1:
             raise FMUError(
-                f"{self.label}: the worker returned {Y.shape} values, expected {(n, len(cols))}"
+                f"{self.label}: the worker returned {Y.shape} values, expected {(n, n_out)}"
             )
-        t_new = self._t + h * np.arange(1, n + 1)
-        rows.extend(Y)
-        times.extend(t_new)
-        self._t = self._t + n * h
-        return self._frame(np.array(times), np.array(rows).reshape(len(times), len(cols)), cols)
+        t_new = self._t + h * np.arange(1, rows + 1)
+        for key in self.stats:
+            self.stats[key] = int(reply.get("counts", {}).get(key, 0))
+        if stop is not None:
+            if rows:
+                t_new[-1] = float(stop["time"])
+            self._stop(float(stop["time"]), str(stop["reason"]))
+        self._t = self._t + n * h if stop is None else float(stop["time"])
+        if first is not None:
+            t_new = np.concatenate([[t_now], t_new])
+            Y = np.vstack([first[None, :], Y])
+        return self._frame(t_new, Y)
 
-    def _initialize(self, in_vrs, u0, out) -> SandboxWorker:
+    def _stop(self, t: float, reason: str) -> None:
+        when = self._clock(t)
+        self.stopped = {"time": when, "reason": reason}
+        self.notes.append(
+            f"{self.label}: the simulation ends at {when} (FMU time {t:g} s) because {reason}; "
+            "the results stop there"
+        )
+        log.info(self.notes[-1])
+
+    def _initialize(self, plan: _Inputs, u0, out: _Outputs):
         start, x_init, _ = self._pending
         worker = self._ensure_worker()
         worker.request(
@@ -435,36 +706,37 @@ class FMUSystem:
         )
         settings = {**self.parameters, **x_init}
         params = [self._typed(name, value) for name, value in settings.items()]
-        t0 = (start - self.epoch).total_seconds()
-        _, arrays = worker.request(
-            {"op": "init", "t0": t0, "parameters": params, "input_vrs": in_vrs, "outputs": out},
-            (u0,) if in_vrs else (),
+        t0 = self._start_s
+        reply, arrays = worker.request(
+            {"op": "init", "t0": t0, "parameters": params, "inputs": plan.groups,
+             "outputs": out.groups},
+            (u0,) if plan.groups else (),
             what=f"initializing the FMU at {start}",
-        )
-        self._y0 = arrays[0][0]
+        )  # fmt: skip
         self._t = t0
         self._pending = None
-        return worker
+        if reply.get("stop"):
+            self._stop(t0, str(reply["stop"]["reason"]))
+        return worker, arrays[0][0]
 
-    def _frame(self, t: np.ndarray, Y: np.ndarray, cols: list[str]) -> pd.DataFrame:
-        index = pd.DatetimeIndex(self.epoch + pd.to_timedelta(t, unit="s"), name="time")
-        data = {}
-        periods = {name: (col, period) for name, col, period in self._outputs}
-        t_rel = t - (self._start - self.epoch).total_seconds()
-        for j, name in enumerate(cols):
-            col, period = periods[name]
-            fmu_unit = self._vars.loc[name, "unit"]
-            y = Y[:, j].astype(float)
-            if fmu_unit:
-                y, _ = units.to_base(y, fmu_unit)
-                y = np.asarray(y, dtype=float)
-            if period is not None:
-                keep = np.isclose(np.mod(t_rel + 1e-6, period), 0.0, atol=1e-3)
-                y = np.where(keep, y, np.nan)
-            data[col] = y
-        frame = pd.DataFrame(data, index=index)
-        frame = frame[[col for _, col, _ in self._outputs]]
-        return frame.dropna(how="all")
+    def _frame(self, t: np.ndarray, Y: np.ndarray) -> pd.DataFrame:
+        out = self._out_plan
+        ns = self._epoch_ns + np.round(np.asarray(t) * 1e9).astype(np.int64)
+        index = pd.DatetimeIndex(ns.view("M8[ns]"), name="time").tz_localize("UTC")
+        values = Y[:, out.select] * out.scale + out.offset if len(Y) else Y[:, out.select]
+        if any(p is not None for p in out.periods):
+            t_rel = np.asarray(t) - self._start_s
+            for j, period in enumerate(out.periods):
+                if period is not None:
+                    keep = np.isclose(np.mod(t_rel + 1e-6, period), 0.0, atol=1e-3)
+                    values[~keep, j] = np.nan
+            frame = pd.DataFrame(values, index=index, columns=out.columns)
+            frame = frame.dropna(how="all")
+        else:
+            frame = pd.DataFrame(values, index=index, columns=out.columns)
+        if self.notes:
+            frame.attrs["notes"] = list(self.notes)
+        return frame
 
     def simulate(
         self,
@@ -478,7 +750,8 @@ class FMUSystem:
         """Simulate from ``start`` to ``end`` (tz-aware) in steps of ``step`` [s].
 
         Returns the outputs at ``start`` and at every step (or at their sample periods) in base
-        units on a UTC index. Starts a new run (as ``reset``).
+        units on a UTC index. Starts a new run (as ``reset``). An FMU that asks to stop ends
+        the frame at the stop (see ``advance``).
         """
         self.reset(start, x_init=x_init, step=step)
         return self.advance(end, exogenous, controls)

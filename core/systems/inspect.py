@@ -9,8 +9,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from core.errors import FMUArchiveError
+from core.errors import FMUArchiveError, FMUError
 from core.systems.archive import ArchiveLimits, read_model_description_xml
+from core.systems.fmitypes import element_names, wireable_type
 
 VARIABLE_COLUMNS = (
     "name",
@@ -22,6 +23,7 @@ VARIABLE_COLUMNS = (
     "description",
     "value_reference",
     "initial",
+    "dimensions",
 )
 
 
@@ -46,12 +48,21 @@ class FMUInfo:
     default_experiment: dict
     """``start``, ``stop``, ``step`` [s] and ``tolerance`` [1] (None where not given)."""
     number_of_states: int
+    """Continuous states, counting every element of an array state (FMI 3.0)."""
     number_of_event_indicators: int
     platforms: tuple
     """Binary folders found in the archive (``linux64``, ``x86_64-linux``...)."""
     variables: pd.DataFrame = field(repr=False)
     """One row per variable: name, causality, variability, type, unit, start, description,
-    value_reference, initial."""
+    value_reference, initial, dimensions (``""`` for a scalar, ``"3"`` or ``"2 x 2"`` for an
+    FMI 3.0 array)."""
+    shapes: dict = field(default_factory=dict, repr=False)
+    """``{name: shape}`` of the FMI 3.0 array variables (scalars are absent)."""
+    unsupported: tuple = ()
+    """Sentences on what this FMU needs that MPC Studio cannot run (clocks, Scheduled
+    Execution...); empty when it can be simulated. ``check_runnable`` raises the first."""
+    clocked: tuple = ()
+    """Names of the clocks and of the variables they tick (never wired)."""
 
     def names(self, causality: str) -> list[str]:
         """Names of the variables of one causality (``input``, ``output``, ``parameter``...)."""
@@ -69,6 +80,51 @@ class FMUInfo:
     @property
     def parameters(self) -> list[str]:
         return self.names("parameter")
+
+    def _wireable(self, causality: str) -> list[str]:
+        v = self.variables
+        rows = v[(v["causality"] == causality) & v["type"].map(wireable_type)]
+        out = []
+        for name in rows["name"]:
+            if name not in self.clocked:
+                out.extend(element_names(name, self.shapes.get(name, ())))
+        return out
+
+    @property
+    def wireable_inputs(self) -> list[str]:
+        """Inputs that can be fed from a data column (array inputs element by element)."""
+        return self._wireable("input")
+
+    @property
+    def wireable_outputs(self) -> list[str]:
+        """Outputs that can be recorded (no strings, binaries or clocks; arrays by element)."""
+        return self._wireable("output")
+
+
+def check_runnable(info: FMUInfo) -> None:
+    """Raise :class:`FMUError` with a sentence when the FMU needs what MPC Studio cannot run."""
+    if info.unsupported:
+        raise FMUError(f"{info.path.name}: {info.unsupported[0]}")
+
+
+def _unsupported(md, clocked: list[str]) -> list[str]:
+    reasons = []
+    if clocks := [v.name for v in md.modelVariables if v.type == "Clock"]:
+        reasons.append(
+            f"this FMU uses clocks ({', '.join(clocks[:5])}), which MPC Studio does not run "
+            "(expected an FMU without clocks, run by model exchange or co-simulation)"
+        )
+    if md.modelExchange is None and md.coSimulation is None:
+        what = "Scheduled Execution only" if md.scheduledExecution is not None else "no interface"
+        reasons.append(
+            f"this FMU offers {what}, which MPC Studio does not run (expected "
+            "model exchange or co-simulation)"
+        )
+    return reasons
+
+
+def _dimensions(shape: tuple) -> str:
+    return " x ".join(str(n) for n in shape)
 
 
 def _unit(var) -> str:
@@ -157,6 +213,12 @@ def inspect_fmu(path, limits: ArchiveLimits | None = None) -> FMUInfo:
         }
         for v in md.modelVariables
     ]
+    shapes = {v.name: tuple(v.shape) for v in md.modelVariables if getattr(v, "shape", None)}
+    for row in rows:
+        row["dimensions"] = _dimensions(shapes.get(row["name"], ()))
+    clocked = [
+        v.name for v in md.modelVariables if v.type == "Clock" or getattr(v, "clocks", None)
+    ]
     variables = pd.DataFrame(rows, columns=list(VARIABLE_COLUMNS))
     de = md.defaultExperiment
     default = {
@@ -181,8 +243,11 @@ def inspect_fmu(path, limits: ArchiveLimits | None = None) -> FMUInfo:
         co_simulation=md.coSimulation is not None,
         model_identifiers=ids,
         default_experiment=default,
-        number_of_states=len(md.derivatives),
+        number_of_states=int(md.numberOfContinuousStates or 0),
         number_of_event_indicators=int(md.numberOfEventIndicators or 0),
         platforms=_platforms(path),
         variables=variables,
+        shapes=shapes,
+        unsupported=tuple(_unsupported(md, clocked)),
+        clocked=tuple(clocked),
     )

@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import re
 import select
 import signal
 import socket
@@ -50,6 +51,27 @@ class SandboxLimits:
     """Largest file the worker may write [MiB]."""
     archive: ArchiveLimits = field(default_factory=ArchiveLimits)
     """Caps applied to the archive before extraction."""
+
+
+_ABSOLUTE_PATH = re.compile(r"(?<![\w.~-])(?:/[^\s\"'/:,()]+)+/([^\s\"'/:,()]*)")
+
+
+def without_paths(text: str) -> str:
+    """``text`` with every absolute path cut to its file name (no install or scratch paths
+    reach a user or a stored run)."""
+    return _ABSOLUTE_PATH.sub(r"\1", text)
+
+
+def fmu_error(cls: type[FMUError], sentence: str, details: str = "", **attrs) -> FMUError:
+    """An FMU error whose message is one sentence; the worker's traceback and output, without
+    absolute paths, go to the log and to the ``details`` attribute (shown on demand)."""
+    err = cls(without_paths(sentence))
+    err.details = without_paths(details.strip())
+    for key, value in attrs.items():
+        setattr(err, key, value)
+    if err.details:
+        log.warning("%s\n%s", err, err.details)
+    return err
 
 
 def _vm_peak(pid: int) -> int:
@@ -170,9 +192,12 @@ class SandboxWorker:
             return ""
         return text.strip()
 
-    def _with_log(self, text: str) -> str:
+    def _details(self, trace: str = "") -> str:
         tail = self.log_tail()
-        return f"{text}. Last worker output:\n{tail}" if tail else text
+        parts = [trace.strip()] if trace else []
+        if tail and tail not in trace:
+            parts.append("Worker output:\n" + tail)
+        return "\n\n".join(parts)
 
     def _dead(self, what: str) -> FMUError:
         # ru_maxrss from wait4 is useless here: it keeps the parent's size from before exec.
@@ -182,12 +207,12 @@ class SandboxWorker:
         self._finalizer()
         peak = self.peak
         if peak >= 0.5 * self.memory_bytes:
-            return FMUMemoryError(
-                self._with_log(
-                    f"{self.label}: the FMU exceeded the memory limit of "
-                    f"{self.limits.memory_mb:.0f} MiB while {what} (it had taken {peak / 2**20:.0f} MiB when it died); "
-                    "the worker was stopped"
-                )
+            return fmu_error(
+                FMUMemoryError,
+                f"{self.label}: the FMU exceeded the memory limit of "
+                f"{self.limits.memory_mb:.0f} MiB while {what} (it had taken "
+                f"{peak / 2**20:.0f} MiB when it died); the worker was stopped",
+                self._details(),
             )
         if code is not None and code < 0:
             try:
@@ -197,10 +222,10 @@ class SandboxWorker:
             reason = f"killed by {name}"
         else:
             reason = f"exit code {code}"
-        return FMUCrashError(
-            self._with_log(
-                f"{self.label}: the FMU crashed the sandbox worker ({reason}) while {what}"
-            )
+        return fmu_error(
+            FMUCrashError,
+            f"{self.label}: the FMU crashed the sandbox worker ({reason}) while {what}",
+            self._details(),
         )
 
     def _receive(self, timeout: float, max_bytes: int, what: str) -> tuple[dict, list[np.ndarray]]:
@@ -232,15 +257,42 @@ class SandboxWorker:
                 "the worker was stopped"
             ) from None
         if not header.get("ok"):
-            kind, message = header.get("kind"), str(header.get("message", ""))[:2000]
-            self.close(graceful=False)
-            if kind == "memory":
-                raise FMUMemoryError(
-                    f"{self.label}: the FMU ran out of memory (limit {self.limits.memory_mb:.0f} "
-                    f"MiB) while {what}: {message}"
-                )
-            raise FMUError(self._with_log(f"{self.label}: the FMU failed while {what}: {message}"))
+            raise self._failure(header, what)
         return header, arrays
+
+    def _failure(self, header: dict, what: str) -> FMUError:
+        """The worker reported an error: one sentence (what failed, at what simulated time,
+        doing what) and the traceback as details."""
+        kind, message = header.get("kind"), str(header.get("message", ""))[:300]
+        trace = str(header.get("traceback", ""))[:6000]
+        details = self._details(trace)
+        self.close(graceful=False)
+        t = header.get("time")
+        when = ""
+        if isinstance(t, (int, float)):
+            when = f" at simulated time {self.describe_time(float(t))}"
+        doing = str(header.get("doing") or what)[:200]
+        if kind == "memory":
+            return fmu_error(
+                FMUMemoryError,
+                f"{self.label}: the FMU ran out of memory (limit {self.limits.memory_mb:.0f} "
+                f"MiB){when} while {doing} ({message})",
+                details,
+                time=t,
+            )
+        return fmu_error(
+            FMUError, f"{self.label}: {message}{when} while {doing}", details, time=t, doing=doing
+        )
+
+    def describe_time(self, t: float) -> str:
+        """FMU time ``t`` [s] as a user reads it (the caller sets ``clock`` to map it to UTC)."""
+        clock = getattr(self, "clock", None)
+        if clock is not None:
+            try:
+                return f"{clock(t)} (FMU time {t:g} s)"
+            except Exception:  # (a message must never fail)
+                pass
+        return f"t = {t:g} s"
 
     def info_base(self) -> int:
         info = getattr(self, "info", None)
