@@ -588,18 +588,22 @@ class FMUSystem:
             U[:, plan.ctl_cols] = plan.ctl(controls, tg)
         U *= plan.scale
         U += plan.offset
-        for j, kind in plan.checked:
+        checks = plan.checked
+        if not np.isfinite(U).all():
+            checks = [(int(np.argmax(~np.isfinite(U).all(axis=0))), "Float64"), *checks]
+        for j, kind in checks:
             bad = check_values(U[:, j], kind, self.fmi)
             if bad is not None:
                 k, expected = bad
+                columns = [None] * len(plan.names)
+                for pos, col in zip(plan.exo_cols, plan.exo.columns, strict=True):
+                    columns[pos] = col
+                for pos, col in zip(plan.ctl_cols, plan.ctl.columns, strict=True):
+                    columns[pos] = col
                 raise DataError(
-                    f"{self.label}: input {plan.names[j]!r} ({kind}) cannot take the value at "
-                    f"{_stamp(tg[k])}",
-                    column=(plan.exo.columns + plan.ctl.columns)[
-                        list(plan.exo_cols).index(j)
-                        if j in plan.exo_cols
-                        else len(plan.exo_cols) + list(plan.ctl_cols).index(j)
-                    ],
+                    f"{self.label}: input {plan.names[j]!r} ({plan.kinds[j]}) cannot take the "
+                    f"value at {_stamp(tg[k])}",
+                    column=columns[j],
                     expected=expected,
                     found=describe_value(float(U[k, j])),
                 )

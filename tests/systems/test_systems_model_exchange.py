@@ -422,7 +422,7 @@ def test_stair_that_terminates_returns_the_rows_up_to_the_stop(stair_fmu, interf
         assert "terminate" in s.stopped["reason"]
         assert len(s.notes) == 1 and "2024-01-01 00:00:01.050000" in s.notes[0]
         assert out.attrs["notes"] == s.notes
-        with pytest.raises(FMUError, match="stopped at 2024-01-01 00:00:01.05.*call reset"):
+        with pytest.raises(FMUError, match=r"stopped at 2024-01-01 00:00:01\.05.*call reset"):
             s.advance(START + pd.Timedelta(seconds=2.25))
     t = (out.index - START).total_seconds().to_numpy()
     np.testing.assert_allclose(t, [0, 0.25, 0.5, 0.75, 1.0, 1.05], atol=1e-9)
