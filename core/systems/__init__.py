@@ -3,7 +3,7 @@
 from core.systems.archive import ArchiveLimits
 from core.systems.excitation import excitation, mls
 from core.systems.fmu import FMUSystem
-from core.systems.inspect import FMUInfo, inspect_fmu
+from core.systems.inspect import FMUInfo, check_runnable, inspect_fmu
 from core.systems.measured import MeasuredSystem
 from core.systems.sample import build_fmu, sample_fmu_path
 from core.systems.sandbox import SandboxLimits
@@ -15,6 +15,7 @@ __all__ = [
     "MeasuredSystem",
     "SandboxLimits",
     "build_fmu",
+    "check_runnable",
     "excitation",
     "inspect_fmu",
     "mls",
