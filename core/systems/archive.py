@@ -13,6 +13,7 @@ import shutil
 import stat
 import xml.etree.ElementTree as ET
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
@@ -32,6 +33,15 @@ class ArchiveLimits:
 
 
 _DRIVE = re.compile(r"^[A-Za-z]:")
+MODEL_DESCRIPTION = "modelDescription.xml"
+#: Compression methods Python's zipfile reads (stored, deflate, bzip2, LZMA).
+_METHODS = {zipfile.ZIP_STORED: "stored", zipfile.ZIP_DEFLATED: "deflate",
+            zipfile.ZIP_BZIP2: "bzip2", zipfile.ZIP_LZMA: "LZMA"}  # fmt: skip
+#: Longest entry name and longest path component [bytes] (what file systems accept).
+MAX_NAME_BYTES, MAX_PART_BYTES = 1024, 255
+#: What reading a damaged or hostile entry can raise inside zipfile.
+_READ_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, RuntimeError, NotImplementedError,
+                ValueError, OSError)  # fmt: skip
 
 
 def _label(path) -> str:
@@ -66,7 +76,55 @@ def _safe_member_name(info: zipfile.ZipInfo, label: str) -> PurePosixPath:
     mode = info.external_attr >> 16
     if stat.S_ISLNK(mode):
         raise FMUArchiveError(f"{label}: unsafe entry {raw!r}: symbolic links are not allowed")
+    longest = max((len(p.encode("utf-8")) for p in parts), default=0)
+    if len(raw.encode("utf-8")) > MAX_NAME_BYTES or longest > MAX_PART_BYTES:
+        raise FMUArchiveError(
+            f"{label}: entry name too long ({_short(raw)}, {len(raw)} characters; expected at "
+            f"most {MAX_NAME_BYTES} bytes, {MAX_PART_BYTES} per folder or file name)"
+        )
+    if info.flag_bits & 0x1:
+        raise FMUArchiveError(
+            f"{label}: entry {_short(raw)} is encrypted (expected an FMU without passwords)"
+        )
+    if info.compress_type not in _METHODS:
+        raise FMUArchiveError(
+            f"{label}: entry {_short(raw)} uses compression method {info.compress_type} "
+            f"(expected one of: {', '.join(_METHODS.values())})"
+        )
     return PurePosixPath(*[p for p in parts if p not in ("", ".")])
+
+
+def _short(name: str, n: int = 60) -> str:
+    """An entry name quoted for a message, cut to ``n`` characters."""
+    return repr(name if len(name) <= n else name[: n - 3] + "...")
+
+
+def _read_entry(zf: zipfile.ZipFile, info: zipfile.ZipInfo, label: str, out, budget: int) -> int:
+    """Stream one entry into ``out`` (a file or a bytearray) with a running byte count;
+    return the budget left. A damaged entry (bad CRC, truncated data, a size field that lies)
+    is a :class:`FMUArchiveError`."""
+    try:
+        with zf.open(info) as src:
+            while chunk := src.read(1 << 20):
+                budget -= len(chunk)
+                if budget < 0:
+                    raise FMUArchiveError(
+                        f"{label}: unpacked size exceeds the limit while reading "
+                        f"{_short(info.filename)} (a zip bomb, or a size field that lies)"
+                    )
+                if isinstance(out, bytearray):
+                    out += chunk
+                else:
+                    out.write(chunk)
+    except FMUArchiveError:
+        raise
+    except _READ_ERRORS as err:
+        reason = str(err).split(" for file")[0] or type(err).__name__
+        raise FMUArchiveError(
+            f"{label}: entry {_short(info.filename)} is damaged and cannot be read "
+            f"({reason}; expected an intact zip archive)"
+        ) from None
+    return budget
 
 
 def check_archive(path, limits: ArchiveLimits = ArchiveLimits()) -> list[zipfile.ZipInfo]:
@@ -96,40 +154,73 @@ def check_archive(path, limits: ArchiveLimits = ArchiveLimits()) -> list[zipfile
         raise FMUArchiveError(
             f"{label}: too many entries (expected at most {limits.max_entries}, found {len(infos)})"
         )
-    seen, total = set(), 0
+    seen: dict = {}
+    kept, total = [], 0
     for info in infos:
         name = _safe_member_name(info, label)
         key = str(name).lower()
-        if key in seen and not info.is_dir():
-            raise FMUArchiveError(f"{label}: duplicate entry {info.filename!r}")
-        seen.add(key)
+        first = seen.get(key)
+        if first is not None and not info.is_dir():
+            same = (first.CRC, first.file_size) == (info.CRC, info.file_size)
+            if same and not first.is_dir():
+                continue  # an identical copy: extracted once
+            raise FMUArchiveError(
+                f"{label}: conflicting duplicate entries {_short(first.filename)} and "
+                f"{_short(info.filename)} (expected each file once, or identical copies)"
+            )
+        seen.setdefault(key, info)
+        kept.append(info)
         total += info.file_size
         if total > limits.max_unpacked_bytes:
             raise FMUArchiveError(
-                f"{label}: unpacked size too large at entry {info.filename!r} (expected at most "
-                f"{limits.max_unpacked_bytes / 2**20:.0f} MiB in total, found more than "
+                f"{label}: unpacked size too large at entry {_short(info.filename)} (expected at "
+                f"most {limits.max_unpacked_bytes / 2**20:.0f} MiB in total, found more than "
                 f"{total / 2**20:.0f} MiB)"
             )
         ratio = info.file_size / max(info.compress_size, 1)
         if info.file_size > 2**20 and ratio > limits.max_ratio:
             raise FMUArchiveError(
-                f"{label}: entry {info.filename!r} looks like a zip bomb (expected a compression "
-                f"ratio of at most {limits.max_ratio:.0f}, found {ratio:.0f})"
+                f"{label}: entry {_short(info.filename)} looks like a zip bomb (expected a "
+                f"compression ratio of at most {limits.max_ratio:.0f}, found {ratio:.0f})"
             )
-    if "modeldescription.xml" not in seen:
-        raise FMUArchiveError(
-            f"{label}: not an FMU (expected modelDescription.xml at the top of the archive, "
-            f"found {len(infos)} entries without it)"
-        )
+    _model_description_entry(kept, label)
+    infos = kept
     return infos
+
+
+def _model_description_entry(infos: list[zipfile.ZipInfo], label: str) -> zipfile.ZipInfo:
+    """The entry named exactly ``modelDescription.xml`` at the top (FMI: case-sensitive)."""
+    for info in infos:
+        if info.filename == MODEL_DESCRIPTION:
+            return info
+    near = [
+        i
+        for i in infos
+        if i.filename.replace("\\", "/").strip("/").lower().removeprefix("./")
+        == MODEL_DESCRIPTION.lower()
+    ]
+    if near:
+        found = near[0].filename
+        why = "a directory" if near[0].is_dir() else "a different spelling"
+        raise FMUArchiveError(
+            f"{label}: not an FMU (expected a file named exactly 'modelDescription.xml' at the "
+            f"top of the archive, found {_short(found)}, {why})"
+        )
+    raise FMUArchiveError(
+        f"{label}: not an FMU (expected modelDescription.xml at the top of the archive, "
+        f"found {len(infos)} entries without it)"
+    )
 
 
 def read_model_description_xml(path, limits: ArchiveLimits = ArchiveLimits()) -> bytes:
     """Check the archive and return the bytes of a well-formed ``modelDescription.xml``."""
-    check_archive(path, limits)
+    infos = check_archive(path, limits)
     label = _label(path)
+    entry = _model_description_entry(infos, label)
+    data = bytearray()
     with zipfile.ZipFile(path) as zf:
-        xml = zf.read("modelDescription.xml")
+        _read_entry(zf, entry, label, data, limits.max_unpacked_bytes)
+    xml = bytes(data)
     try:
         parser = ET.XMLParser()
         parser.feed(xml)
@@ -195,17 +286,15 @@ def safe_extract(path, dest, limits: ArchiveLimits = ArchiveLimits()) -> Path:
             if info.is_dir():
                 target.mkdir(parents=True, exist_ok=True)
                 continue
-            target.parent.mkdir(parents=True, exist_ok=True)
-            with zf.open(info) as src, open(target, "wb") as out:
-                while chunk := src.read(1 << 20):
-                    budget -= len(chunk)
-                    if budget < 0:
-                        raise FMUArchiveError(
-                            f"{label}: unpacked size exceeds the limit of "
-                            f"{limits.max_unpacked_bytes / 2**20:.0f} MiB while extracting "
-                            f"{info.filename!r}"
-                        )
-                    out.write(chunk)
+            try:
+                target.parent.mkdir(parents=True, exist_ok=True)
+                with open(target, "wb") as out:
+                    budget = _read_entry(zf, info, label, out, budget)
+            except OSError as err:
+                raise FMUArchiveError(
+                    f"{label}: entry {_short(info.filename)} cannot be extracted "
+                    f"({err.strerror or err}; expected an ordinary file name)"
+                ) from None
     return dest
 
 
