@@ -20,12 +20,16 @@ log = logging.getLogger(__name__)
 def guard(what: str) -> Iterator[None]:
     """Run a block; show a project error as its sentence and anything else as a plain message.
 
-    A Python traceback never reaches the user: the log gets it.
+    A Python traceback never reaches the user: the log gets it. An error that carries
+    ``details`` (an FMU's worker traceback, without paths) shows them in a closed box.
     """
     try:
         yield
     except MPCStudioError as err:
         st.error(str(err), icon=":material/error:")
+        if details := getattr(err, "details", ""):
+            with st.expander("Details"):
+                st.code(str(details), language=None)
     except Exception as err:
         log.exception("unexpected error while %s", what)
         st.error(

@@ -8,6 +8,7 @@ import streamlit as st
 from app import cached, charts, state, steps, ui
 from app import study as studies
 from app import system as systems
+from core.systems import check_runnable
 
 PAGE = "emulator"
 START_VALUE = "(start value)"
@@ -56,7 +57,7 @@ sc = studies.scenario()
 tz = studies.site_tz()
 
 st.caption(
-    "The emulator is a simulation model of the building (an FMU, FMI 2.0) that stands in for "
+    "The emulator is a simulation model of the building (an FMU, FMI 2.0 or 3.0) that stands in for "
     "the real one: the controller is tested against it. Without one, the study can run on "
     "measured data of the building instead."
 )
@@ -77,7 +78,7 @@ if use == MEASURED:
     st.stop()
 if use == "Upload an FMU":
     upload = st.file_uploader(
-        "Upload an FMU (FMI 2.0 co-simulation or model exchange)",
+        "Upload an FMU (FMI 2.0 or 3.0, co-simulation or model exchange)",
         type=["fmu"],
         key=state.widget_key(PAGE, "fmu"),
         help=ui.upload_note("Functional Mock-up Units (.fmu)"),
@@ -86,7 +87,8 @@ if use == "Upload an FMU":
     if upload is not None:
         with ui.guard(f"reading {upload.name}"):
             sha, name = cached.put_upload(upload, "fmu")
-            cached.inspect_fmu(str(cached.fmu_on_disk(sha, name)))  # a bad FMU fails here
+            uploaded = cached.inspect_fmu(str(cached.fmu_on_disk(sha, name)))  # a bad FMU fails
+            check_runnable(uploaded)  # clocks, Scheduled Execution: refused with a sentence
             if systems.fmu_sha() != sha:
                 systems.set_fmu(sha, name)
                 state.flash(f"{name} is now the study's emulator.")
@@ -104,18 +106,25 @@ with ui.guard("inspecting the FMU"):
     info = cached.inspect_fmu(str(systems.fmu_path()))
 if info is None:
     st.stop()
+if info.unsupported:  # clocks, Scheduled Execution: say so and stop
+    with ui.guard("checking the FMU"):
+        check_runnable(info)
+    st.stop()
 
-c1, c2, c3, c4 = st.columns([3, 1, 1, 1])
+c1, c2, c3, c4, c5 = st.columns([3, 1, 1, 1, 1])
 c1.metric("Model", info.model_name)
 c2.metric("FMI", info.fmi_version)
-c3.metric("Inputs", len(info.inputs))
-c4.metric("Outputs", len(info.outputs))
+c3.metric("Inputs", len(info.wireable_inputs))
+c4.metric("Outputs", len(info.wireable_outputs))
+c5.metric("States", info.number_of_states)
 
 st.subheader("Variables")
 query = st.text_input(
     "Search variables", placeholder="name, unit or description", key=state.widget_key(PAGE, "q")
 )
-table = info.variables[["name", "causality", "variability", "type", "unit", "start", "description"]]
+table = info.variables[
+    ["name", "causality", "variability", "type", "dimensions", "unit", "start", "description"]
+]
 if query:
     text = table.astype(str).apply(lambda col: col.str.contains(query, case=False, regex=False))
     table = table[text.any(axis=1)]
@@ -124,12 +133,14 @@ st.dataframe(table, hide_index=True, width="stretch", height=260)
 st.subheader("Wiring")
 st.caption(
     "Each FMU input is fed from a data column of the study (weather, internal gains, heater "
-    f"signals), pre-filled by name. '{START_VALUE}' leaves it at the FMU's start value."
+    f"signals), pre-filled by name. '{START_VALUE}' leaves it at the FMU's start value. "
+    "Arrays are wired element by element (`u[1]`, `u[2]`...); strings, binaries and clocks "
+    "are listed above but cannot be wired."
 )
 available = systems.data_columns()
 current = sc.system.inputs_map or {}
 rows = []
-for name in info.inputs:
+for name in info.wireable_inputs:
     if name in current:  # the study's own choice; None is "(start value)"
         guess = current[name] or START_VALUE
     else:
@@ -148,10 +159,11 @@ wiring = st.data_editor(
     },
 )
 c1, c2 = st.columns([3, 1])
+recordable = info.wireable_outputs
 outputs = c1.multiselect(
     "Measured outputs",
-    info.outputs,
-    default=[o for o in (sc.system.outputs or info.outputs) if o in info.outputs],
+    recordable,
+    default=[o for o in (sc.system.outputs or recordable) if o in recordable],
     key=state.widget_key(PAGE, "outputs"),
 )
 rates = {"1 min": 60, "5 min": 300, "10 min": 600, "15 min": 900, "30 min": 1800, "1 h": 3600}
