@@ -263,6 +263,9 @@ class _Session:
 
             self.fmu = (FMU2Model if self.me else FMU2Slave)(**kwargs)
         self.fmu.instantiate(loggingOn=False)
+        from fmpy.fmi1 import FMICallException
+
+        self._call_error = FMICallException
         self.nx = int(cmd.get("nx", 0))
         self.nz = int(cmd.get("nz", 0))
         self.rtol = float(cmd.get("rtol", 1e-6))
@@ -271,7 +274,8 @@ class _Session:
         self.time = 0.0
         self.now = 0.0  # the simulated time of the call in progress [s] (for error messages)
         self.doing = "loading the FMU"  # what the call in progress does (for error messages)
-        self.io_key = None
+        self.ios: dict = {}
+        self.io = ([], [])
         self.u_last = None
         self.stopped: _Stop | None = None
         self.counts = {"events": 0, "restarts": 0}
@@ -279,11 +283,10 @@ class _Session:
     # ------------------------------------------------------------------ values
 
     def _io(self, cmd: dict) -> tuple[list, list]:
-        """The input and output groups of ``cmd`` (built once per wiring)."""
-        import json
-
-        key = json.dumps([cmd["inputs"], cmd["outputs"]])
-        if key != self.io_key:
+        """The input and output groups of ``cmd``: sent once per wiring with an id, then
+        named by that id only."""
+        key = cmd.get("io")
+        if "inputs" in cmd:
             ins, offset = [], 0
             for spec in cmd["inputs"]:
                 g = _Group(self.fmu, self.fmi, spec, "Set")
@@ -294,8 +297,8 @@ class _Session:
                 g = _Group(self.fmu, self.fmi, spec, "Get")
                 outs.append((offset, offset + g.n, g))
                 offset += g.n
-            self.io = (ins, outs)
-            self.io_key = key
+            self.ios[key] = (ins, outs)
+        self.io = self.ios[key]
         return self.io
 
     def _set_typed(self, typed: list) -> None:
@@ -454,22 +457,19 @@ class _Session:
         self.counts["restarts"] += 1
 
     def _cs_step(self, t: float, h: float) -> None:
-        self.doing = "stepping (doStep)"
+        self.doing = "stepping"
         if self.fmi == 3:
             _, terminate, early, last = self.fmu.doStep(t, h)
             if terminate:
                 when = last if early and last > t else t + h
                 raise _Stop(when, "the FMU asked to terminate (doStep: terminateSimulation)")
             return
-        from fmpy.fmi1 import FMICallException
-        from fmpy.fmi2 import fmi2Discard, fmi2LastSuccessfulTime, fmi2Terminated
-
         try:
             self.fmu.fmi2DoStep(self.fmu.component, t, h, 1)
-        except FMICallException as err:
-            if err.status != fmi2Discard:
-                raise
-            if not self.fmu.getBooleanStatus(fmi2Terminated):
+        except self._call_error as err:
+            from fmpy.fmi2 import fmi2Discard, fmi2LastSuccessfulTime, fmi2Terminated
+
+            if err.status != fmi2Discard or not self.fmu.getBooleanStatus(fmi2Terminated):
                 raise
             when = self.fmu.getRealStatus(fmi2LastSuccessfulTime)
             raise _Stop(when, "the FMU asked to terminate (doStep returned fmi2Discard, "

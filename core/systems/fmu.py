@@ -67,47 +67,75 @@ def _check_index(frame: pd.DataFrame, what: str) -> np.ndarray:
             expected="a UTC DatetimeIndex",
             found=type(idx).__name__,
         )
-    if idx.unit != "ns":
-        idx = idx.as_unit("ns")
-    return idx.asi8
+    factor = _NS_PER[idx.unit]
+    return idx.asi8 * factor if factor != 1 else idx.asi8
+
+
+_NS_PER = {"s": 10**9, "ms": 10**6, "us": 10**3, "ns": 1}
 
 
 def _stamp(ns: int) -> str:
     return str(pd.Timestamp(int(ns), tz="UTC"))
 
 
+class _Lazy:
+    """A message part formatted only when an error needs it (not on every step)."""
+
+    def __init__(self, fn) -> None:
+        self.fn = fn
+
+    def __str__(self) -> str:
+        return self.fn()
+
+    def __format__(self, spec: str) -> str:
+        return format(self.fn(), spec)
+
+
 class _Sampler:
     """Columns of one frame on a time grid: interpolated, or held (the last value at or before
-    each grid point). The column positions are looked up once per column layout."""
+    each grid point). Column positions come from the plan (no pandas lookups per call)."""
 
     def __init__(self, columns: list[str], hold: np.ndarray, what: str) -> None:
         self.columns = columns
         self.hold = hold
         self.what = what
-        self._layout = None  # (frame.columns object, positions)
+        self.positions = np.zeros(len(columns), dtype=int)  # set by the plan
+
+    def values(self, frame: pd.DataFrame) -> np.ndarray:
+        """The wired columns of ``frame`` as float64 [rows x columns]."""
+        try:
+            return frame.to_numpy(dtype=float, copy=False)[:, self.positions]
+        except (TypeError, ValueError):  # a text column elsewhere in the frame
+            return np.column_stack([frame[c].to_numpy(dtype=float) for c in self.columns])
 
     def __call__(self, frame: pd.DataFrame, tg: np.ndarray) -> np.ndarray:
         out = np.empty((len(tg), len(self.columns)))
         if not self.columns:
             return out
         t = _check_index(frame, self.what)
-        layout = self._layout
-        if layout is None or layout[0] is not frame.columns:
-            pos = frame.columns.get_indexer(self.columns)
-            self._layout = layout = (frame.columns, pos)
-        V = frame.iloc[:, layout[1]].to_numpy(dtype=float)
+        V = self.values(frame)
         if len(t) > 1 and not (t[1:] > t[:-1]).all():
             order = np.argsort(t, kind="stable")
             t, V = t[order], V[order]
         nan = np.isnan(V)
-        shared = None if nan.any() else self._coverage(t, tg, None)
-        for j in range(len(self.columns)):
-            if shared is None:
-                ok = ~nan[:, j]
-                ts, s = t[ok], V[ok, j]
-                self._coverage(ts, tg, j)
+        if not nan.any():  # one grid lookup for every column
+            self._coverage(t, tg, None)
+            if self.hold.all():
+                return V[np.searchsorted(t, tg, side="right") - 1]
+            hi = np.clip(np.searchsorted(t, tg, side="right"), 1, len(t) - 1) if len(t) > 1 else None
+            if hi is None:
+                out[:] = V[0]
             else:
-                ts, s = t, V[:, j]
+                lo = hi - 1
+                w = np.clip((tg - t[lo]) / (t[hi] - t[lo]), 0.0, 1.0)[:, None]
+                out[:] = V[lo] * (1.0 - w) + V[hi] * w  # exact at the samples
+            if self.hold.any():
+                out[:, self.hold] = V[np.searchsorted(t, tg, side="right") - 1][:, self.hold]
+            return out
+        for j in range(len(self.columns)):
+            ok = ~nan[:, j]
+            ts, s = t[ok], V[ok, j]
+            self._coverage(ts, tg, j)
             if self.hold[j]:
                 out[:, j] = s[np.searchsorted(ts, tg, side="right") - 1]
             else:
@@ -165,6 +193,7 @@ class _Inputs:
     scale: np.ndarray  # data (base unit) -> FMU unit: a * x + b
     offset: np.ndarray
     checked: list  # (column of U, kind) whose values need a type check
+    io: int = 0  # the id under which the worker keeps these groups
 
 
 @dataclass
@@ -177,6 +206,7 @@ class _Outputs:
     scale: np.ndarray  # FMU unit -> base unit: a * y + b
     offset: np.ndarray
     periods: list  # sample period [s] or None per column
+    labels: pd.Index = None  # ``columns`` as a pandas Index, built once
 
 
 class FMUSystem:
@@ -385,6 +415,7 @@ class FMUSystem:
                 self._unzipdir = safe_extract(self.path, self._scratch / "fmu", self.limits.archive)
             self._worker = SandboxWorker(self._scratch, self.limits, self.label)
             self._worker.clock = self._clock
+            self._sent_io = set()  # wirings the new worker knows
         return self._worker
 
     def _typed(self, name: str, value) -> list:
@@ -481,24 +512,31 @@ class FMUSystem:
                 checked.append((j, kind))
         exo_idx = [j for j, c in enumerate(columns) if c[2] == "exo"]
         ctl_idx = [j for j, c in enumerate(columns) if c[2] == "ctl"]
+        exo_pos = {c: k for k, c in enumerate(exo_cols)}
+        ctl_pos = {c: k for k, c in enumerate(ctl_cols)}
+        exo_sampler = _Sampler(
+            [columns[j][1] for j in exo_idx],
+            np.array([columns[j][5] for j in exo_idx], dtype=bool),  # discrete: held
+            "exogenous data",
+        )
+        exo_sampler.positions = np.array([exo_pos[c] for c in exo_sampler.columns], dtype=int)
+        ctl_sampler = _Sampler(
+            [columns[j][1] for j in ctl_idx], np.ones(len(ctl_idx), dtype=bool), "controls"
+        )
+        ctl_sampler.positions = np.array([ctl_pos[c] for c in ctl_sampler.columns], dtype=int)
         plan = _Inputs(
             groups=worker_groups,
             names=[c[0] for c in columns],
             kinds=[c[3] for c in columns],
-            exo=_Sampler(
-                [columns[j][1] for j in exo_idx],
-                np.array([columns[j][5] for j in exo_idx], dtype=bool),  # discrete: held
-                "exogenous data",
-            ),
-            ctl=_Sampler(
-                [columns[j][1] for j in ctl_idx], np.ones(len(ctl_idx), dtype=bool), "controls"
-            ),
+            exo=exo_sampler,
+            ctl=ctl_sampler,
             exo_cols=np.array(exo_idx, dtype=int),
             ctl_cols=np.array(ctl_idx, dtype=int),
             scale=np.array(scale),
             offset=np.array(offset),
             checked=checked,
         )
+        plan.io = len(self._in_plan) + 1
         self._in_plan[key] = plan
         return plan
 
@@ -536,6 +574,7 @@ class FMUSystem:
             scale=np.array(scale),
             offset=np.array(offset),
             periods=[p for _, _, p in self._outputs],
+            labels=pd.Index([col for _, col, _ in self._outputs]),
         )
         return self._out_plan
 
@@ -637,8 +676,8 @@ class FMUSystem:
                 expected=f"a time after {_stamp(now_ns)} by a multiple of {h:g} s",
                 found=str(until),
             )
-        exo_cols = tuple(exogenous.columns) if exogenous is not None else ()
-        ctl_cols = tuple(controls.columns) if controls is not None else ()
+        exo_cols = tuple(exogenous.columns.tolist()) if exogenous is not None else ()
+        ctl_cols = tuple(controls.columns.tolist()) if controls is not None else ()
         plan = self._plan_inputs(exo_cols, ctl_cols)
         U = self._input_matrix(plan, n, now_ns, exogenous, controls)
         out = self._out_plan
@@ -654,11 +693,14 @@ class FMUSystem:
             worker, first = self._initialize(plan, U[:1], out)
             if self.stopped is not None:
                 return self._frame(np.array([self._t]), first[None, :])
+        cmd = {"op": "run", "t0": self._t, "h": h, "n": n, "io": plan.io}
+        if plan.io not in self._sent_io:
+            cmd.update(inputs=plan.groups, outputs=out.groups)
+            self._sent_io.add(plan.io)
         reply, arrays = worker.request(
-            {"op": "run", "t0": self._t, "h": h, "n": n, "inputs": plan.groups,
-             "outputs": out.groups},
+            cmd,
             (U,) if plan.groups else (),
-            what=f"simulating from {_stamp(now_ns)} to {_stamp(until_ns)}",
+            what=_Lazy(lambda: f"simulating from {_stamp(now_ns)} to {_stamp(until_ns)}"),
             max_reply_bytes=(n + 1) * n_out * 8 + 4096,
         )  # fmt: skip
         Y = arrays[0] if arrays else np.empty((0, n_out))
@@ -711,9 +753,10 @@ class FMUSystem:
         settings = {**self.parameters, **x_init}
         params = [self._typed(name, value) for name, value in settings.items()]
         t0 = self._start_s
+        self._sent_io = {plan.io}
         reply, arrays = worker.request(
-            {"op": "init", "t0": t0, "parameters": params, "inputs": plan.groups,
-             "outputs": out.groups},
+            {"op": "init", "t0": t0, "parameters": params, "io": plan.io,
+             "inputs": plan.groups, "outputs": out.groups},
             (u0,) if plan.groups else (),
             what=f"initializing the FMU at {start}",
         )  # fmt: skip
@@ -734,10 +777,10 @@ class FMUSystem:
                 if period is not None:
                     keep = np.isclose(np.mod(t_rel + 1e-6, period), 0.0, atol=1e-3)
                     values[~keep, j] = np.nan
-            frame = pd.DataFrame(values, index=index, columns=out.columns)
+            frame = pd.DataFrame(values, index=index, columns=out.labels)
             frame = frame.dropna(how="all")
         else:
-            frame = pd.DataFrame(values, index=index, columns=out.columns)
+            frame = pd.DataFrame(values, index=index, columns=out.labels, copy=False)
         if self.notes:
             frame.attrs["notes"] = list(self.notes)
         return frame

@@ -240,10 +240,10 @@ class SandboxWorker:
                     f"{timeout:g} s while {what}; the worker was stopped"
                 )
             ready, _, _ = select.select([self.sock], [], [], min(left, 0.005))
-            if self.info_base():
-                self.peak = max(self.peak, _vm_peak(self.proc.pid) - self.info_base())
             if ready:
                 break
+            if self.info_base():  # sampled while the call runs (a blow-up shows here)
+                self.peak = max(self.peak, _vm_peak(self.proc.pid) - self.info_base())
         try:
             self.sock.settimeout(max(deadline - time.monotonic(), 1.0))
             header, arrays = recv_message(self.sock, max_bytes)
