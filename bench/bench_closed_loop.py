@@ -1,9 +1,15 @@
-"""Wall time of a 14-day closed loop in January on the sample emulator (aim: under 60 s).
+"""Wall time of a 14-day closed loop in January on the sample emulator (aim: under 15 s).
 
 MPC (cost, 24 h horizon, 15-min steps, Kalman filter, soft comfort band) against the PI
 thermostat baseline (5-min steps) on the same FMU, period and KPIs; the thermostat's wall time
 is the peer measured in the same run. The RC model is first fitted on 1-4 January emulator data
 (PRBS heater experiment); that setup time is printed separately.
+
+The plant records at 1-minute resolution (communication step 60 s, finer than the control
+step), as the KPIs need. The breakdown splits each loop's wall time into the FMU call (the
+sandbox request: worker compute and the socket round trip), the rest of
+``FMUSystem.advance`` (wiring, sampling, unit factors, the result frame), the controller
+(MPC solve or thermostat) and the loop's own bookkeeping.
 
 Run: ``python bench/bench_closed_loop.py [--days 14]``. The Chicago TMY3 file is read from
 ``$MPC_STUDIO_SHARED_DATA`` or ``../shared/data`` beside the repository.
@@ -12,6 +18,7 @@ Run: ``python bench/bench_closed_loop.py [--days 14]``. The Chicago TMY3 file is
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import time
 import warnings
@@ -31,6 +38,7 @@ from core.exodata import (
 from core.models import KalmanFilter, estimate, lbnl71t
 from core.optimization import Problem
 from core.systems import FMUSystem, excitation, sample_fmu_path
+from core.systems.sandbox import SandboxWorker
 
 TZ = "America/Chicago"
 AREAS = {"wes": 25.0, "hal": 20.0, "eas": 25.0}  # [m2] the emulator's floor areas
@@ -66,6 +74,46 @@ def setup():
     return ex, fmu, fit.model
 
 
+@contextlib.contextmanager
+def timers():
+    """Accumulate the wall time of ``FMUSystem.advance`` and of the sandbox requests."""
+    acc = {"advance": 0.0, "fmu call": 0.0, "advances": 0}
+    advance, request = FMUSystem.advance, SandboxWorker.request
+
+    def timed_advance(self, *a, **k):
+        t0 = time.perf_counter()
+        try:
+            return advance(self, *a, **k)
+        finally:
+            acc["advance"] += time.perf_counter() - t0
+            acc["advances"] += 1
+
+    def timed_request(self, *a, **k):
+        t0 = time.perf_counter()
+        try:
+            return request(self, *a, **k)
+        finally:
+            acc["fmu call"] += time.perf_counter() - t0
+
+    FMUSystem.advance, SandboxWorker.request = timed_advance, timed_request
+    try:
+        yield acc
+    finally:
+        FMUSystem.advance, SandboxWorker.request = advance, request
+
+
+def breakdown(wall: float, acc: dict, result) -> str:
+    """One line: the shares of the FMU call, the advance glue, the controller, the rest."""
+    ctrl = float(result.steps["timCon"].sum()) if "timCon" in result.steps else 0.0
+    glue = acc["advance"] - acc["fmu call"]
+    rest = wall - acc["advance"] - ctrl
+    per = acc["advance"] / max(acc["advances"], 1) * 1e3
+    parts = [("FMU call", acc["fmu call"]), ("advance glue", glue), ("controller", ctrl),
+             ("loop", rest)]  # fmt: skip
+    text = ", ".join(f"{k} {v:.1f} s ({v / wall:.0%})" for k, v in parts)
+    return f"{text}; {acc['advances']} advances, {per:.2f} ms each"
+
+
 def run(ex, fmu, model, days: float, horizon: int = 96):
     """The MPC and thermostat runs: (mpc result, thermostat result, band, wall times)."""
     end = START + pd.Timedelta(days=days)
@@ -75,8 +123,8 @@ def run(ex, fmu, model, days: float, horizon: int = 96):
         model, "cost", horizon, 900.0, comfort_constraints(band, soft_weight=DISCOMFORT_PRICE)
     )
     x_init = {f"TZon_{z}": 294.15 for z in AREAS}
-    t0 = time.perf_counter()
-    with FMUSystem(fmu, step=60.0) as system:
+    with FMUSystem(fmu, step=60.0) as system, timers() as acc_mpc:
+        t0 = time.perf_counter()
         mpc = run_closed_loop(
             system,
             model,
@@ -87,13 +135,15 @@ def run(ex, fmu, model, days: float, horizon: int = 96):
             estimator=KalmanFilter(model, 900.0, q=1e-2),
             x_init=x_init,
         )
-    t_mpc = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    with FMUSystem(fmu, step=60.0) as system:
+        t_mpc = time.perf_counter() - t0
+    with FMUSystem(fmu, step=60.0) as system, timers() as acc_base:
+        t0 = time.perf_counter()
         base = run_baseline(
             system, Thermostat(band, offset=0.5), ex, START, end, 300.0, x_init=x_init
         )
-    t_base = time.perf_counter() - t0
+        t_base = time.perf_counter() - t0
+    run.breakdown = {"mpc": breakdown(t_mpc, acc_mpc, mpc),
+                     "thermostat": breakdown(t_base, acc_base, base)}  # fmt: skip
     return mpc, base, band, t_mpc, t_base
 
 
@@ -113,8 +163,11 @@ def main() -> None:
         f"{args.days:g}-day closed loop, horizon {args.horizon}: MPC {t_mpc:.1f} s "
         f"({len(mpc.steps)} steps, "
         f"median solve {mpc.steps['t_wall'].median() * 1e3:.1f} ms), thermostat {t_base:.1f} s; "
-        f"ratio MPC / thermostat {t_mpc / t_base:.2f} (aim: MPC under 60 s)"
+        f"ratio MPC / thermostat {t_mpc / t_base:.2f} (aim: MPC under 15 s, the FMU call "
+        "the largest share of the plant's time)"
     )
+    for name, text in run.breakdown.items():
+        print(f"  {name}: {text}")
     for name in km:
         print(f"  {name:13s} MPC {km[name]!s:>24}  thermostat {kb[name]!s:>24}")
 

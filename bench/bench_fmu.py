@@ -1,47 +1,44 @@
-"""Benchmark the FMU sandbox against calling fmpy directly in-process, measured in the same run.
+"""Benchmark the FMU sandbox against fmpy called directly in this process, in the same run.
 
-    python bench/bench_fmu.py [--repeat 3]
+    python bench/bench_fmu.py [--repeat 3] [--days 364] [--me-days 364] [--loop-days 2]
 
-The sample three-zone emulator (co-simulation) with the sample Chicago weather, office loads and
-PRBS heater signals, 10-minute outputs, for one week and for one year:
+The sample three-zone emulator with the sample Chicago weather, office loads and PRBS heater
+signals, 10-minute communication steps. Every case runs ours and the peer in turn
+(interleaved repetitions) and prints medians and ranges:
 
-- sandbox: ``FMUSystem(...)`` + ``simulate`` including the worker start, the archive checks and
-  the extraction (aim: a week in under a second);
-- baseline: ``fmpy.simulate_fmu`` in this process with the same inputs as a structured array
-  (fmpy extracts the FMU on each call too).
-
-The ratio sandbox/baseline is the sandbox overhead (aim: under 1.5x for a year). Times are the
-best of ``--repeat`` tries (the machine is shared; the best is the least noisy).
+- co-simulation over ``--days``: ``FMUSystem.simulate`` (worker start, archive checks and
+  extraction included) against ``fmpy.simulate_fmu(fmi_type="CoSimulation")`` with the same
+  inputs (fmpy extracts the FMU on each call too). Aim: ratio <= 1.2.
+- model exchange over ``--me-days``: the same, by CVode (rtol 1e-6 both). Inputs are held
+  over each step in both (fmpy gets a repeated time stamp at every step, an input event), so
+  both restart CVode at every input change and at no other time. Aim: ratio <= 1.5.
+- per ``advance`` (the closed loop): 15-minute advances with a 60 s communication step
+  (1-minute records) over ``--loop-days``, each given a window of the exogenous data and a
+  one-row control frame, against fmpy's ``FMU2Slave`` stepped in this process by a careful
+  user (inputs interpolated once with numpy, ``setReal``/``doStep``/``getReal``).
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 
 from core.exodata import derive_weather, office_loads, read_epw
-from core.systems import FMUSystem, excitation, sample_fmu_path
+from core.systems import FMUSystem, excitation, inspect_fmu, sample_fmu_path
 
 EPW = (
     Path(__file__).resolve().parents[1] / "sample_data" / "weather" / "MPCStudio_Sample_Chicago.epw"
 )
 ZONES = ("wes", "hal", "eas")
 HEATERS = [f"conHea_{z}" for z in ZONES]
+OUTPUTS = ["TZon_wes", "TZon_hal", "TZon_eas", "PTot"]
 STEP = 600.0
-
-
-def _best(fn, repeat: int) -> tuple[float, object]:
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def _inputs(days: float):
@@ -49,75 +46,170 @@ def _inputs(days: float):
     weather = derive_weather(weather, meta["latitude"], meta["longitude"], meta["elevation"])
     start = weather.index[0].ceil("D") - pd.Timedelta(hours=meta["tz_offset_hours"] + 24)
     start = max(start, weather.index[0])
-    end = start + pd.Timedelta(days=days)
-    end = min(end, weather.index[-1].floor("600s"))
+    end = min(start + pd.Timedelta(days=days), weather.index[-1].floor("600s"))
     grid = pd.date_range(start, end, freq=pd.Timedelta(seconds=STEP))
     loads = office_loads(grid, {"wes": 25.0, "hal": 20.0, "eas": 25.0}, tz=meta["tz"])
     controls = excitation(grid, HEATERS, seed=0)
-    return weather, loads, controls, start, end
+    exo = pd.concat([weather, loads], axis=1, sort=True)
+    return exo, controls, start, end
 
 
-def _fmpy_signals(fmu: Path, weather, loads, controls, start, epoch) -> np.ndarray:
-    """The same inputs on the 10-minute grid as fmpy's structured input array."""
-    from core.systems import inspect_fmu
-
+def _fmpy_signals(fmu: Path, exo, controls, epoch, held: bool) -> np.ndarray:
+    """The inputs on the 10-minute grid as fmpy's structured array; ``held`` repeats each
+    time stamp (the value before and after) so that fmpy holds them as FMUSystem does."""
     names = inspect_fmu(fmu).inputs
     grid = controls.index
-    frame = weather.reindex(weather.index.union(grid)).interpolate(method="time").reindex(grid)
-    frame = pd.concat([frame, loads, controls], axis=1)
+    frame = exo.reindex(exo.index.union(grid)).interpolate(method="time").reindex(grid)
+    frame = pd.concat([frame, controls], axis=1)
     t = (grid - epoch).total_seconds().to_numpy()
-    dtype = [("time", np.float64)] + [(n, np.float64) for n in names]
-    signals = np.zeros(len(t), dtype=dtype)
+    values = {n: frame[n].to_numpy() for n in names}
+    if held:
+        t = np.repeat(t, 2)[1:]
+        values = {n: np.repeat(v, 2)[:-1] for n, v in values.items()}
+    signals = np.zeros(len(t), dtype=[("time", np.float64)] + [(n, np.float64) for n in names])
     signals["time"] = t
-    for n in names:
-        signals[n] = frame[n].to_numpy()
+    for n, v in values.items():
+        signals[n] = v
     return signals
 
 
-def run(days: float, repeat: int) -> dict:
+def _interleaved(cases: dict, repeat: int) -> dict:
+    """Run each case once per round, in turn; {name: (times, last result, all results)}."""
+    times = {k: [] for k in cases}
+    returned = {k: [] for k in cases}
+    for _ in range(repeat):
+        for name, fn in cases.items():
+            t0 = time.perf_counter()
+            returned[name].append(fn())
+            times[name].append(time.perf_counter() - t0)
+    return {k: (times[k], returned[k][-1], returned[k]) for k in cases}
+
+
+def _stats(values: list[float]) -> str:
+    return f"{statistics.median(values):8.3f} [{min(values):.3f}-{max(values):.3f}]"
+
+
+def bulk(interface: str, days: float, repeat: int) -> None:
     fmu = sample_fmu_path()
-    weather, loads, controls, start, end = _inputs(days)
-    exo = pd.concat([weather, loads], axis=1, sort=True)
-    outputs = ["TZon_wes", "TZon_hal", "TZon_eas", "PTot"]
+    exo, controls, start, end = _inputs(days)
+    with FMUSystem(fmu, outputs=OUTPUTS, interface=interface) as probe:
+        probe.reset(start)
+        epoch = probe.epoch
+    signals = _fmpy_signals(fmu, exo, controls, epoch, held=interface == "me")
+    t0, t1 = (start - epoch).total_seconds(), (end - epoch).total_seconds()
+    fmi_type = "ModelExchange" if interface == "me" else "CoSimulation"
 
-    def sandboxed():
-        with FMUSystem(fmu, outputs=outputs) as system:
-            return system.simulate(start, end, exo, controls, step=STEP), system.epoch
+    def ours():
+        with FMUSystem(fmu, outputs=OUTPUTS, interface=interface, rtol=1e-6) as system:
+            return system.simulate(start, end, exo, controls, step=STEP)
 
-    t_box, (out, epoch) = _best(sandboxed, repeat)
-    signals = _fmpy_signals(fmu, weather, loads, controls, start, epoch)
-    t0 = (start - epoch).total_seconds()
-    t1 = (end - epoch).total_seconds()
+    def peer():
+        kw = {"relative_tolerance": 1e-6, "record_events": False} if interface == "me" else {}
+        return simulate_fmu(str(fmu), start_time=t0, stop_time=t1, output_interval=STEP,
+                            fmi_type=fmi_type, input=signals, output=OUTPUTS, **kw)  # fmt: skip
 
-    def direct():
-        return simulate_fmu(
-            str(fmu),
-            start_time=t0,
-            stop_time=t1,
-            output_interval=STEP,
-            fmi_type="CoSimulation",
-            input=signals,
-            output=outputs,
+    res = _interleaved({"sandbox": ours, "fmpy": peer}, repeat)
+    out, ref = res["sandbox"][1], res["fmpy"][1]
+    n = min(len(ref), len(out))
+    diff = float(np.max(np.abs(ref["TZon_wes"][:n] - out["TZon_wes"].to_numpy()[:n])))
+    ratio = statistics.median(res["sandbox"][0]) / statistics.median(res["fmpy"][0])
+    aim = 1.2 if interface == "cs" else 1.5
+    print(f"{interface.upper():>4} {days:5g} d {len(out) - 1:7d} steps  sandbox {_stats(res['sandbox'][0])} s"
+          f"  fmpy {_stats(res['fmpy'][0])} s  ratio {ratio:5.2f} (aim <= {aim}); "
+          f"max |TZon_wes - fmpy| = {diff:.1e} K")  # fmt: skip
+
+
+def stepping(days: float, repeat: int) -> None:
+    """The closed-loop pattern: 15-minute advances at a 60 s communication step."""
+    from fmpy.fmi2 import FMU2Slave
+
+    from core.control.loop import window
+    from core.systems.archive import safe_extract
+    from core.systems.sandbox import new_scratch
+
+    fmu = sample_fmu_path()
+    exo, controls, start, end = _inputs(days)
+    advances = pd.date_range(start, end, freq="15min")[:-1]
+    ctl = controls.reindex(advances, method="ffill")
+    h, per = 60.0, 15
+
+    def ours():
+        """Seconds for the advances after the first (which starts the worker)."""
+        with FMUSystem(fmu, step=h) as system:
+            system.reset(start)
+            for k, t in enumerate(advances):
+                if k == 1:
+                    t0 = time.perf_counter()
+                until = t + pd.Timedelta(minutes=15)
+                system.advance(until, window(exo, t, until), ctl.loc[[t]])
+            return time.perf_counter() - t0
+
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    names = inspect_fmu(fmu).inputs
+    exo_names = [n for n in names if n not in HEATERS]
+    unzipped = safe_extract(fmu, new_scratch() / "fmu")
+
+    with FMUSystem(fmu) as probe:
+        probe.reset(start)
+        epoch = probe.epoch
+
+    def peer():
+        # a careful in-process user: inputs interpolated once, then set/step/get per step
+        s = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="peer")  # fmt: skip
+        s.instantiate()
+        t = (start - epoch).total_seconds()
+        s.setupExperiment(startTime=t)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        grid = start + pd.to_timedelta(np.arange(len(advances) * per) * h, unit="s")
+        tg = grid.as_unit("ns").asi8.astype(float)
+        cols = [exo[n].dropna() for n in exo_names]
+        U = np.column_stack(
+            [np.interp(tg, c.index.as_unit("ns").asi8.astype(float), c.to_numpy()) for c in cols]
         )
+        C = np.repeat(ctl[HEATERS].to_numpy(), per, axis=0)
+        in_vr = [vr[n] for n in exo_names + HEATERS]
+        out_vr = [vr[n] for n in OUTPUTS]
+        rows = []
+        for k in range(len(advances)):
+            if k == 1:
+                t0 = time.perf_counter()
+            block = []
+            for j in range(per):
+                i = k * per + j
+                s.setReal(in_vr, [*U[i], *C[i]])
+                s.doStep(t, h)
+                t += h
+                block.append(s.getReal(out_vr))
+            rows.append(pd.DataFrame(block, columns=OUTPUTS))
+        loop = time.perf_counter() - t0
+        s.terminate()
+        s.freeInstance()
+        return loop
 
-    t_fmpy, res = _best(direct, repeat)
-    n = min(len(res), len(out))
-    diff = float(np.max(np.abs(res["TZon_wes"][:n] - out["TZon_wes"].to_numpy()[:n])))
-    return {"days": days, "steps": len(out) - 1, "sandbox": t_box, "fmpy": t_fmpy, "diff": diff}
+    res = _interleaved({"sandbox": ours, "fmpy": peer}, repeat)
+    n = len(advances) - 1
+    ms = {k: [v / n * 1e3 for v in res[k][2]] for k in res}  # the loops' own times
+    ratio = statistics.median(ms["sandbox"]) / statistics.median(ms["fmpy"])
+    print(f"advance {days:g} d: {n} advances of 15 min at a 60 s step (after the first, "
+          "which starts the worker); per advance sandbox "
+          f"{_stats(ms['sandbox'])} ms, fmpy in-process {_stats(ms['fmpy'])} ms, "
+          f"ratio {ratio:.2f}")  # fmt: skip
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--days", type=float, default=364, help="co-simulation period [d]")
+    parser.add_argument("--me-days", type=float, default=364, help="model-exchange period [d]")
+    parser.add_argument("--loop-days", type=float, default=2, help="stepping period [d]")
     args = parser.parse_args()
-    print(f"{'period':>8} {'steps':>7} {'sandbox [s]':>12} {'fmpy [s]':>9} {'ratio':>6}  note")
-    for label, days, aim in (("week", 7, "aim: sandbox < 1 s"), ("year", 364, "aim: ratio < 1.5")):
-        r = run(days, args.repeat)
-        ratio = r["sandbox"] / r["fmpy"]
-        print(
-            f"{label:>8} {r['steps']:>7d} {r['sandbox']:>12.3f} {r['fmpy']:>9.3f} {ratio:>6.2f}  "
-            f"{aim}; same result: max |TZon_wes - fmpy| = {r['diff']:.1e} K"
-        )
+    print("times: median [min-max] of interleaved repetitions")
+    bulk("cs", args.days, args.repeat)
+    bulk("me", args.me_days, args.repeat)
+    stepping(args.loop_days, args.repeat)
 
 
 if __name__ == "__main__":
