@@ -40,8 +40,9 @@ from core.systems.inspect import FMUInfo, check_runnable, inspect_fmu, load_mode
 from core.systems.sandbox import SandboxLimits, SandboxWorker, new_scratch
 
 log = logging.getLogger(__name__)
-#: Largest time error accepted when a step count is derived from two instants [1 of a step].
-_STEP_TOL = 1e-9
+#: Largest time error accepted when a step count is derived from two instants [s] (instants
+#: are whole nanoseconds, FMU time a float).
+_STEP_TOL = 1e-6
 
 
 def _known_base_unit(name: str) -> str | None:
@@ -670,7 +671,7 @@ class FMUSystem:
         now_ns = self._epoch_ns + round(t_now * 1e9)
         n_float = (until_ns - now_ns) / (h * 1e9)
         n = round(n_float)
-        if n < 1 or abs(n - n_float) > _STEP_TOL * max(1.0, n):
+        if n < 1 or abs(n - n_float) * h > _STEP_TOL:
             raise DataError(
                 f"{self.label}: advance must move forward by whole communication steps of {h:g} s",
                 expected=f"a time after {_stamp(now_ns)} by a multiple of {h:g} s",
