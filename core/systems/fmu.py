@@ -165,10 +165,11 @@ class _Sampler:
         if len(ts) > 2:
             lo = max(int(np.searchsorted(ts, tg[0], side="right")) - 1, 0)
             hi = int(np.searchsorted(ts, tg[-1], side="left")) + 1
-            gaps = np.diff(ts[lo:hi])
+            steps = np.diff(ts)
+            gaps = steps[lo : hi - 1]
             if len(gaps):
                 worst = int(np.argmax(gaps))
-                spacing = float(np.median(np.diff(ts)))
+                spacing = float(np.median(steps))
                 if gaps[worst] > 2.0 * spacing + 1:
                     raise DataError(
                         f"{self.what} has a gap inside the simulated period",
