@@ -19,7 +19,6 @@ from __future__ import annotations
 import logging
 import math
 import weakref
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -37,178 +36,21 @@ from core.systems.fmitypes import (
     wireable_type,
 )
 from core.systems.inspect import FMUInfo, check_runnable, inspect_fmu, load_model_description
+from core.systems.ongrid import (
+    InputPlan,
+    Lazy,
+    OutputPlan,
+    Sampler,
+    affine,
+    known_base_unit,
+    stamp,
+)
 from core.systems.sandbox import SandboxLimits, SandboxWorker, new_scratch
 
 log = logging.getLogger(__name__)
 #: Largest time error accepted when a step count is derived from two instants [s] (instants
 #: are whole nanoseconds, FMU time a float).
 _STEP_TOL = 1e-6
-
-
-def _known_base_unit(name: str) -> str | None:
-    from core.variables import base_unit_of, is_known
-
-    return base_unit_of(name) if is_known(name) else None
-
-
-def _affine(from_unit: str, to_unit: str) -> tuple[float, float]:
-    """``(a, b)`` with ``convert(x, from_unit, to_unit) == a * x + b`` (pint units are affine)."""
-    if not from_unit or not to_unit or from_unit == to_unit:
-        return 1.0, 0.0
-    b = float(units.convert(0.0, from_unit, to_unit))
-    return float(units.convert(1.0, from_unit, to_unit)) - b, b
-
-
-def _check_index(frame: pd.DataFrame, what: str) -> np.ndarray:
-    """The frame's index as int64 UTC nanoseconds (the data contract: tz-aware)."""
-    idx = frame.index
-    if not isinstance(idx, pd.DatetimeIndex) or idx.tz is None:
-        raise DataError(
-            f"{what} must have a time-zone aware DatetimeIndex (the data contract)",
-            expected="a UTC DatetimeIndex",
-            found=type(idx).__name__,
-        )
-    factor = _NS_PER[idx.unit]
-    return idx.asi8 * factor if factor != 1 else idx.asi8
-
-
-_NS_PER = {"s": 10**9, "ms": 10**6, "us": 10**3, "ns": 1}
-
-
-def _stamp(ns: int) -> str:
-    return str(pd.Timestamp(int(ns), tz="UTC"))
-
-
-class _Lazy:
-    """A message part formatted only when an error needs it (not on every step)."""
-
-    def __init__(self, fn) -> None:
-        self.fn = fn
-
-    def __str__(self) -> str:
-        return self.fn()
-
-    def __format__(self, spec: str) -> str:
-        return format(self.fn(), spec)
-
-
-class _Sampler:
-    """Columns of one frame on a time grid: interpolated, or held (the last value at or before
-    each grid point). Column positions come from the plan (no pandas lookups per call)."""
-
-    def __init__(self, columns: list[str], hold: np.ndarray, what: str) -> None:
-        self.columns = columns
-        self.hold = hold
-        self.what = what
-        self.positions = np.zeros(len(columns), dtype=int)  # set by the plan
-
-    def values(self, frame: pd.DataFrame) -> np.ndarray:
-        """The wired columns of ``frame`` as float64 [rows x columns]."""
-        try:
-            return frame.to_numpy(dtype=float, copy=False)[:, self.positions]
-        except (TypeError, ValueError):  # a text column elsewhere in the frame
-            return np.column_stack([frame[c].to_numpy(dtype=float) for c in self.columns])
-
-    def __call__(self, frame: pd.DataFrame, tg: np.ndarray) -> np.ndarray:
-        out = np.empty((len(tg), len(self.columns)))
-        if not self.columns:
-            return out
-        t = _check_index(frame, self.what)
-        V = self.values(frame)
-        if len(t) > 1 and not (t[1:] > t[:-1]).all():
-            order = np.argsort(t, kind="stable")
-            t, V = t[order], V[order]
-        nan = np.isnan(V)
-        if not nan.any():  # one grid lookup for every column
-            self._coverage(t, tg, None)
-            if self.hold.all():
-                return V[np.searchsorted(t, tg, side="right") - 1]
-            hi = np.clip(np.searchsorted(t, tg, side="right"), 1, len(t) - 1) if len(t) > 1 else None
-            if hi is None:
-                out[:] = V[0]
-            else:
-                lo = hi - 1
-                w = np.clip((tg - t[lo]) / (t[hi] - t[lo]), 0.0, 1.0)[:, None]
-                out[:] = V[lo] * (1.0 - w) + V[hi] * w  # exact at the samples
-            if self.hold.any():
-                out[:, self.hold] = V[np.searchsorted(t, tg, side="right") - 1][:, self.hold]
-            return out
-        for j in range(len(self.columns)):
-            ok = ~nan[:, j]
-            ts, s = t[ok], V[ok, j]
-            self._coverage(ts, tg, j)
-            if self.hold[j]:
-                out[:, j] = s[np.searchsorted(ts, tg, side="right") - 1]
-            else:
-                out[:, j] = np.interp(tg, ts, s)
-        return out
-
-    def _coverage(self, ts: np.ndarray, tg: np.ndarray, j: int | None) -> bool:
-        """Raise unless the samples ``ts`` cover the grid without a gap (> 2x the median
-        spacing); ``j`` names the column (``None``: every column, none has a missing value)."""
-        cols = self.columns if j is None else [self.columns[j]]
-        hold = self.hold.all() if j is None else self.hold[j]
-        if len(ts) == 0 or ts[0] > tg[0] or (not hold and ts[-1] < tg[-1]):
-            have = f"{_stamp(ts[0])} .. {_stamp(ts[-1])}" if len(ts) else "no values"
-            bad = cols[0]
-            if j is None and len(ts):  # name a column that does not cover
-                bad = next(
-                    (c for c, hd in zip(cols, self.hold, strict=True) if ts[0] > tg[0] or not hd),
-                    cols[0],
-                )
-            raise DataError(
-                f"{self.what} does not cover the simulated period",
-                column=bad,
-                expected=f"values from {_stamp(tg[0])} to {_stamp(tg[-1])}",
-                found=have,
-            )
-        if len(ts) > 2:
-            lo = max(int(np.searchsorted(ts, tg[0], side="right")) - 1, 0)
-            hi = int(np.searchsorted(ts, tg[-1], side="left")) + 1
-            steps = np.diff(ts)
-            gaps = steps[lo : hi - 1]
-            if len(gaps):
-                worst = int(np.argmax(gaps))
-                spacing = float(np.median(steps))
-                if gaps[worst] > 2.0 * spacing + 1:
-                    raise DataError(
-                        f"{self.what} has a gap inside the simulated period",
-                        column=cols[0],
-                        expected=f"a value every {pd.Timedelta(int(spacing), unit='ns')}",
-                        found=f"no value for {pd.Timedelta(int(gaps[worst]), unit='ns')} after "
-                        f"{_stamp(ts[lo + worst])}",
-                    )
-        return True
-
-
-@dataclass
-class _Inputs:
-    """The wiring of one run, computed once: what the worker gets and how data become it."""
-
-    groups: list  # worker input groups (kind, vrs, n, discrete, names)
-    names: list  # FMU input (element) per column of U
-    kinds: list  # FMI type per column of U
-    exo: _Sampler
-    ctl: _Sampler
-    exo_cols: np.ndarray  # positions in U of the exogenous columns
-    ctl_cols: np.ndarray
-    scale: np.ndarray  # data (base unit) -> FMU unit: a * x + b
-    offset: np.ndarray
-    checked: list  # (column of U, kind) whose values need a type check
-    io: int = 0  # the id under which the worker keeps these groups
-
-
-@dataclass
-class _Outputs:
-    """The recorded outputs, computed once per run."""
-
-    groups: list  # worker output groups
-    select: np.ndarray  # columns of the worker's row, in the order of ``columns``
-    columns: list  # result column names
-    scale: np.ndarray  # FMU unit -> base unit: a * y + b
-    offset: np.ndarray
-    periods: list  # sample period [s] or None per column
-    labels: pd.Index = None  # ``columns`` as a pandas Index, built once
 
 
 class FMUSystem:
@@ -307,7 +149,7 @@ class FMUSystem:
         for name in self.parameters:
             self._var(name)
         self._outputs = self._resolve_outputs(outputs)
-        self._out_plan: _Outputs | None = None
+        self._out_plan: OutputPlan | None = None
         self._in_plan: dict = {}
         self.epoch_setting = epoch
         self.warnings: list[str] = []
@@ -447,7 +289,7 @@ class FMUSystem:
             )
         return [kind, int(v["value_reference"]), number if kind in REAL_TYPES else int(number)]
 
-    def _plan_inputs(self, exo_cols, ctl_cols) -> _Inputs:
+    def _plan_inputs(self, exo_cols, ctl_cols) -> InputPlan:
         """The wiring for data with these columns (computed once per column layout)."""
         key = (tuple(exo_cols), tuple(ctl_cols))
         plan = self._in_plan.get(key)
@@ -506,8 +348,8 @@ class FMUSystem:
             )
         scale, offset, checked = [], [], []
         for j, (_element, col, _src, kind, fmu_unit, _d) in enumerate(columns):
-            data_unit = _known_base_unit(col) or (units.base_unit(fmu_unit) if fmu_unit else "")
-            a, b = _affine(data_unit, fmu_unit) if kind in REAL_TYPES else (1.0, 0.0)
+            data_unit = known_base_unit(col) or (units.base_unit(fmu_unit) if fmu_unit else "")
+            a, b = affine(data_unit, fmu_unit) if kind in REAL_TYPES else (1.0, 0.0)
             scale.append(a)
             offset.append(b)
             if kind not in ("Real", "Float64"):
@@ -516,17 +358,17 @@ class FMUSystem:
         ctl_idx = [j for j, c in enumerate(columns) if c[2] == "ctl"]
         exo_pos = {c: k for k, c in enumerate(exo_cols)}
         ctl_pos = {c: k for k, c in enumerate(ctl_cols)}
-        exo_sampler = _Sampler(
+        exo_sampler = Sampler(
             [columns[j][1] for j in exo_idx],
             np.array([columns[j][5] for j in exo_idx], dtype=bool),  # discrete: held
             "exogenous data",
         )
         exo_sampler.positions = np.array([exo_pos[c] for c in exo_sampler.columns], dtype=int)
-        ctl_sampler = _Sampler(
+        ctl_sampler = Sampler(
             [columns[j][1] for j in ctl_idx], np.ones(len(ctl_idx), dtype=bool), "controls"
         )
         ctl_sampler.positions = np.array([ctl_pos[c] for c in ctl_sampler.columns], dtype=int)
-        plan = _Inputs(
+        plan = InputPlan(
             groups=worker_groups,
             names=[c[0] for c in columns],
             kinds=[c[3] for c in columns],
@@ -542,7 +384,7 @@ class FMUSystem:
         self._in_plan[key] = plan
         return plan
 
-    def _plan_outputs(self) -> _Outputs:
+    def _plan_outputs(self) -> OutputPlan:
         if self._out_plan is not None:
             return self._out_plan
         groups: dict = {}
@@ -566,10 +408,10 @@ class FMUSystem:
             fmu_unit = self._vars.loc[name, "unit"]
             a, b = (1.0, 0.0)
             if fmu_unit:
-                a, b = _affine(fmu_unit, units.base_unit(fmu_unit))
+                a, b = affine(fmu_unit, units.base_unit(fmu_unit))
             scale.append(a)
             offset.append(b)
-        self._out_plan = _Outputs(
+        self._out_plan = OutputPlan(
             groups=worker_groups,
             select=np.array(select, dtype=int),
             columns=[col for _, col, _ in self._outputs],
@@ -617,7 +459,7 @@ class FMUSystem:
             return self._pending[0] if self._pending else None
         return self.epoch + pd.Timedelta(seconds=self._t)
 
-    def _input_matrix(self, plan: _Inputs, n: int, now_ns: int, exogenous, controls):
+    def _input_matrix(self, plan: InputPlan, n: int, now_ns: int, exogenous, controls):
         """Inputs on the grid of this advance, in FMU units, type-checked [n x inputs]."""
         U = np.empty((n, len(plan.names)))
         if not plan.names:
@@ -643,7 +485,7 @@ class FMUSystem:
                     columns[pos] = col
                 raise DataError(
                     f"{self.label}: input {plan.names[j]!r} ({plan.kinds[j]}) cannot take the "
-                    f"value at {_stamp(tg[k])}",
+                    f"value at {stamp(tg[k])}",
                     column=columns[j],
                     expected=expected,
                     found=describe_value(float(U[k, j])),
@@ -675,7 +517,7 @@ class FMUSystem:
         if n < 1 or abs(n - n_float) * h > _STEP_TOL:
             raise DataError(
                 f"{self.label}: advance must move forward by whole communication steps of {h:g} s",
-                expected=f"a time after {_stamp(now_ns)} by a multiple of {h:g} s",
+                expected=f"a time after {stamp(now_ns)} by a multiple of {h:g} s",
                 found=str(until),
             )
         exo_cols = tuple(exogenous.columns.tolist()) if exogenous is not None else ()
@@ -702,7 +544,7 @@ class FMUSystem:
         reply, arrays = worker.request(
             cmd,
             (U,) if plan.groups else (),
-            what=_Lazy(lambda: f"simulating from {_stamp(now_ns)} to {_stamp(until_ns)}"),
+            what=Lazy(lambda: f"simulating from {stamp(now_ns)} to {stamp(until_ns)}"),
             max_reply_bytes=(n + 1) * n_out * 8 + 4096,
         )  # fmt: skip
         Y = arrays[0] if arrays else np.empty((0, n_out))
@@ -734,7 +576,7 @@ class FMUSystem:
         )
         log.info(self.notes[-1])
 
-    def _initialize(self, plan: _Inputs, u0, out: _Outputs):
+    def _initialize(self, plan: InputPlan, u0, out: OutputPlan):
         start, x_init, _ = self._pending
         worker = self._ensure_worker()
         worker.request(
