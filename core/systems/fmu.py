@@ -5,13 +5,19 @@ start year (the Modelica Buildings convention), with the time-zone offset taken 
 ``timZon`` parameter [s] when it has one, else ``tz_offset_hours``, else UTC.
 
 Inputs. Each FMU input takes the data column of the same name (glossary names match the FMU's
-input names directly) or the column named in ``inputs_map``. Exogenous columns are interpolated
-linearly in time onto the communication grid; control columns are held (the last value at or
-before each grid point). Every input is then held over its communication step. Data are in
-base units (the data contract); a unit declared by the FMU is honoured by converting to it.
+input names directly) or the column named in ``inputs_map``; FMI 3.0 array elements are named
+``u[1]``, ``u[2]``... Exogenous columns are interpolated linearly in time onto the communication
+grid (discrete inputs are held); control columns are held (the last value at or before each
+grid point). Every input is then held over its communication step. Data are in base units (the
+data contract); a unit declared by the FMU is honoured by converting to it; values a type cannot
+take (a fraction for an Integer, 2 for a Boolean, 300 for an Int8) are a ``DataError``.
 
 Outputs. Returned in base units, on a UTC index: the initial values at ``start`` and the values
-at the end of every step, each output at its sample period (a multiple of the step).
+at the end of every step, each output at its sample period (a multiple of the step). An FMU
+that asks to stop ends the frame at the stop, with a note (``.notes``, ``.stopped``).
+
+Model exchange runs FMI's event loop in the worker: CVode continues across steps and restarts
+only at time, state and step events and where an input changes (set in event mode).
 """
 
 from __future__ import annotations
