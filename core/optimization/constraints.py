@@ -17,19 +17,21 @@ on intervals ``0..N-1``. ``value`` is a float or a Series on a UTC index (held a
 times; a node bound also honours the value held just before the node, so a band that steps
 down at a node still binds the end of the interval before it); ``SolveContext.bounds[label]``
 overrides it for one solve.
+
+A rate limit on a control also binds the first move of a plan against the control applied
+before it (``SolveContext.previous``), so limits hold across re-solves of a receding horizon.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 import pandas as pd
 
 from core.errors import OptimizationError
-from core.optimization.series import hold
-from core.optimization.terms import BoundFn, Horizon, SolveContext
+from core.optimization.horizon import Affine, BoundFn, Horizon, SolveContext
+from core.optimization.series import hold_fast as hold
 
 KINDS = ("GTE", "LTE", "sGTE", "sLTE", "dGTE", "dLTE", "initial", "final", "cyclic")
 _SYMBOL = {"GTE": ">=", "LTE": "<=", "sGTE": ">=", "sLTE": "<=", "dGTE": ">=", "dLTE": "<="}
@@ -48,7 +50,7 @@ class RowGroup:
     label: str
     variable: str
     kind: str
-    expr: ca.SX
+    expr: Affine
     nodes: list
     lb: BoundFn
     ub: BoundFn
@@ -90,23 +92,19 @@ class Signals:
         return list(dict.fromkeys(self.states + self.controls + self.outputs))
 
 
-def trajectory(h: Horizon, sig: Signals, variable: str) -> tuple[list, bool]:
-    """Symbolic values of ``variable`` on nodes ``0..N`` (or intervals ``0..N-1``).
+def trajectory(h: Horizon, sig: Signals, variable: str) -> tuple[Affine, bool]:
+    """``variable`` on nodes ``0..N`` (or intervals ``0..N-1``) as an :class:`Affine` map.
 
-    Returns (expressions, on_intervals): on_intervals is True for controls and outputs with
-    direct feedthrough of the controls.
+    Returns (rows, on_intervals): on_intervals is True for controls and outputs with direct
+    feedthrough of the controls.
     """
     if variable in sig.states:
-        i = sig.states.index(variable)
-        return [h.X[i, k] for k in range(h.N + 1)], False
+        return h.state(sig.states.index(variable)), False
     if variable in sig.controls:
-        j = sig.controls.index(variable)
-        return [h.U[j, k] for k in range(h.N)], True
+        return h.control(sig.controls.index(variable)), True
     if variable in sig.outputs:
-        j = sig.outputs.index(variable)
-        if variable in sig.feedthrough:
-            return [h.node_output(k)[j] for k in range(h.N)], True
-        return [h.node_output(k)[j] for k in range(h.N + 1)], False
+        feed = variable in sig.feedthrough
+        return h.output(sig.outputs.index(variable), intervals=feed), feed
     raise OptimizationError(
         f"constraint on '{variable}', which the model does not have; expected one of {sig.known()}"
     )
@@ -157,10 +155,11 @@ def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | Non
     values, on_intervals = trajectory(h, sig, variable)
     if kind in ("GTE", "LTE", "sGTE", "sLTE"):
         idx = list(range(h.N)) if on_intervals else list(range(1, h.N + 1))
-        expr = ca.vertcat(*[values[k] for k in idx])
+        expr = values.rows(idx)
+        span = slice(idx[0], idx[-1] + 1)
 
-        def times(ctx: SolveContext, idx=idx):
-            return ctx.nodes[idx]
+        def times(ctx: SolveContext, span=span):
+            return ctx.nodes[span]
 
         lower = kind.endswith("GTE")
         tighter = None if on_intervals else (np.maximum if lower else np.minimum)
@@ -179,26 +178,15 @@ def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | Non
             label, variable, kind, expr, idx, lb, ub, weight=weight, on_intervals=on_intervals
         )
     if kind in ("dGTE", "dLTE"):
-        idx = list(range(len(values) - 1))
-        expr = ca.vertcat(*[values[k + 1] - values[k] for k in idx])
-
-        def times(ctx: SolveContext, idx=idx):
-            return ctx.nodes[idx]
-
-        val = _value_fn(constraint, label, times, scale=h.dt)  # [unit/s] -> [unit/step]
-        n = len(idx)
-        lb, ub = (val, _inf(n, 1)) if kind == "dGTE" else (_inf(n, -1), val)
-        return RowGroup(
-            label, variable, kind, expr, [k + 1 for k in idx], lb, ub, on_intervals=on_intervals
-        )
-    last = len(values) - 1
+        return _rate_rows(h, sig, constraint, label, values, on_intervals)
+    last = values.n - 1
     if kind == "final":
-        val = _value_fn(constraint, label, lambda ctx: ctx.nodes[[last]])
+        val = _value_fn(constraint, label, lambda ctx: ctx.nodes[last : last + 1])
         return RowGroup(
             label,
             variable,
             kind,
-            values[last],
+            values.rows([last]),
             [last],
             val,
             val,
@@ -211,13 +199,48 @@ def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | Non
         label,
         variable,
         kind,
-        values[last] - values[0],
+        values.rows([last]) - values.rows([0]),
         [last],
         zero,
         zero,
         per_hour=False,
         on_intervals=on_intervals,
     )
+
+
+def _rate_rows(h: Horizon, sig: Signals, constraint, label: str, values: Affine, on_intervals):
+    """Rows ``v_k+1 - v_k`` within the plan; for a control also ``u_0 - u_prev``, whose bound
+    is pushed only when the previous control is known (``SolveContext.previous``)."""
+    kind, variable = str(constraint.kind), str(constraint.variable)
+    idx = list(range(values.n - 1))
+    expr = values.diff()
+    nodes = [k + 1 for k in idx]
+    carried = variable in sig.controls
+    if carried:  # row 0: u_0 minus the applied control, a constant of each solve
+        expr = Affine.stack([values.rows([0]), expr], max(values.M.shape[1], expr.M.shape[1]))
+        nodes = [0, *nodes]
+
+    span = slice(0, len(idx))
+
+    def times(ctx: SolveContext, span=span):
+        return ctx.nodes[span]
+
+    inner = _value_fn(constraint, label, times, scale=h.dt)  # [unit/s] -> [unit/step]
+    first = _value_fn(constraint, label, lambda ctx: ctx.nodes[:1], scale=h.dt)
+    lower = kind == "dGTE"
+    sign = -1.0 if lower else 1.0
+
+    def bound(ctx: SolveContext) -> np.ndarray:
+        out = inner(ctx)
+        if not carried:
+            return out
+        prev = ctx.previous.get(variable)
+        head = np.array([sign * np.inf]) if prev is None else first(ctx) + float(prev)
+        return np.concatenate([head, out])
+
+    n = len(nodes)
+    lb, ub = (bound, _inf(n, 1)) if lower else (_inf(n, -1), bound)
+    return RowGroup(label, variable, kind, expr, nodes, lb, ub, on_intervals=on_intervals)
 
 
 def labels(constraints) -> list[str]:

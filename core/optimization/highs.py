@@ -1,11 +1,11 @@
 """A linear program held in one HiGHS instance and re-solved with a hot start.
 
-casadi builds the problem (SX, ``expand``-free); its constraint matrix and objective gradient
-are extracted once. The matrix must not depend on the parameters (true for the MPC problems
-here: forecasts and prices only move bounds and costs). Each solve then changes costs and
-bounds in place and HiGHS's dual simplex restarts from the previous optimal basis: a receding
-horizon re-solve takes tens of iterations instead of hundreds. casadi's own ``qpsol`` plugin
-for HiGHS starts cold every call, so it remains the fallback when ``highspy`` is missing.
+The problem hands over its constraint matrix once (scipy.sparse, assembled numerically); it
+does not depend on forecasts or prices, which only move bounds and costs. Each solve pushes
+only the costs and bounds that changed since the last one and HiGHS's dual simplex restarts
+from the previous optimal basis: a receding-horizon re-solve takes tens of iterations instead
+of hundreds. casadi's own ``qpsol`` plugin for HiGHS starts cold every call, so it remains the
+fallback when ``highspy`` is missing.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import sys
 import threading
 import time
 
-import casadi as ca
 import numpy as np
+import scipy.sparse as sp
 
 from core.errors import OptimizationError
 
@@ -81,27 +81,18 @@ def _new_highs():
 
 
 class HighsLP:
-    """``min c(p)'w  s.t.  lbg <= A w + g0(p) <= ubg, lbx <= w <= ubx`` kept in HiGHS.
+    """``min c'w  s.t.  row_lo <= A w <= row_hi, col_lo <= w <= col_hi`` kept in HiGHS.
 
-    problem: casadi dict ``x, p, f, g`` (SX), linear in ``x`` with a constant matrix.
-    Calling it returns ``{"x", "f", "status", "success", "iterations", "t_solver"}``.
+    A: the constraint matrix (scipy.sparse, any format). Calling it with ``c, col_lo, col_hi,
+    row_lo, row_hi`` returns ``{"x", "f", "status", "success", "iterations", "t_solver",
+    "restarted"}``; ``f`` is ``c'x`` (without constants).
     """
 
-    def __init__(self, problem: dict) -> None:
+    def __init__(self, A) -> None:
         if highspy is None:
             raise OptimizationError("the highspy package is not installed")
-        w, p, f, g = problem["x"], problem["p"], problem["f"], problem["g"]
-        A = ca.jacobian(g, w)
-        c = ca.gradient(f, w)
-        if ca.depends_on(A, ca.vertcat(w, p)) or ca.depends_on(c, w):
-            raise OptimizationError("internal: the problem is not a linear program with a "
-                                    "constant constraint matrix")  # fmt: skip
-        zero = ca.DM.zeros(w.numel())
-        self._data = ca.Function("lp_data", [p], [c, ca.substitute(g, w, zero),
-                                                  ca.substitute(f, w, zero)])  # fmt: skip
-        A_num = ca.Function("lp_A", [p], [A])(ca.DM.zeros(p.numel()))
-        csc = A_num.sparse().tocsc()
-        self.n, self.m = int(w.numel()), int(g.numel())
+        csc = sp.csc_matrix(A)
+        self.m, self.n = csc.shape
         lp = highspy.HighsLp()
         lp.num_col_, lp.num_row_ = self.n, self.m
         lp.col_cost_ = np.zeros(self.n)
@@ -115,18 +106,29 @@ class HighsLP:
         lp.a_matrix_.value_ = csc.data.astype(float)
         self._h = _new_highs()
         self._h.passModel(lp)
-        self._cols = np.arange(self.n, dtype=np.int32)
-        self._rows = np.arange(self.m, dtype=np.int32)
+        # what HiGHS holds now, to push only what changes
+        self._c = np.zeros(self.n)
+        self._cl, self._cu = np.full(self.n, -np.inf), np.full(self.n, np.inf)
+        self._rl, self._ru = np.full(self.m, -np.inf), np.full(self.m, np.inf)
 
-    def __call__(self, lbx, ubx, lbg, ubg, p, **_ignored) -> dict:
-        c, g0, f0 = self._data(p)
-        c = np.asarray(c, dtype=float).ravel()
-        g0 = np.asarray(g0, dtype=float).ravel()
+    def _push(self, c, cl, cu, rl, ru) -> None:
         h = self._h
-        h.changeColsCost(self.n, self._cols, c)
-        h.changeColsBounds(self.n, self._cols, np.asarray(lbx, float), np.asarray(ubx, float))
-        h.changeRowsBounds(self.m, self._rows, np.asarray(lbg, float) - g0,
-                           np.asarray(ubg, float) - g0)  # fmt: skip
+        idx = np.flatnonzero(c != self._c)
+        if idx.size:
+            h.changeColsCost(idx.size, idx.astype(np.int32), c[idx])
+        idx = np.flatnonzero((cl != self._cl) | (cu != self._cu))
+        if idx.size:
+            h.changeColsBounds(idx.size, idx.astype(np.int32), cl[idx], cu[idx])
+        idx = np.flatnonzero((rl != self._rl) | (ru != self._ru))
+        if idx.size:
+            h.changeRowsBounds(idx.size, idx.astype(np.int32), rl[idx], ru[idx])
+        self._c, self._cl, self._cu, self._rl, self._ru = c, cl, cu, rl, ru
+
+    def __call__(self, c, col_lo, col_hi, row_lo, row_hi) -> dict:
+        c = np.array(c, dtype=float)
+        self._push(c, np.array(col_lo, float), np.array(col_hi, float),
+                   np.array(row_lo, float), np.array(row_hi, float))  # fmt: skip
+        h = self._h
         t0 = time.perf_counter()
         h.run()
         status = h.getModelStatus()
@@ -139,12 +141,12 @@ class HighsLP:
             iterations += _iterations(h.getInfo())
             cold = True
         t_solver = time.perf_counter() - t0
-        x = np.array(h.getSolution().col_value, dtype=float)
+        x = np.asarray(h.getSolution().col_value, dtype=float)
         if x.size != self.n:
             x = np.zeros(self.n)
         return {
             "x": x,
-            "f": float(c @ x + float(f0)),
+            "f": float(c @ x),
             "status": h.modelStatusToString(status),
             "success": status == highspy.HighsModelStatus.kOptimal,
             "iterations": iterations,

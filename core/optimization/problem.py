@@ -1,19 +1,23 @@
 """The optimal control problem: built once, re-solved at every control step.
 
 The RC model is linear in (x, u, d) for fixed parameters, so the problem is a linear program:
-exact zero-order-hold dynamics ``x_k+1 = Ad x_k + Bd u_k + Ed d_k`` (one equality row group),
-bounds and rate limits as rows, objective terms from :mod:`core.optimization.terms`. It is built
-once in casadi SX with the disturbance forecasts and prices as parameters; the initial state,
-time-varying bounds and running peaks are bounds of each call. The LP goes to HiGHS, kept in one
-instance and hot-started from the last basis (:mod:`core.optimization.highs`), or to casadi's
-``qpsol`` HiGHS plugin; IPOPT (``nlpsol``, the same problem) is the fallback for nonlinear
-variants and a second method to check against. Power is scaled in kW and time in hours inside
-the problem; results are in base units (:class:`core.optimization.solution.Solution`).
+exact dynamics with the controls held and the disturbances linear between nodes
+(first-order hold, ``x_k+1 = Ad x_k + Bd u_k + E0 d_k + E1 d_k+1``, one equality row group),
+bounds and rate limits as rows, objective terms from :mod:`core.optimization.terms`. It is
+assembled once, numerically, as a scipy.sparse matrix over the states and controls of every
+node (the sparse formulation: the exact multizone matrices have few entries above 1e-12 of
+their row, so the LP grows linearly with zones and horizon, where a condensed one would be
+dense); forecasts, prices, the initial state, time-varying bounds and running peaks only move
+bounds and costs of each call. The LP goes to HiGHS, kept in one instance and hot-started from
+the last basis with only the changed bounds and costs pushed (:mod:`core.optimization.highs`),
+or to casadi's ``qpsol`` HiGHS plugin; IPOPT (``nlpsol``, the same LP) is a second method to
+check against. Inside the problem power is in kW, time in hours, states are deviations from
+:data:`core.optimization.horizon.X_REF` and every row is divided by its largest coefficient;
+results are in base units (:class:`core.optimization.solution.Solution`, frames built lazily).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 import time
 from dataclasses import dataclass
@@ -27,9 +31,10 @@ from core.errors import DataError, InfeasibleError, OptimizationError
 from core.optimization import constraints as cons
 from core.optimization.highs import HighsLP
 from core.optimization.highs import available as highs_available
-from core.optimization.series import horizon_nodes, interpolate
+from core.optimization.horizon import X_REF, Affine, Horizon, SolveContext
+from core.optimization.series import check_index, interpolate, utc_timestamp
 from core.optimization.solution import Solution, explain_infeasible, is_infeasible
-from core.optimization.terms import W_PER_KW, Horizon, SolveContext, objective_terms
+from core.optimization.terms import W_PER_KW, objective_terms
 from core.variables import base_unit_of
 
 log = logging.getLogger(__name__)
@@ -41,31 +46,37 @@ _LOWERS = ("LTE", "sLTE", "dLTE", "final", "cyclic")  # rows whose slack subtrac
 
 @dataclass
 class _Compiled:
-    solver: ca.Function
+    """One assembled LP: ``min c'w  s.t.  lo <= diag(r) (A w + K d + c0) <= hi`` and bounds."""
+
+    solver: object
     groups: list
-    variables: list
-    parameters: list
-    slacks: list
-    nw: int
-    ng: int
-    term_functions: ca.Function
-    penalty_function: ca.Function
+    variables: list  # (name, first column, n, lb, ub)
+    slacks: list  # (group, up columns or None, down columns or None)
+    ncol: int
+    K: sp.csr_matrix  # row constants from the disturbances
+    c0: np.ndarray
+    r: np.ndarray  # row scale
+    pieces: list  # per term: [(M^T, K, c, weights)]
+    penalty: np.ndarray  # cost of each slack column [problem units]
+    col_lo: np.ndarray
+    col_hi: np.ndarray
     relaxed: bool
 
 
-def _sparse(M: np.ndarray, rtol: float = 1e-12) -> ca.DM:
-    """``M`` as a sparse DM without entries below ``rtol`` times the largest of their row.
+def _sparse(M: np.ndarray, rtol: float = 1e-12) -> sp.csr_matrix:
+    """``M`` without entries below ``rtol`` times the largest of their row (sparse).
 
-    The exact ZOH matrices of a multizone network are dense, with entries that decay fast with
-    the distance between nodes. Dropping those under 1e-12 of their row's largest changes a
-    predicted temperature by less than 1e-12 * 400 K * (nodes) per step, far below the solver
-    tolerance, and keeps the problem sparse.
+    The exact discretised matrices of a multizone network are dense, with entries that decay
+    fast with the distance between nodes. Dropping those under 1e-12 of their row's largest
+    changes a predicted temperature by less than 1e-12 * 400 K * (nodes) per step, far below
+    the solver tolerance, and keeps the problem sparse.
     """
+    M = np.atleast_2d(np.asarray(M, dtype=float))
     if M.size == 0:
-        return ca.DM(M)
+        return sp.csr_matrix(M)
     big = np.abs(M).max(axis=1, keepdims=True)
     keep = np.abs(M) > rtol * np.where(big > 0, big, 1.0)
-    return ca.DM(sp.csc_matrix(np.where(keep, M, 0.0)))
+    return sp.csr_matrix(np.where(keep, M, 0.0))
 
 
 def _signals(model, lin) -> cons.Signals:
@@ -99,6 +110,49 @@ def _power_row(model, lin) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             f"the model has no electric power output to minimise; outputs are {outputs}"
         )
     return C[idx].sum(axis=0), Dm[idx].sum(axis=0), F[idx].sum(axis=0)
+
+
+def _dynamics(h: Horizon, foh) -> Affine:
+    """Rows ``x_k+1 - Ad x_k - Bd u_k - E0 d_k - E1 d_k+1`` (zero), ``k = 0..N-1``."""
+    N, nx = h.N, h.nx
+    Ad, Bd, E0, E1 = (_sparse(M) for M in foh)
+    now, nxt = sp.eye(N, N + 1, format="csr"), sp.eye(N, N + 1, k=1, format="csr")
+    MX = sp.kron(nxt, sp.eye(nx)) - sp.kron(now, Ad)
+    MU = -sp.kron(sp.eye(N), Bd @ sp.diags(h.scale)) if h.nu else sp.csr_matrix((nx * N, 0))
+    M = sp.hstack([MX, MU], format="csr")
+    K = -(sp.kron(now, E0) + sp.kron(nxt, E1))
+    # states are deviations from X_REF: x = X_REF + w, so the rows gain (I - Ad) X_REF
+    c = np.tile(X_REF * (1.0 - np.asarray(Ad.sum(axis=1)).ravel()), N)
+    return Affine(M, sp.csr_matrix(K), c)
+
+
+def _window_interp(frame: pd.DataFrame, cols: np.ndarray, times: np.ndarray, what: str):
+    """Columns at positions ``cols`` of ``frame`` linearly interpolated at ``times`` [ns].
+
+    The rows around the horizon are read once as one array and every column is interpolated
+    with the same weights (``np.interp``'s rule, once per solve). None when the frame does not
+    span the times or holds a NaN there: :func:`series.interpolate` then raises the error.
+    """
+    check_index(frame, what)
+    idx = frame.index
+    src = idx.asi8 if idx.unit == "ns" else idx.as_unit("ns").asi8
+    if src.size == 0 or times[0] < src[0] or times[-1] > src[-1]:
+        return None
+    i0 = max(int(np.searchsorted(src, times[0], side="right")) - 1, 0)
+    i1 = min(int(np.searchsorted(src, times[-1], side="left")) + 1, src.size)
+    rows = frame.iloc[i0:i1]
+    try:  # one conversion of the window (all columns numeric: the usual case)
+        sub = rows.to_numpy(dtype=float)[:, cols]
+    except (TypeError, ValueError):
+        sub = rows.iloc[:, cols].to_numpy(dtype=float)
+    if not np.isfinite(sub).all():
+        return None
+    t = src[i0:i1]
+    if t.size == 1:
+        return np.repeat(sub, times.size, axis=0)
+    pos = np.clip(np.searchsorted(t, times, side="right") - 1, 0, t.size - 2)
+    frac = ((times - t[pos]) / (t[pos + 1] - t[pos]))[:, None]
+    return sub[pos] * (1.0 - frac) + sub[pos + 1] * frac
 
 
 class Problem:
@@ -150,15 +204,18 @@ class Problem:
         self._to_base = self.terms[0].to_base
         self.soften_weight = soften_weight
         self._initial = self._initial_values()
+        t0 = time.perf_counter()
         self._lin = model.linear()
+        self._foh = model.discretize_foh(self.dt)
         self._scale = _control_scale(model)
         self._u_lo = np.array([model.control_bounds[c][0] for c in model.controls], dtype=float)
         self._u_hi = np.array([model.control_bounds[c][1] for c in model.controls], dtype=float)
-        t0 = time.perf_counter()
+        self._offsets = pd.to_timedelta(np.arange(self.N + 1) * self.dt, unit="s").as_unit("ns")
         self._hard = self._compile(relaxed=False)
         self.build_time = time.perf_counter() - t0
         self._relaxed: _Compiled | None = None
         self._last_w: np.ndarray | None = None
+        self._columns = None  # (forecast columns, positions of the disturbances)
 
     # building ----------------------------------------------------------------------------------
     def with_model(self, model) -> Problem:
@@ -190,38 +247,14 @@ class Problem:
     def _compile(self, relaxed: bool) -> _Compiled:
         model, N, dt = self.model, self.N, self.dt
         sig = _signals(model, self._lin)
-        _, _, _, C, Dm, F = self._lin
-        Ad, Bd, Ed = model.discretize(dt)
-        nx, nu, nd = len(model.states), len(model.controls), len(model.disturbances)
-        scale = self._scale
-        X = ca.SX.sym("X", nx, N + 1)
-        V = ca.SX.sym("V", nu, N)
-        U = ca.diag(ca.DM(scale)) @ V if nu else V
-        D = ca.SX.sym("D", nd, N + 1)
-        cP, dP, fP = _power_row(model, self._lin)
-        power = ca.vertcat(
-            *[
-                (ca.dot(cP, X[:, k]) + ca.dot(dP, U[:, k]) + ca.dot(fP, D[:, k])) / W_PER_KW
-                for k in range(N)
-            ]
-        )
-        Cd, Dd, Fd = _sparse(C), _sparse(Dm), _sparse(F)
-        Ad_, Bd_, Ed_ = _sparse(Ad), _sparse(Bd), _sparse(Ed)
-
-        def node_output(k: int) -> ca.SX:
-            return Cd @ X[:, k] + Dd @ U[:, min(k, N - 1)] + Fd @ D[:, k]
-
-        h = Horizon(N=N, dt=dt, X=X, U=U, D=D, power=power, node_output=node_output)
-        dyn = ca.vertcat(
-            *[X[:, k + 1] - (Ad_ @ X[:, k] + Bd_ @ U[:, k] + Ed_ @ D[:, k]) for k in range(N)]
-        )
-        zeros = np.zeros(nx * N)
+        h = Horizon(N, dt, self._lin, self._scale, _power_row(model, self._lin))
+        zeros = np.zeros(h.nx * N)
         h.row(
             cons.RowGroup(
                 "dynamics",
                 "",
                 "dynamics",
-                dyn,
+                _dynamics(h, self._foh),
                 list(range(N)),
                 lambda ctx: zeros,
                 lambda ctx: zeros,
@@ -232,10 +265,9 @@ class Problem:
             group = cons.rows_for(h, sig, c, label)
             if group is not None:
                 h.row(group)
-        term_exprs = [t.build(h) for t in self.terms]
+        term_pieces = [t.build(h) for t in self.terms]
         # slacks: soft bounds always; every relaxable hard row in the relaxed problem
-        penalty = ca.SX(0.0)
-        slacks = []
+        penalties, slacks = [], []
         soften = float(self.soften_weight) if self.soften_weight is not None else None
         for g in h.rows:
             soft = g.weight is not None
@@ -243,49 +275,55 @@ class Problem:
                 continue
             weight = g.weight if soft else (soften if soften is not None else 1.0)
             unit_w = weight * (dt if g.per_hour else 1.0) / self._to_base  # -> problem units
+            n = g.expr.n
             up = down = None
             if g.kind in _RAISES:  # expr + s >= lb
-                up = self._slack(h, f"s+{g.label}", g.expr.numel())
+                g.expr = g.expr + h.variable(f"s+{g.label}", n, _zero(n), _inf(n))
+                up = slice(h.ncol - n, h.ncol)
             if g.kind in _LOWERS:  # expr - s <= ub
-                down = self._slack(h, f"s-{g.label}", g.expr.numel())
-            for s in (up, down):
-                if s is not None:
-                    penalty = penalty + unit_w * ca.sum1(s)
-            g.expr = g.expr + (up if up is not None else 0) - (down if down is not None else 0)
+                g.expr = g.expr - h.variable(f"s-{g.label}", n, _zero(n), _inf(n))
+                down = slice(h.ncol - n, h.ncol)
+            penalties += [(s, unit_w) for s in (up, down) if s is not None]
             slacks.append((g, up, down))
-        obj_scale = ca.SX.sym("obj_scale") if relaxed else ca.SX(1.0)
-        f = obj_scale * sum(term_exprs) + penalty
-        w = ca.vertcat(ca.vec(X), ca.vec(V), *[v[1] for v in h.variables])
-        g_all = ca.vertcat(*[g.expr for g in h.rows])
-        pars = [ca.vec(D)] + [p[1] for p in h.parameters]
-        if relaxed:
-            pars.append(obj_scale)
-        p_all = ca.vertcat(*pars)
-        problem = {"x": w, "p": p_all, "f": f, "g": g_all}
-        solver = self._make_solver(problem)
-        terms_fn = ca.Function("terms", [w, p_all], [ca.vertcat(*term_exprs)])
-        penalty_fn = ca.Function("penalty", [w, p_all], [penalty])
+        ncol = h.ncol
+        rows = Affine.stack([g.expr for g in h.rows], ncol)
+        big = abs(rows.M).max(axis=1).toarray().ravel()
+        r = 1.0 / np.where(big > 0, big, 1.0)
+        A = sp.diags(r) @ rows.M
+        penalty = np.zeros(ncol)
+        for s, unit_w in penalties:
+            penalty[s] = unit_w
+        pieces = [
+            [(e.widened(ncol).M.T.tocsr(), e.K, e.c, wts) for e, wts in tp] for tp in term_pieces
+        ]
+        col_lo = np.full(ncol, -np.inf)
+        col_hi = np.full(ncol, np.inf)
+        if h.nu:
+            uc = slice(h.n_states, h.n_states + h.nu * N)
+            col_lo[uc] = np.tile(self._u_lo / self._scale, N)
+            col_hi[uc] = np.tile(self._u_hi / self._scale, N)
         return _Compiled(
-            solver,
+            self._make_solver(A),
             h.rows,
             h.variables,
-            h.parameters,
             slacks,
-            w.numel(),
-            g_all.numel(),
-            terms_fn,
-            penalty_fn,
+            ncol,
+            rows.K,
+            rows.c,
+            r,
+            pieces,
+            penalty,
+            col_lo,
+            col_hi,
             relaxed,
         )
 
-    @staticmethod
-    def _slack(h: Horizon, name: str, n: int) -> ca.SX:
-        zero, inf = np.zeros(n), np.full(n, np.inf)
-        return h.variable(name, n, lambda ctx: zero, lambda ctx: inf)
-
-    def _make_solver(self, problem: dict):
+    def _make_solver(self, A: sp.spmatrix):
         if self.solver_name == "highs" and highs_available():
-            return HighsLP(problem)  # hot-started re-solves
+            return HighsLP(A)  # hot-started re-solves
+        n = A.shape[1]
+        w, c = ca.SX.sym("w", n), ca.SX.sym("c", n)
+        problem = {"x": w, "p": c, "f": ca.dot(c, w), "g": ca.mtimes(ca.DM(sp.csc_matrix(A)), w)}
         if self.solver_name in ("highs", "highs_qpsol"):  # casadi's plugin, cold starts
             opts = {"highs": {"output_flag": False}, "error_on_fail": False}
             return ca.qpsol("ocp", "highs", problem, opts)
@@ -299,10 +337,14 @@ class Problem:
         return ca.nlpsol("ocp", "ipopt", problem, opts)
 
     # solving -----------------------------------------------------------------------------------
-    def context(self, start, x0, forecasts: pd.DataFrame, prices=None, peaks=None, bounds=None):
+    def context(
+        self, start, x0, forecasts: pd.DataFrame, prices=None, peaks=None, bounds=None,
+        previous=None,
+    ) -> SolveContext:  # fmt: skip
         """The :class:`SolveContext` of a solve from ``start`` (disturbances interpolated)."""
-        nodes = horizon_nodes(start, self.dt, self.N)
-        D = interpolate(forecasts, nodes, self.model.disturbances, "forecast")
+        t0 = utc_timestamp(start, "start")
+        nodes = t0 + self._offsets
+        D = self._forecast(forecasts, nodes)
         x = self._x0_array(x0)
         if isinstance(prices, pd.DataFrame):
             prices = {c: prices[c] for c in prices.columns}
@@ -310,7 +352,45 @@ class Problem:
             prices = {"price": prices}
         if prices is None and "price" in forecasts.columns:
             prices = {"price": forecasts["price"]}
-        return SolveContext(nodes, x, D, dict(prices or {}), dict(peaks or {}), dict(bounds or {}))
+        return SolveContext(
+            nodes,
+            x,
+            D,
+            dict(prices or {}),
+            dict(peaks or {}),
+            dict(bounds or {}),
+            self._previous(previous),
+        )
+
+    def _previous(self, previous) -> dict:
+        if previous is None:
+            return {}
+        unknown = [k for k in previous.keys() if k not in self.model.controls]  # noqa: SIM118
+        if unknown:
+            raise OptimizationError(
+                f"previous control names {unknown} are not controls {list(self.model.controls)}"
+            )
+        out = {k: float(v) for k, v in previous.items() if v is not None}
+        bad = {k: v for k, v in out.items() if not np.isfinite(v)}
+        if bad:
+            raise OptimizationError(f"previous controls must be finite numbers, found {bad}")
+        return out
+
+    def _forecast(self, forecasts: pd.DataFrame, nodes: pd.DatetimeIndex) -> np.ndarray:
+        names = list(self.model.disturbances)
+        if not names:
+            return np.zeros((self.N + 1, 0))
+        what = "forecast"
+        if isinstance(forecasts, pd.DataFrame):
+            columns = forecasts.columns  # an Index is immutable: cache positions per object
+            if self._columns is None or self._columns[0] is not columns:
+                self._columns = (columns, columns.get_indexer(names))
+            cols = self._columns[1]
+            if (cols >= 0).all():
+                D = _window_interp(forecasts, cols, nodes.asi8, what)
+                if D is not None:
+                    return D
+        return interpolate(forecasts, nodes, names, what)  # raises the precise error
 
     def _x0_array(self, x0) -> np.ndarray:
         states = self.model.states
@@ -352,6 +432,7 @@ class Problem:
         peaks=None,
         bounds=None,
         warm: bool = True,
+        previous=None,
     ) -> Solution:
         """Solve from initial state ``x0`` over the horizon starting at ``start``.
 
@@ -360,11 +441,13 @@ class Problem:
         nodes; a ``price`` column is used if ``prices`` is None); prices: ``{'price': Series
         [$/J]}`` or a DataFrame; start: first node (default: the forecast's first time);
         peaks: ``{charge name: peak so far [W]}``; bounds: ``{constraint label: value}``
-        overrides for this solve. Raises :class:`InfeasibleError` (or softens, see
+        overrides for this solve; previous: ``{control: value}`` applied over the step before
+        ``start`` [base units], against which rate limits on controls bind the first move
+        (None: the first move is free). Raises :class:`InfeasibleError` (or softens, see
         ``on_infeasible``).
         """
         start = forecasts.index[0] if start is None else start
-        ctx = self.context(start, x0, forecasts, prices, peaks, bounds)
+        ctx = self.context(start, x0, forecasts, prices, peaks, bounds, previous)
         sol = self._run(self._hard, ctx, warm=warm)
         status = sol.stats["status"]
         if sol.stats["success"]:
@@ -386,52 +469,58 @@ class Problem:
             err.violations = where
             raise err
         log.info("softened an infeasible problem: %s", message)
-        return dataclasses.replace(soft, softened=True, warnings=(message,))
+        return soft.replace(softened=True, warnings=(message,))
 
     def _relaxed_problem(self) -> _Compiled:
         if self._relaxed is None:
             self._relaxed = self._compile(relaxed=True)
         return self._relaxed
 
+    def _costs(self, comp: _Compiled, ctx: SolveContext, d: np.ndarray, obj_scale: float):
+        """Cost vector, and per term ``(c_t, constant)`` so that term = c_t . w + constant."""
+        cost = comp.penalty.copy()
+        per_term = []
+        for pieces in comp.pieces:
+            ct, const = np.zeros(comp.ncol), 0.0
+            for MT, K, c, weights in pieces:
+                wts = weights(ctx) if callable(weights) else weights
+                ct += MT @ wts
+                const += float(wts @ (K @ d + c))
+            per_term.append((ct, const))
+            if obj_scale:
+                cost += obj_scale * ct
+        return cost, per_term
+
+    def _bounds(self, comp: _Compiled, ctx: SolveContext, d: np.ndarray):
+        nx = len(self.model.states)
+        col_lo, col_hi = comp.col_lo.copy(), comp.col_hi.copy()
+        fixed = ~np.isnan(ctx.x0)
+        col_lo[:nx][fixed] = ctx.x0[fixed] - X_REF
+        col_hi[:nx][fixed] = ctx.x0[fixed] - X_REF
+        for _, first, n, lb, ub in comp.variables:
+            col_lo[first : first + n] = lb(ctx)
+            col_hi[first : first + n] = ub(ctx)
+        g0 = comp.K @ d + comp.c0
+        lo = np.concatenate([g.lb(ctx) for g in comp.groups])
+        hi = np.concatenate([g.ub(ctx) for g in comp.groups])
+        return col_lo, col_hi, (lo - g0) * comp.r, (hi - g0) * comp.r
+
     def _run(
         self, comp: _Compiled, ctx: SolveContext, obj_scale: float = 1.0, warm: bool = True
     ) -> Solution:
-        model, N = self.model, self.N
-        nx = len(model.states)
-        scale, lo_u, hi_u = self._scale, self._u_lo, self._u_hi
-        lbx = [np.full(nx * (N + 1), -np.inf)]
-        ubx = [np.full(nx * (N + 1), np.inf)]
-        fixed = ~np.isnan(ctx.x0)
-        lbx[0][:nx][fixed] = ctx.x0[fixed]
-        ubx[0][:nx][fixed] = ctx.x0[fixed]
-        lbx.append(np.tile(lo_u / scale, N))
-        ubx.append(np.tile(hi_u / scale, N))
-        for _, _, lb, ub in comp.variables:
-            lbx.append(np.asarray(lb(ctx), dtype=float))
-            ubx.append(np.asarray(ub(ctx), dtype=float))
-        lbg = np.concatenate([np.asarray(g.lb(ctx), dtype=float) for g in comp.groups])
-        ubg = np.concatenate([np.asarray(g.ub(ctx), dtype=float) for g in comp.groups])
-        pars = [ctx.disturbances.ravel()]  # = vec(D) of the (nd, N+1) symbol, column-major
-        pars += [np.asarray(v(ctx), dtype=float) for _, _, v in comp.parameters]
-        if comp.relaxed:
-            pars.append(np.array([obj_scale]))
-        p = np.concatenate(pars) if pars else np.zeros(0)
-        args = {
-            "lbx": np.concatenate(lbx),
-            "ubx": np.concatenate(ubx),
-            "lbg": lbg,
-            "ubg": ubg,
-            "p": p,
-        }
+        d = ctx.disturbances.ravel()  # node-major, the columns of K
+        cost, per_term = self._costs(comp, ctx, d, obj_scale)
+        col_lo, col_hi, row_lo, row_hi = self._bounds(comp, ctx, d)
         t0 = time.perf_counter()
         if isinstance(comp.solver, HighsLP):
-            res = comp.solver(**args)
+            res = comp.solver(cost, col_lo, col_hi, row_lo, row_hi)
             t_wall = time.perf_counter() - t0
             status, success = res["status"], res["success"]
             iters, t_solver = res["iterations"], res["t_solver"]
             if res["restarted"]:
                 log.info("HiGHS hot start stalled at %s; solved again from scratch", ctx.nodes[0])
         else:
+            args = {"lbx": col_lo, "ubx": col_hi, "lbg": row_lo, "ubg": row_hi, "p": cost}
             if warm and self._last_w is not None and not comp.relaxed:
                 args["x0"] = self._shifted(self._last_w)
             res = comp.solver(**args)
@@ -453,10 +542,10 @@ class Problem:
             "t_solver": float(t_solver),
             "t_wall": t_wall,
         }
-        w = np.asarray(res["x"]).ravel()
+        w = np.asarray(res["x"], dtype=float).ravel()
         if success and not comp.relaxed:
             self._last_w = w
-        return self._solution(comp, ctx, w, p, stats)
+        return self._solution(comp, ctx, w, per_term, stats)
 
     def _shifted(self, w: np.ndarray) -> np.ndarray:
         """Previous primal solution moved one step ahead (last step repeated): the warm start."""
@@ -468,43 +557,48 @@ class Problem:
         out[nx * (N + 1) : nx * (N + 1) + nu * N] = np.vstack([V[1:], V[-1:]]).ravel()
         return out
 
-    def _solution(self, comp, ctx, w, p, stats) -> Solution:
+    def _solution(self, comp: _Compiled, ctx: SolveContext, w, per_term, stats) -> Solution:
+        terms = {}
+        for t, (ct, const) in zip(self.terms, per_term, strict=True):
+            terms[t.name] = float((ct @ w + const) * t.to_base)
+        if self.kind == "peak":
+            first = next(f for name, f, _, _, _ in comp.variables if name == "peak")
+            terms["peak"] = float(w[first] * W_PER_KW)
+        terms["penalty"] = float(comp.penalty @ w) * self._to_base
+        objective = sum(v for k, v in terms.items() if k != "penalty")
+        return Solution(objective, terms, stats, lambda: self._frames(comp, ctx, w))
+
+    def _frames(self, comp: _Compiled, ctx: SolveContext, w: np.ndarray) -> dict:
         model, N = self.model, self.N
         nx, nu = len(model.states), len(model.controls)
-        X = w[: nx * (N + 1)].reshape(N + 1, nx)
+        X = w[: nx * (N + 1)].reshape(N + 1, nx) + X_REF
         U = w[nx * (N + 1) : nx * (N + 1) + nu * N].reshape(N, nu) * self._scale
         _, _, _, C, Dm, F = self._lin
-        Dn = ctx.disturbances
         Uh = np.vstack([U, U[-1:]]) if N else U
-        Y = X @ C.T + Uh @ Dm.T + Dn @ F.T
-        states = pd.DataFrame(X, index=ctx.nodes, columns=list(model.states))
-        outputs = pd.DataFrame(Y, index=ctx.nodes, columns=list(model.outputs))
-        controls = pd.DataFrame(U, index=ctx.intervals, columns=list(model.controls))
-        term_vals = np.asarray(comp.term_functions(w, p)).ravel()
-        terms = {t.name: float(v * t.to_base) for t, v in zip(self.terms, term_vals, strict=True)}
-        if self.kind == "peak":
-            terms["peak"] = float(w[self._offset(comp, "peak")] * W_PER_KW)
-        penalty = float(comp.penalty_function(w, p)) * self._to_base
-        terms["penalty"] = penalty
-        objective = sum(v for k, v in terms.items() if k != "penalty")
+        Y = X @ C.T + Uh @ Dm.T + ctx.disturbances @ F.T
         slack_cols = {}
         for g, up, down in comp.slacks:
             values = np.zeros(len(g.nodes))
             if up is not None:
-                values += w[self._offset(comp, f"s+{g.label}", len(g.nodes))]
+                values += w[up]
             if down is not None:
-                values += w[self._offset(comp, f"s-{g.label}", len(g.nodes))]
+                values += w[down]
             col = np.full(N + 1, np.nan)
             col[g.nodes] = values
             slack_cols[g.label] = col
-        slack = pd.DataFrame(slack_cols, index=ctx.nodes)
-        return Solution(controls, states, outputs, float(objective), terms, slack, stats)
+        return {
+            "states": pd.DataFrame(X, index=ctx.nodes, columns=list(model.states)),
+            "outputs": pd.DataFrame(Y, index=ctx.nodes, columns=list(model.outputs)),
+            "controls": pd.DataFrame(U, index=ctx.intervals, columns=list(model.controls)),
+            "slack": pd.DataFrame(slack_cols, index=ctx.nodes),
+        }
 
-    def _offset(self, comp: _Compiled, name: str, n: int = 1):
-        nx, nu, N = len(self.model.states), len(self.model.controls), self.N
-        pos = nx * (N + 1) + nu * N
-        for vname, sym, _, _ in comp.variables:
-            if vname == name:
-                return slice(pos, pos + n) if n > 1 else pos
-            pos += sym.numel()
-        raise OptimizationError(f"internal: no variable '{name}'")
+
+def _zero(n: int):
+    zero = np.zeros(n)
+    return lambda ctx: zero
+
+
+def _inf(n: int):
+    inf = np.full(n, np.inf)
+    return lambda ctx: inf

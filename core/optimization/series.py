@@ -9,6 +9,9 @@ Sampling frames onto a grid (:func:`interpolate`, :func:`hold`, ...) lives in
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
+import numpy as np
 import pandas as pd
 
 from core.errors import OptimizationError
@@ -27,6 +30,7 @@ __all__ = [
     "finite_values",
     "hold",
     "hold_columns",
+    "hold_fast",
     "horizon_nodes",
     "interpolate",
     "require_columns",
@@ -54,3 +58,52 @@ def step_times(start, end, step: float) -> pd.DatetimeIndex:
             f"the period {t0} to {t1} is not a whole number (>= 1) of {float(step):g} s steps"
         )
     return pd.date_range(t0, periods=round(n), freq=pd.Timedelta(seconds=float(step)))
+
+
+_INDEX_CACHE: OrderedDict = OrderedDict()  # id -> (index, ns stamps, typical step [ns])
+
+
+def _stamps(index: pd.DatetimeIndex):
+    """``(ns stamps, typical step [ns])`` of an index, cached per index object (immutable)."""
+    key = id(index)
+    hit = _INDEX_CACHE.get(key)
+    if hit is not None and hit[0] is index:
+        _INDEX_CACHE.move_to_end(key)
+        return hit[1], hit[2]
+    src = index.as_unit("ns").asi8
+    late = int(np.median(np.diff(src))) if src.size > 1 else 0
+    _INDEX_CACHE[key] = (index, src, late)
+    if len(_INDEX_CACHE) > 32:
+        _INDEX_CACHE.popitem(last=False)
+    return src, late
+
+
+def hold_fast(values, times: pd.DatetimeIndex, what: str, just_before: bool = False):
+    """:func:`hold` for the hot path of a re-solve: the same values and the same errors.
+
+    A Series index's stamps and typical step are computed once per index object (an Index is
+    immutable) and the lookup is one ``np.searchsorted``; anything unusual (a DataFrame, an
+    index that is not UTC-aware or sorted, a short series, a NaN) goes to :func:`hold`, which
+    raises the precise error.
+    """
+    if not isinstance(values, pd.Series):
+        if isinstance(values, pd.DataFrame):
+            return hold(values, times, what, just_before)
+        try:
+            return np.full(len(times), float(values))
+        except (TypeError, ValueError):
+            return hold(values, times, what, just_before)
+    index = values.index
+    if not isinstance(index, pd.DatetimeIndex) or index.tz is None or len(index) == 0:
+        return hold(values, times, what, just_before)
+    if not (index.is_monotonic_increasing and index.is_unique):
+        return hold(values, times, what, just_before)
+    src, late = _stamps(index)
+    t = times.as_unit("ns").asi8
+    if t.size and (t[0] < src[0] or t[-1] > src[-1] + late):
+        return hold(values, times, what, just_before)
+    pos = np.maximum(np.searchsorted(src, t, side="left" if just_before else "right") - 1, 0)
+    out = values.to_numpy(dtype=float)[pos]
+    if not np.isfinite(out).all():
+        return hold(values, times, what, just_before)
+    return out

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from functools import cached_property
 
 import pandas as pd
 
 
-@dataclass(frozen=True)
 class Solution:
     """One solve of a :class:`core.optimization.Problem`.
 
@@ -20,17 +20,59 @@ class Solution:
     stats: ``status, success, solver, iterations, t_solver`` [s], ``t_wall`` [s];
     softened: True if the hard problem was infeasible and these are the softened optimum;
     warnings: plain sentences (what was softened, where).
+
+    The four frames are built on first access (``frames`` is a function returning them as a
+    dict, or the dict itself), so a re-solve whose caller reads one control costs no pandas.
     """
 
-    controls: pd.DataFrame
-    states: pd.DataFrame
-    outputs: pd.DataFrame
-    objective: float
-    terms: dict
-    slack: pd.DataFrame
-    stats: dict
-    softened: bool = False
-    warnings: tuple = ()
+    def __init__(
+        self,
+        objective: float,
+        terms: dict,
+        stats: dict,
+        frames: Callable[[], dict] | dict,
+        softened: bool = False,
+        warnings: tuple = (),
+    ) -> None:
+        self.objective = float(objective)
+        self.terms = terms
+        self.stats = stats
+        self.softened = bool(softened)
+        self.warnings = tuple(warnings)
+        self._make = frames
+
+    @cached_property
+    def _frames(self) -> dict:
+        return self._make() if callable(self._make) else dict(self._make)
+
+    @property
+    def controls(self) -> pd.DataFrame:
+        return self._frames["controls"]
+
+    @property
+    def states(self) -> pd.DataFrame:
+        return self._frames["states"]
+
+    @property
+    def outputs(self) -> pd.DataFrame:
+        return self._frames["outputs"]
+
+    @property
+    def slack(self) -> pd.DataFrame:
+        return self._frames["slack"]
+
+    def replace(self, **changes) -> Solution:
+        """A copy with some of ``objective terms stats softened warnings`` changed."""
+        kw = dict(
+            objective=self.objective,
+            terms=self.terms,
+            stats=self.stats,
+            frames=self._make,
+            softened=self.softened,
+            warnings=self.warnings,
+        )
+        kw.update(changes)
+        return Solution(**kw)
 
     def to_frame(self) -> pd.DataFrame:
         """States, outputs, controls (held, last repeated) and slacks on the node index."""

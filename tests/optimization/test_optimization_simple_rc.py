@@ -58,12 +58,24 @@ def test_simple_rc_energy_matches_published_optimum(simple_model, ambient_weathe
     exact = analytic_energy()
     assert exact == pytest.approx(128.104e6, rel=1e-4)
     assert sol.objective == pytest.approx(exact, rel=1e-3)
-    # after the coast the zone sits on its lower bound, and the heat balances the loss
+    # after the coast the zone sits on its lower bound, and the heat balances the loss: an
+    # independent ODE over each interval (heat held, ambient linear between the samples, the
+    # problem's first-order hold) from 293 K ends at 293 K again
     T = sol.states["TZon_zon"]
     assert T.iloc[2:].min() == pytest.approx(293.0, abs=1e-6)
-    q = sol.controls["QHea_zon"].iloc[2:]
-    ta = ex["weaTDryBul"].reindex(q.index)
-    np.testing.assert_allclose(q, (293.0 - ta) / R, rtol=1e-6)
+    q = sol.controls["QHea_zon"].to_numpy()
+    ta = ex["weaTDryBul"].to_numpy()
+    for k in range(2, len(q), 7):
+        slope = (ta[k + 1] - ta[k]) / step
+
+        def rhs(t, y, k=k, slope=slope):
+            return [(ta[k] + slope * t - y[0]) / (R * C) + q[k] / C]
+
+        end = solve_ivp(rhs, (0.0, step), [293.0], rtol=1e-11, atol=1e-9).y[0, -1]
+        assert end == pytest.approx(293.0, abs=1e-6)  # ODE tolerance on a 293 K state
+        # held heat equals the loss at some ambient between the two samples
+        lo, hi = sorted(((293.0 - ta[k]) / R, (293.0 - ta[k + 1]) / R))
+        assert lo - 1e-6 <= q[k] <= hi + 1e-6
 
 
 def test_ipopt_agrees_with_highs(simple_model, ambient_weather):
@@ -189,11 +201,12 @@ def test_band_binds_both_ends_of_each_interval(simple_model, ambient_weather):
     assert T[day + pd.Timedelta("18h")] == pytest.approx(296.0, abs=1e-6)
     assert T[day + pd.Timedelta("18h15min")] < 295.0  # after it, the zone coasts down at once
     q = sol.controls["QHea_zon"].to_numpy()
-    ta = ex["weaTDryBul"].to_numpy()  # held over each interval, the model's convention
+    ta = ex["weaTDryBul"].to_numpy()  # linear between samples, the problem's convention
+    grid = np.arange(len(ta)) * 900.0
 
     def rhs(t, y):
         k = min(int(t // 900.0), len(q) - 1)
-        return [(ta[k] - y[0]) / (R * C) + q[k] / C]
+        return [(np.interp(t, grid, ta) - y[0]) / (R * C) + q[k] / C]
 
     # integrate interval by interval (each held heat step resolved exactly), every minute
     T_fine, y = [], [float(T[day])]
