@@ -262,7 +262,9 @@ class _MPC:
         if self.last_t is not None:
             self._measured_peaks(self.last_t, rec.frames[-1])
         try:
-            sol = self.problem.solve(x, fc, prices=prices, start=t, peaks=self.peaks)
+            sol = self.problem.solve(  # rate limits on controls bind against the last one
+                x, fc, prices=prices, start=t, peaks=self.peaks, previous=self.last_u
+            )
         except InfeasibleError as err:  # say which control step it stopped at
             log.error("MPC solve infeasible at %s", t)
             new = InfeasibleError(f"MPC step at {t}: {err}")
@@ -414,19 +416,6 @@ def run_closed_loop(
         raise OptimizationError(
             f"the closed loop steps every {step:g} s but the MPC problem was built for steps of "
             f"{problem.dt:g} s; build the Problem with dt={step:g} (or leave step out)"
-        )
-    ramps = [
-        f"{c.variable} {c.kind}"
-        for c in problem.constraints
-        if c.kind in ("dGTE", "dLTE") and c.variable in model.controls
-    ]
-    if ramps:
-        # each plan keeps u[k+1] - u[k] in bounds, but nothing ties a plan's first control to the
-        # one applied before it: the applied sequence would break the limit without a word
-        raise OptimizationError(
-            f"rate limits on controls ({', '.join(ramps)}) hold within one MPC plan but are not "
-            "carried from one control step to the next; bound the zone temperature's rate "
-            "instead, or use them in an open-loop solve"
         )
     if x0 is None and x_init is not None and all(s in x_init for s in model.states):
         x0 = {s: float(x_init[s]) for s in model.states}

@@ -288,21 +288,3 @@ def test_loop_step_must_match_the_problem_step():
             estimator="plant",
             x_init=x0,
         )
-
-
-def test_rate_limits_on_controls_are_refused_in_the_closed_loop():
-    """Within a plan u[k+1] - u[k] is bounded, but not across plans: refuse, never break it silently."""
-    m, ex, band, x0 = _setup(days=0.5)
-    ramp = Constraint("conHea_zon", "dLTE", 0.1 / 900.0)
-    problem = Problem(m, "cost", 8, 900.0, [*comfort_constraints(band), ramp])
-    with pytest.raises(OptimizationError, match=r"rate limits on controls \(conHea_zon dLTE\)"):
-        run_closed_loop(
-            ModelSystem(m, x0, output_step=900.0),
-            m,
-            problem,
-            ex,
-            START,
-            START + pd.Timedelta("2h"),
-            estimator="plant",
-            x_init=x0,
-        )
