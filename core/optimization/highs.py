@@ -39,6 +39,15 @@ _DEFINITE = (
 )
 
 
+_STATUS = (
+    None
+    if highspy is None
+    else np.array(
+        sorted(highspy.HighsBasisStatus.__members__.values(), key=lambda v: v.value), dtype=object
+    )
+)  # HighsBasisStatus by value
+
+
 def available() -> bool:
     """True when the ``highspy`` bindings are importable."""
     return highspy is not None
@@ -77,6 +86,9 @@ def _new_highs():
                 h = highspy.Highs()
             _BANNER_SHOWN = True
     h.setOptionValue("output_flag", False)
+    # Devex pricing: a shifted basis needs no fresh steepest-edge weights (one BTRAN per row,
+    # most of a re-solve's time on a multizone LP); re-solves then take tens of iterations
+    h.setOptionValue("simplex_dual_edge_weight_strategy", 1)
     return h
 
 
@@ -124,11 +136,36 @@ class HighsLP:
             h.changeRowsBounds(idx.size, idx.astype(np.int32), rl[idx], ru[idx])
         self._c, self._cl, self._cu, self._rl, self._ru = c, cl, cu, rl, ru
 
-    def __call__(self, c, col_lo, col_hi, row_lo, row_hi) -> dict:
+    def _shifted_basis(self, col_src: np.ndarray, row_src: np.ndarray):
+        """The last optimal basis moved along ``col_src``/``row_src`` (None if there is none).
+
+        col_src[j]: the column whose last status column ``j`` takes (the same signal one step
+        later, for a horizon that moved one step); likewise rows. It is handed to HiGHS as an
+        alien basis, which HiGHS completes or repairs.
+        """
+        h = self._h
+        if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+            return None
+        old = h.getBasis()
+        if not old.valid:
+            return None
+        cols = np.array([s.value for s in old.col_status], dtype=np.int8)[col_src]
+        rows = np.array([s.value for s in old.row_status], dtype=np.int8)[row_src]
+        basis = highspy.HighsBasis()
+        basis.col_status = _STATUS[cols].tolist()
+        basis.row_status = _STATUS[rows].tolist()
+        basis.alien = int((cols == 1).sum() + (rows == 1).sum()) != self.m  # 1: kBasic
+        return basis
+
+    def __call__(self, c, col_lo, col_hi, row_lo, row_hi, shift=None) -> dict:
+        """Solve with new costs and bounds; ``shift=(col_src, row_src)`` moves the basis."""
         c = np.array(c, dtype=float)
+        basis = None if shift is None else self._shifted_basis(*shift)
         self._push(c, np.array(col_lo, float), np.array(col_hi, float),
                    np.array(row_lo, float), np.array(row_hi, float))  # fmt: skip
         h = self._h
+        if basis is not None:
+            h.setBasis(basis)
         t0 = time.perf_counter()
         h.run()
         status = h.getModelStatus()

@@ -61,6 +61,8 @@ class _Compiled:
     col_lo: np.ndarray
     col_hi: np.ndarray
     relaxed: bool
+    shift: tuple  # (col_src, row_src): each column/row's counterpart one step later
+    last_start: pd.Timestamp | None = None
 
 
 def _sparse(M: np.ndarray, rtol: float = 1e-12) -> sp.csr_matrix:
@@ -210,6 +212,7 @@ class Problem:
         self._scale = _control_scale(model)
         self._u_lo = np.array([model.control_bounds[c][0] for c in model.controls], dtype=float)
         self._u_hi = np.array([model.control_bounds[c][1] for c in model.controls], dtype=float)
+        self._step = pd.Timedelta(seconds=self.dt)
         self._offsets = pd.to_timedelta(np.arange(self.N + 1) * self.dt, unit="s").as_unit("ns")
         self._hard = self._compile(relaxed=False)
         self.build_time = time.perf_counter() - t0
@@ -316,6 +319,7 @@ class Problem:
             col_lo,
             col_hi,
             relaxed,
+            _shift_maps(h, ncol),
         )
 
     def _make_solver(self, A: sp.spmatrix):
@@ -513,7 +517,11 @@ class Problem:
         col_lo, col_hi, row_lo, row_hi = self._bounds(comp, ctx, d)
         t0 = time.perf_counter()
         if isinstance(comp.solver, HighsLP):
-            res = comp.solver(cost, col_lo, col_hi, row_lo, row_hi)
+            start = ctx.nodes[0]
+            moved = comp.last_start is not None and (start - comp.last_start) == self._step
+            comp.last_start = start
+            shift = comp.shift if (warm and moved) else None
+            res = comp.solver(cost, col_lo, col_hi, row_lo, row_hi, shift=shift)
             t_wall = time.perf_counter() - t0
             status, success = res["status"], res["success"]
             iters, t_solver = res["iterations"], res["t_solver"]
@@ -592,6 +600,40 @@ class Problem:
             "controls": pd.DataFrame(U, index=ctx.intervals, columns=list(model.controls)),
             "slack": pd.DataFrame(slack_cols, index=ctx.nodes),
         }
+
+
+def _one_step_later(times: np.ndarray) -> np.ndarray:
+    """Positions ``q -> q + 1`` where entry ``q + 1`` is one step later; the rest map to self."""
+    times = np.asarray(times)
+    src = np.arange(times.size)
+    later = np.zeros(times.size, dtype=bool)
+    later[:-1] = np.diff(times) == 1
+    src[later] += 1
+    return src
+
+
+def _shift_maps(h: Horizon, ncol: int) -> tuple[np.ndarray, np.ndarray]:
+    """Where each column and row of the LP finds its status one step later (basis shift)."""
+    N, nx, nu = h.N, h.nx, h.nu
+    node = np.minimum(np.arange(N + 1) + 1, N)
+    node[0] = 0  # the initial state is fixed at every solve: it keeps its own (nonbasic) status
+    cols = [node[:, None] * nx + np.arange(nx)]
+    cols.append(h.n_states + np.minimum(np.arange(N)[:, None] + 1, N - 1) * nu + np.arange(nu))
+    col_src = np.concatenate([c.ravel() for c in cols] + [np.arange(h.n_states + nu * N, ncol)])
+    for name, first, n, _, _ in h.variables:
+        group = next((g for g in h.rows if name[2:] == g.label and name[:2] in ("s+", "s-")), None)
+        if group is not None and len(group.nodes) == n:
+            col_src[first : first + n] = first + _one_step_later(group.nodes)
+    rows, at = [], 0
+    for g in h.rows:
+        n = g.expr.n
+        if g.kind == "dynamics":
+            k = np.minimum(np.arange(N)[:, None] + 1, N - 1)
+            rows.append(at + (k * nx + np.arange(nx)).ravel())
+        else:
+            rows.append(at + _one_step_later(g.nodes))
+        at += n
+    return col_src, np.concatenate(rows)
 
 
 def _zero(n: int):
