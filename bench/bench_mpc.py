@@ -1,18 +1,36 @@
-"""Re-solve time of the MPC problem: 24 h horizons at 15-minute steps for 1, 3 and 30 zones.
+"""Re-solve and build time of the MPC problem (24 h at 15 min) for 1, 3, 30 and 100 zones,
+and the single-zone problem against do-mpc configured three ways, in the same run.
 
-The single-zone problem is also solved by do-mpc (discrete-time model with the same exact ZOH
-matrices, IPOPT) in the same run; the ratio is printed. Aims: >= 4x faster than do-mpc, 3 zones
-under 20 ms, 30 zones under 0.3 s (median over re-solves from successive start times).
+Peers (all solve the same single-zone cost problem: the same exact first-order-hold matrices,
+the same band on nodes 1..N, the same prices; objectives are printed side by side):
 
-Run: ``python bench/bench_mpc.py [--repeats 20]``.
+- do-mpc "old setup": what this bench did before (a pandas reindex and a Python loop over the
+  97 horizon steps inside the time-varying-parameter function, IPOPT, no warm-start options);
+- do-mpc "lean": what do-mpc's documentation has a careful user do: the time-varying
+  parameters computed once as numpy arrays and written into the template as one vector, no
+  per-step storage (``store_full_solution``, ``store_lagr_multiplier``, ``store_solver_stats``
+  off), IPOPT warm-started from the last primal-dual solution (``warm_start_init_point``);
+- do-mpc "HiGHS": the lean setup with do-mpc's own NLP handed to casadi's HiGHS (``qpsol``),
+  the same LP solver we use.
+
+Each peer and ours solve from the same successive start times, interleaved (one solve of each
+per round), so all see the same machine load; medians and [min, max] are printed. The aims are
+those of issue 15.
+
+Run: ``python bench/bench_mpc.py [--repeats 20] [--skip-100]`` (from the repository root, with
+the root on ``PYTHONPATH``).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import itertools
+import math
 import statistics
 import time
+import warnings
 
 import casadi as ca
 import numpy as np
@@ -31,14 +49,15 @@ def exogenous(model, days: float = 4.0) -> pd.DataFrame:
     """Synthetic January weather and gains for every disturbance of ``model`` (15 min)."""
     idx = pd.date_range(START, START + pd.Timedelta(days=days), freq="15min")
     t = (idx - idx[0]).total_seconds().to_numpy()
-    ex = pd.DataFrame(index=idx)
+    cols = {}
     for d in model.disturbances:
         if d == "weaTDryBul":
-            ex[d] = 268.15 + 5 * np.sin(2 * np.pi * (t / 86400 - 0.4))
+            cols[d] = 268.15 + 5 * np.sin(2 * np.pi * (t / 86400 - 0.4))
         elif d.startswith("weaHGlo"):
-            ex[d] = np.clip(400 * np.sin(2 * np.pi * (t / 86400 - 0.3)), 0, None)
+            cols[d] = np.clip(400 * np.sin(2 * np.pi * (t / 86400 - 0.3)), 0, None)
         else:
-            ex[d] = 100.0 * ((idx.hour >= 14) & (idx.hour < 23))
+            cols[d] = 100.0 * ((idx.hour >= 14) & (idx.hour < 23))
+    ex = pd.DataFrame(cols, index=idx)
     return ex.join(time_of_use(idx, 0.12 / 3.6e6, [(18, 21, 5.0)], TZ))
 
 
@@ -49,50 +68,99 @@ def band(model, lo=294.15, hi=297.15) -> list[Constraint]:
     return out
 
 
-def thirty_zones():
-    zones = [f"z{i:02d}" for i in range(30)]
+def many_zones(n: int):
+    """A row of ``n`` zones, each next to the one before, facing north or south in turn."""
+    zones = [f"z{i:03d}" for i in range(n)]
     ext = {z: ("Sou" if i % 2 else "Nor") for i, z in enumerate(zones)}
-    adj = list(itertools.pairwise(zones))
-    return multizone(zones, exterior=ext, adjacency=adj, name="30 zones")
+    return multizone(zones, exterior=ext, adjacency=list(itertools.pairwise(zones)),
+                     name=f"{n} zones")  # fmt: skip
 
 
-def time_resolves(problem: Problem, ex: pd.DataFrame, x0: dict, repeats: int) -> list[float]:
-    """Wall time of ``problem.solve`` from ``repeats`` successive start times [s]."""
-    times = []
-    for k in range(repeats + 1):
+def _stats(times: list[float]) -> tuple[float, float, float]:
+    return statistics.median(times), min(times), max(times)
+
+
+def _fmt(times: list[float], unit: float = 1e3) -> str:
+    med, lo, hi = _stats(times)
+    return f"{med * unit:8.2f} [{lo * unit:.2f}, {hi * unit:.2f}]"
+
+
+# ours -------------------------------------------------------------------------------------
+def zone_case(model, repeats: int, horizon: int = N) -> dict:
+    """Build, first solve and ``repeats`` re-solves from successive starts (x0 from the plan)."""
+    ex = exogenous(model, days=2.0 + horizon * DT / 86400)
+    x0 = dict.fromkeys(model.states, 295.0)
+    t0 = time.perf_counter()
+    problem = Problem(model, "cost", horizon, DT, band(model))
+    build = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    sol = problem.solve(x0, ex, start=START)
+    first = time.perf_counter() - t0
+    times, solver, iters = [], [], []
+    for k in range(1, repeats + 1):
+        x0 = {s: float(v) for s, v in zip(model.states, sol.states.iloc[1], strict=True)}
         t0 = time.perf_counter()
         sol = problem.solve(x0, ex, start=START + pd.Timedelta(seconds=k * DT))
-        if k:  # the first solve pays one-off costs
-            times.append(time.perf_counter() - t0)
-        x0 = {s: float(sol.states[s].iloc[1]) for s in sol.states.columns}
-    return times
+        times.append(time.perf_counter() - t0)
+        solver.append(sol.stats["t_solver"])
+        iters.append(sol.stats["iterations"])
+    return {
+        "states": len(model.states),
+        "build": build,
+        "first": first,
+        "times": times,
+        "solver": solver,
+        "iters": iters,
+    }
 
 
-def do_mpc_single_zone(model, ex: pd.DataFrame, x0: dict):
-    """The same single-zone cost problem in do-mpc: a timed ``step(k)`` and the objective [$]."""
+def growth(xs, ys) -> float:
+    """Least-squares slope of log(y) against log(x): y ~ x^b."""
+    return float(np.polyfit(np.log(xs), np.log(ys), 1)[0])
+
+
+# do-mpc -----------------------------------------------------------------------------------
+def _arrays(model, ex: pd.DataFrame):
+    """Disturbances at the nodes, at the next nodes, and the price [$/kWh] (15-min grid)."""
+    D = ex[list(model.disturbances)].to_numpy(dtype=float)
+    P = ex["price"].to_numpy(dtype=float) * 3.6e6
+    return D, np.vstack([D[1:], D[-1:]]), P
+
+
+def do_mpc_peer(model, ex: pd.DataFrame, x0: dict, setup: str):
+    """The single-zone cost problem in do-mpc; ``setup``: ``old``, ``lean`` or ``highs``.
+
+    Returns ``(step, objective)``: ``step(k)`` times one ``make_step`` from start ``k`` steps
+    after START [s]; ``objective(k)`` recomputes the plan's cost [$] from do-mpc's trajectories.
+    """
     import do_mpc
 
     ca.GlobalOptions.setNumpyMode(-1)  # do-mpc mixes numpy and casadi; keep its behaviour
-
-    Ad, Bd, Ed = model.discretize(DT)
-    _, _, _, C, D, F = model.linear()
+    Ad, Bd, E0, E1 = model.discretize_foh(DT)
+    _, _, _, C, Dm, F = model.linear()
     ip = model.outputs.index("PTot")
-    nx, nu, nd = Ad.shape[0], Bd.shape[1], Ed.shape[1]
+    nx, nu, nd = Ad.shape[0], Bd.shape[1], E0.shape[1]
     m = do_mpc.model.Model("discrete")
     x = m.set_variable("_x", "x", (nx, 1))
     u = m.set_variable("_u", "u", (nu, 1))
     d = m.set_variable("_tvp", "d", (nd, 1))
+    dn = m.set_variable("_tvp", "dn", (nd, 1))  # the disturbance at the next node (FOH)
     price = m.set_variable("_tvp", "price")  # [$/kWh]
-    m.set_rhs("x", ca.DM(Ad) @ x + ca.DM(Bd) @ u + ca.DM(Ed) @ d)
+    m.set_rhs("x", ca.DM(Ad) @ x + ca.DM(Bd) @ u + ca.DM(E0) @ d + ca.DM(E1) @ dn)
     row = slice(ip, ip + 1)
-    power = (ca.DM(C[row]) @ x + ca.DM(D[row]) @ u + ca.DM(F[row]) @ d) / 1000.0  # [kW]
+    power = (ca.DM(C[row]) @ x + ca.DM(Dm[row]) @ u + ca.DM(F[row]) @ d) / 1000.0  # [kW]
     m.set_expression("cost", price * power * DT / 3600.0)
     m.setup()
     mpc = do_mpc.controller.MPC(m)
     mpc.settings.n_horizon = N
     mpc.settings.t_step = DT
     mpc.settings.store_full_solution = False
-    mpc.settings.nlpsol_opts = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": 0}
+    opts = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": 0}
+    if setup != "old":
+        mpc.settings.store_lagr_multiplier = False
+        mpc.settings.store_solver_stats = []
+        opts["ipopt.warm_start_init_point"] = "yes"
+    mpc.settings.nlpsol_opts = opts
     mpc.set_objective(lterm=m.aux["cost"], mterm=ca.DM(0.0))
     mpc.set_rterm(u=0)
     iz = model.states.index(f"TZon_{model.zones[0]}")
@@ -107,85 +175,155 @@ def do_mpc_single_zone(model, ex: pd.DataFrame, x0: dict):
     mpc.bounds["upper", "_u", "u"] = np.ones((nu, 1))
     template = mpc.get_tvp_template()
     cols = list(model.disturbances)
+    D, Dn, P = _arrays(model, ex)
 
-    def tvp(t_now):
+    def tvp_old(t_now):  # the bench's old function: pandas reindex and a loop per call
         t = START + pd.Timedelta(seconds=float(np.asarray(t_now).ravel()[0]))
-        idx = pd.date_range(t, periods=N + 1, freq="15min")
+        idx = pd.date_range(t, periods=N + 2, freq="15min")
         dv = ex[cols].reindex(idx).to_numpy()
         pv = ex["price"].reindex(idx).to_numpy() * 3.6e6
         for k in range(N + 1):
             template["_tvp", k, "d"] = dv[k]
+            template["_tvp", k, "dn"] = dv[k + 1]
             template["_tvp", k, "price"] = pv[k]
         return template
 
+    def tvp_lean(t_now):  # numpy slices written as one vector (layout: d, dn, price per step)
+        k0 = round(float(np.asarray(t_now).ravel()[0]) / DT)
+        block = np.hstack([D[k0 : k0 + N + 1], Dn[k0 : k0 + N + 1], P[k0 : k0 + N + 1, None]])
+        template.master = ca.DM(block.ravel())
+        return template
+
+    tvp = tvp_old if setup == "old" else tvp_lean
     mpc.set_tvp_fun(tvp)
     mpc.setup()
+    if setup == "highs":  # do-mpc's own NLP (it is an LP) to casadi's HiGHS
+        mpc.S = ca.qpsol("S", "highs", mpc.nlp, {"highs": {"output_flag": False},
+                                                  "error_on_fail": False})  # fmt: skip
+    lean = np.asarray(tvp_lean(0.0).master).ravel()
+    old = np.asarray(tvp_old(0.0).master).ravel()
+    assert np.allclose(lean, old), "the lean tvp must write what the old one writes"
     xv = np.array([x0[s] for s in model.states]).reshape(-1, 1)
     mpc.x0 = xv
     mpc.set_initial_guess()
 
     def step(k: int) -> float:
-        """Wall time of one do-mpc solve from start ``k`` steps after START [s]."""
-        mpc._t0 = np.array([k * DT])
+        mpc.t0 = k * DT
         t0 = time.perf_counter()
-        mpc.make_step(xv)
+        with contextlib.redirect_stdout(io.StringIO()):
+            mpc.make_step(xv)
         return time.perf_counter() - t0
 
-    step(0)  # objective of the first solve, recomputed from do-mpc's trajectories
-    tv = tvp(0.0)
-    cost = 0.0
-    for j in range(N):
-        xj = np.asarray(mpc.opt_x_num["_x", j, 0]).ravel()
-        uj = np.asarray(mpc.opt_x_num["_u", j, 0]).ravel()
-        dj = np.asarray(tv["_tvp", j, "d"]).ravel()
-        pj = float(C[ip] @ xj + D[ip] @ uj + F[ip] @ dj) / 1000.0
-        cost += float(tv["_tvp", j, "price"]) * pj * DT / 3600.0
-    return step, cost
+    def objective(k: int) -> float:
+        step(k)
+        tv = tvp_lean(k * DT)
+        cost = 0.0
+        for j in range(N):
+            xj = np.asarray(mpc.opt_x_num["_x", j, 0]).ravel()
+            uj = np.asarray(mpc.opt_x_num["_u", j, 0]).ravel()
+            dj = np.asarray(tv["_tvp", j, "d"]).ravel()
+            pj = float(C[ip] @ xj + Dm[ip] @ uj + F[ip] @ dj) / 1000.0
+            cost += float(tv["_tvp", j, "price"]) * pj * DT / 3600.0
+        return cost
+
+    return step, objective
+
+
+def peers(repeats: int) -> dict:
+    model = two_r_two_c(zone="zon", heater="signal")
+    ex = exogenous(model)
+    x0 = dict.fromkeys(model.states, 295.0)
+    problem = Problem(model, "cost", N, DT, band(model))
+    ours0 = problem.solve(x0, ex, start=START)
+    setups = ("old", "lean", "highs")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        made = {s: do_mpc_peer(model, ex, x0, s) for s in setups}
+    objectives = {s: made[s][1](0) for s in setups}
+    times = {s: [] for s in ("ours", *setups)}
+    for k in range(1, repeats + 1):  # interleaved: one solve of each per round
+        t0 = time.perf_counter()
+        sol = problem.solve(x0, ex, start=START + pd.Timedelta(seconds=k * DT))
+        float(sol.controls.iloc[0, 0])  # what a controller reads (builds the lazy frames)
+        times["ours"].append(time.perf_counter() - t0)
+        for s in setups:
+            times[s].append(made[s][0](k))
+    return {"times": times, "objectives": objectives, "ours": ours0.objective}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20)
-    ap.add_argument("--skip-30", action="store_true", help="leave out the 30-zone case")
+    ap.add_argument("--skip-100", action="store_true", help="leave out the 100-zone case")
     args = ap.parse_args()
+    r = args.repeats
     cases = [
-        ("1 zone (2R2C)", two_r_two_c(zone="zon", heater="signal")),
-        ("3 zones (lbnl71t)", lbnl71t()),
+        ("1 zone (2R2C)", 1, two_r_two_c(zone="zon", heater="signal"), r),
+        ("3 zones (lbnl71t)", 3, lbnl71t(), r),
+        ("30 zones", 30, many_zones(30), max(5, r // 2)),
     ]
-    if not args.skip_30:
-        cases.append(("30 zones", thirty_zones()))
-    results = {}
-    for label, model in cases:
-        ex = exogenous(model)
-        x0 = dict.fromkeys(model.states, 295.0)
-        t0 = time.perf_counter()
-        problem = Problem(model, "cost", N, DT, band(model))
-        build = time.perf_counter() - t0
-        times = time_resolves(problem, ex, x0, args.repeats)
-        med = statistics.median(times)
-        results[label] = (model, ex, x0, problem, med)
-        print(
-            f"{label:20s} states {len(model.states):3d}  build {build * 1e3:8.1f} ms  "
-            f"median re-solve {med * 1e3:8.2f} ms  (HiGHS, {args.repeats} re-solves)"
-        )
-    model, ex, x0, problem, med = results["1 zone (2R2C)"]
-    ours = problem.solve(x0, ex, start=START)
-    dm_step, dm_obj = do_mpc_single_zone(model, ex, x0)
-    t_ours, t_dm = [], []
-    for k in range(1, args.repeats + 1):  # interleaved, so both see the same machine load
-        t0 = time.perf_counter()
-        problem.solve(x0, ex, start=START + pd.Timedelta(seconds=k * DT))
-        t_ours.append(time.perf_counter() - t0)
-        t_dm.append(dm_step(k))
-    m_ours, m_dm = statistics.median(t_ours), statistics.median(t_dm)
-    print(
-        f"1 zone, same x0 and starts: do-mpc (IPOPT) {m_dm * 1e3:.2f} ms, ours (HiGHS) "
-        f"{m_ours * 1e3:.2f} ms; objective do-mpc {dm_obj:.6f} $ vs ours {ours.objective:.6f} $"
-    )
-    print(f"ratio do-mpc / MPC Studio (1 zone): {m_dm / m_ours:6.1f}x  (aim >= 4x)")
-    print(f"3 zones: {results['3 zones (lbnl71t)'][4] * 1e3:.1f} ms (aim < 20 ms)")
-    if "30 zones" in results:
-        print(f"30 zones: {results['30 zones'][4]:.3f} s (aim < 0.3 s)")
+    if not args.skip_100:
+        cases.append(("100 zones", 100, many_zones(100), max(3, r // 4)))
+    print(f"MPC re-solve, cost problem, {N} steps of {DT:g} s (HiGHS, hot-started, shifted "
+          "basis); median [min, max] over re-solves from successive starts")  # fmt: skip
+    print(f"{'case':18s} {'states':>6s} {'build s':>8s} {'first s':>8s} "
+          f"{'re-solve ms':>26s} {'HiGHS ms':>10s} {'iters':>6s}")  # fmt: skip
+    table = {}
+    for label, zones, model, reps in cases:
+        res = zone_case(model, reps)
+        table[zones] = res
+        print(f"{label:18s} {res['states']:6d} {res['build']:8.3f} {res['first']:8.2f} "
+              f"{_fmt(res['times']):>26s} {statistics.median(res['solver']) * 1e3:10.2f} "
+              f"{statistics.median(res['iters']):6.0f}")  # fmt: skip
+    zs = [z for z in table if z >= 3]
+    if len(zs) >= 2:
+        med = [statistics.median(table[z]["times"]) for z in zs]
+        builds = [table[z]["build"] for z in zs]
+        print(f"growth with zones ({', '.join(map(str, zs))}): re-solve ~ zones^"
+              f"{growth(zs, med):.2f}, build ~ zones^{growth(zs, builds):.2f}")  # fmt: skip
+    horizons = (48, 96, 192)
+    hres = [zone_case(lbnl71t(), r, horizon=h) for h in horizons]
+    hmed = [statistics.median(h["times"]) for h in hres]
+    print("growth with horizon (3 zones, N = 48, 96, 192): re-solve ~ N^"
+          f"{growth(horizons, hmed):.2f} ({', '.join(f'{t * 1e3:.2f}' for t in hmed)} ms)")
+
+    print()
+    pr = peers(r)
+    t = pr["times"]
+    print(f"1 zone against do-mpc, interleaved, {r} rounds; median [min, max] ms")
+    names = {
+        "ours": "MPC Studio (HiGHS, hot)",
+        "old": "do-mpc old setup (IPOPT)",
+        "lean": "do-mpc lean (IPOPT, warm)",
+        "highs": "do-mpc + casadi HiGHS",
+    }
+    for key, name in names.items():
+        obj = pr["ours"] if key == "ours" else pr["objectives"][key]
+        print(f"  {name:28s} {_fmt(t[key]):>26s}   objective {obj:.6f} $")
+    m = {k: statistics.median(v) for k, v in t.items()}
+    ratio = {k: m[k] / m["ours"] for k in ("old", "lean", "highs")}
+    print(f"  ratio do-mpc old / ours   {ratio['old']:6.1f}x")
+    print(f"  ratio do-mpc lean / ours  {ratio['lean']:6.1f}x  (aim >= 7x)")
+    print(f"  ratio do-mpc HiGHS / ours {ratio['highs']:6.1f}x  (aim >= 4x)")
+    print()
+    print("aims (issue 15):")
+
+    def aim(text: str, value: float, limit: float, unit: str, scale: float = 1.0) -> None:
+        ok = "met" if value <= limit else "NOT met"
+        print(f"  {text:34s} {value * scale:9.3f} {unit} (aim <= {limit * scale:g} {unit}): {ok}")
+
+    aim("1 zone re-solve", statistics.median(table[1]["times"]), 1.5e-3, "ms", 1e3)
+    aim("3 zones re-solve", statistics.median(table[3]["times"]), 4e-3, "ms", 1e3)
+    aim("30 zones re-solve", statistics.median(table[30]["times"]), 0.1, "s")
+    aim("30 zones build", table[30]["build"], 1.0, "s")
+    if 100 in table:
+        aim("100 zones re-solve", statistics.median(table[100]["times"]), 1.0, "s")
+        aim("100 zones build", table[100]["build"], 5.0, "s")
+    for key, limit in (("lean", 7.0), ("highs", 4.0)):
+        ok = "met" if ratio[key] >= limit else "NOT met"
+        print(f"  {'ratio to do-mpc ' + key:34s} {ratio[key]:9.1f} x  (aim >= {limit:g} x): {ok}")
+    if not all(math.isfinite(v) for v in m.values()):
+        raise SystemExit("a timing is not finite")
 
 
 if __name__ == "__main__":

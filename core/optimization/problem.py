@@ -32,7 +32,7 @@ from core.optimization import constraints as cons
 from core.optimization.highs import HighsLP
 from core.optimization.highs import available as highs_available
 from core.optimization.horizon import X_REF, Affine, Horizon, SolveContext
-from core.optimization.series import check_index, interpolate, utc_timestamp
+from core.optimization.series import check_index, interpolate, stamps, utc_timestamp
 from core.optimization.solution import Solution, explain_infeasible, is_infeasible
 from core.optimization.terms import W_PER_KW, objective_terms
 from core.variables import base_unit_of
@@ -40,6 +40,12 @@ from core.variables import base_unit_of
 log = logging.getLogger(__name__)
 
 SOLVERS = ("highs", "highs_qpsol", "ipopt")
+_WHOLE = 100_000  # forecast frames up to this many values are converted whole (cheaper)
+# A re-solve one step later starts HiGHS from the basis shifted by one step when the LP has at
+# least this many rows: on a multizone LP it cuts the iterations several fold (and grows no
+# longer with each re-solve); on a small one, moving the basis through Python costs more than
+# the few iterations it saves.
+SHIFT_MIN_ROWS = 2000
 _RAISES = ("GTE", "sGTE", "dGTE", "final", "cyclic")  # rows whose slack adds to the expression
 _LOWERS = ("LTE", "sLTE", "dLTE", "final", "cyclic")  # rows whose slack subtracts
 
@@ -136,17 +142,20 @@ def _window_interp(frame: pd.DataFrame, cols: np.ndarray, times: np.ndarray, wha
     span the times or holds a NaN there: :func:`series.interpolate` then raises the error.
     """
     check_index(frame, what)
-    idx = frame.index
-    src = idx.asi8 if idx.unit == "ns" else idx.as_unit("ns").asi8
-    if src.size == 0 or times[0] < src[0] or times[-1] > src[-1]:
+    if len(frame.index) == 0:
+        return None
+    src, _ = stamps(frame.index)
+    if times[0] < src[0] or times[-1] > src[-1]:
         return None
     i0 = max(int(np.searchsorted(src, times[0], side="right")) - 1, 0)
     i1 = min(int(np.searchsorted(src, times[-1], side="left")) + 1, src.size)
-    rows = frame.iloc[i0:i1]
-    try:  # one conversion of the window (all columns numeric: the usual case)
-        sub = rows.to_numpy(dtype=float)[:, cols]
+    try:  # one conversion (all columns numeric: the usual case); a small frame as a whole
+        if frame.size <= _WHOLE:
+            sub = frame.to_numpy(dtype=float)[i0:i1, cols]
+        else:
+            sub = frame.iloc[i0:i1].to_numpy(dtype=float)[:, cols]
     except (TypeError, ValueError):
-        sub = rows.iloc[:, cols].to_numpy(dtype=float)
+        sub = frame.iloc[i0:i1, cols].to_numpy(dtype=float)
     if not np.isfinite(sub).all():
         return None
     t = src[i0:i1]
@@ -520,7 +529,8 @@ class Problem:
             start = ctx.nodes[0]
             moved = comp.last_start is not None and (start - comp.last_start) == self._step
             comp.last_start = start
-            shift = comp.shift if (warm and moved) else None
+            big = comp.solver.m >= SHIFT_MIN_ROWS
+            shift = comp.shift if (warm and moved and big) else None
             res = comp.solver(cost, col_lo, col_hi, row_lo, row_hi, shift=shift)
             t_wall = time.perf_counter() - t0
             status, success = res["status"], res["success"]

@@ -34,6 +34,7 @@ __all__ = [
     "horizon_nodes",
     "interpolate",
     "require_columns",
+    "stamps",
     "step_times",
     "utc_timestamp",
 ]
@@ -63,7 +64,7 @@ def step_times(start, end, step: float) -> pd.DatetimeIndex:
 _INDEX_CACHE: OrderedDict = OrderedDict()  # id -> (index, ns stamps, typical step [ns])
 
 
-def _stamps(index: pd.DatetimeIndex):
+def stamps(index: pd.DatetimeIndex):
     """``(ns stamps, typical step [ns])`` of an index, cached per index object (immutable)."""
     key = id(index)
     hit = _INDEX_CACHE.get(key)
@@ -98,8 +99,8 @@ def hold_fast(values, times: pd.DatetimeIndex, what: str, just_before: bool = Fa
         return hold(values, times, what, just_before)
     if not (index.is_monotonic_increasing and index.is_unique):
         return hold(values, times, what, just_before)
-    src, late = _stamps(index)
-    t = times.as_unit("ns").asi8
+    src, late = stamps(index)
+    t = times.asi8 if times.unit == "ns" else times.as_unit("ns").asi8
     if t.size and (t[0] < src[0] or t[-1] > src[-1] + late):
         return hold(values, times, what, just_before)
     pos = np.maximum(np.searchsorted(src, t, side="left" if just_before else "right") - 1, 0)
