@@ -2,13 +2,12 @@
 
 from core.optimization.constraints import KINDS as CONSTRAINT_KINDS
 from core.optimization.constraints import RowGroup, Signals
+from core.optimization.horizon import Affine, Horizon, SolveContext
 from core.optimization.openloop import solve
 from core.optimization.problem import Problem, Solution
 from core.optimization.terms import (
     KINDS,
-    Horizon,
     ObjectiveTerm,
-    SolveContext,
     demand_charge,
     energy,
     energy_cost,
@@ -19,6 +18,7 @@ from core.optimization.terms import (
 __all__ = [
     "CONSTRAINT_KINDS",
     "KINDS",
+    "Affine",
     "Horizon",
     "ObjectiveTerm",
     "Problem",
