@@ -61,6 +61,11 @@ class Solution:
     def slack(self) -> pd.DataFrame:
         return self._frames["slack"]
 
+    def __getstate__(self) -> dict:  # pickled (to a worker, a cache) with its frames built
+        state = {k: v for k, v in self.__dict__.items() if k != "_frames"}
+        state["_make"] = self._frames
+        return state
+
     def replace(self, **changes) -> Solution:
         """A copy with some of ``objective terms stats softened warnings`` changed."""
         kw = dict(

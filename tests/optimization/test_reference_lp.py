@@ -159,3 +159,17 @@ def test_first_order_hold_matches_an_ode_with_linear_disturbances():
 
     ode = solve_ivp(rhs, (0, DT), x, rtol=1e-11, atol=1e-9, method="LSODA").y[:, -1]
     np.testing.assert_allclose(Ad @ x + Bd @ u + E0 @ d0 + E1 @ d1, ode, atol=1e-6)  # [K]
+
+
+def test_solution_frames_are_lazy_and_pickle():
+    import pickle
+
+    model = two_r_two_c(zone="zon", heater="signal")
+    ex = _exogenous(model)
+    sol = Problem(model, "cost", 8, DT, _band(model)).solve(dict.fromkeys(model.states, 295.0), ex)
+    assert "_frames" not in sol.__dict__  # nothing built by the solve itself
+    back = pickle.loads(pickle.dumps(sol))
+    assert back.objective == sol.objective and back.terms == sol.terms
+    pd.testing.assert_frame_equal(back.states, sol.states)
+    pd.testing.assert_frame_equal(back.controls, sol.controls)
+    assert back.replace(softened=True).softened and not back.softened
