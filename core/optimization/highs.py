@@ -1,11 +1,11 @@
 """A linear program held in one HiGHS instance and re-solved with a hot start.
 
-casadi builds the problem (SX, ``expand``-free); its constraint matrix and objective gradient
-are extracted once. The matrix must not depend on the parameters (true for the MPC problems
-here: forecasts and prices only move bounds and costs). Each solve then changes costs and
-bounds in place and HiGHS's dual simplex restarts from the previous optimal basis: a receding
-horizon re-solve takes tens of iterations instead of hundreds. casadi's own ``qpsol`` plugin
-for HiGHS starts cold every call, so it remains the fallback when ``highspy`` is missing.
+The problem hands over its constraint matrix once (scipy.sparse, assembled numerically); it
+does not depend on forecasts or prices, which only move bounds and costs. Each solve pushes
+only the costs and bounds that changed since the last one and HiGHS's dual simplex restarts
+from the previous optimal basis: a receding-horizon re-solve takes tens of iterations instead
+of hundreds. casadi's own ``qpsol`` plugin for HiGHS starts cold every call, so it remains the
+fallback when ``highspy`` is missing.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import sys
 import threading
 import time
 
-import casadi as ca
 import numpy as np
+import scipy.sparse as sp
 
 from core.errors import OptimizationError
 
@@ -37,6 +37,15 @@ _DEFINITE = (
         highspy.HighsModelStatus.kUnboundedOrInfeasible,
     )
 )
+
+
+_STATUS = (
+    None
+    if highspy is None
+    else np.array(
+        sorted(highspy.HighsBasisStatus.__members__.values(), key=lambda v: v.value), dtype=object
+    )
+)  # HighsBasisStatus by value
 
 
 def available() -> bool:
@@ -77,31 +86,25 @@ def _new_highs():
                 h = highspy.Highs()
             _BANNER_SHOWN = True
     h.setOptionValue("output_flag", False)
+    # Devex pricing: a shifted basis needs no fresh steepest-edge weights (one BTRAN per row,
+    # most of a re-solve's time on a multizone LP); re-solves then take tens of iterations
+    h.setOptionValue("simplex_dual_edge_weight_strategy", 1)
     return h
 
 
 class HighsLP:
-    """``min c(p)'w  s.t.  lbg <= A w + g0(p) <= ubg, lbx <= w <= ubx`` kept in HiGHS.
+    """``min c'w  s.t.  row_lo <= A w <= row_hi, col_lo <= w <= col_hi`` kept in HiGHS.
 
-    problem: casadi dict ``x, p, f, g`` (SX), linear in ``x`` with a constant matrix.
-    Calling it returns ``{"x", "f", "status", "success", "iterations", "t_solver"}``.
+    A: the constraint matrix (scipy.sparse, any format). Calling it with ``c, col_lo, col_hi,
+    row_lo, row_hi`` returns ``{"x", "f", "status", "success", "iterations", "t_solver",
+    "restarted"}``; ``f`` is ``c'x`` (without constants).
     """
 
-    def __init__(self, problem: dict) -> None:
+    def __init__(self, A) -> None:
         if highspy is None:
             raise OptimizationError("the highspy package is not installed")
-        w, p, f, g = problem["x"], problem["p"], problem["f"], problem["g"]
-        A = ca.jacobian(g, w)
-        c = ca.gradient(f, w)
-        if ca.depends_on(A, ca.vertcat(w, p)) or ca.depends_on(c, w):
-            raise OptimizationError("internal: the problem is not a linear program with a "
-                                    "constant constraint matrix")  # fmt: skip
-        zero = ca.DM.zeros(w.numel())
-        self._data = ca.Function("lp_data", [p], [c, ca.substitute(g, w, zero),
-                                                  ca.substitute(f, w, zero)])  # fmt: skip
-        A_num = ca.Function("lp_A", [p], [A])(ca.DM.zeros(p.numel()))
-        csc = A_num.sparse().tocsc()
-        self.n, self.m = int(w.numel()), int(g.numel())
+        csc = sp.csc_matrix(A)
+        self.m, self.n = csc.shape
         lp = highspy.HighsLp()
         lp.num_col_, lp.num_row_ = self.n, self.m
         lp.col_cost_ = np.zeros(self.n)
@@ -115,18 +118,54 @@ class HighsLP:
         lp.a_matrix_.value_ = csc.data.astype(float)
         self._h = _new_highs()
         self._h.passModel(lp)
-        self._cols = np.arange(self.n, dtype=np.int32)
-        self._rows = np.arange(self.m, dtype=np.int32)
+        # what HiGHS holds now, to push only what changes
+        self._c = np.zeros(self.n)
+        self._cl, self._cu = np.full(self.n, -np.inf), np.full(self.n, np.inf)
+        self._rl, self._ru = np.full(self.m, -np.inf), np.full(self.m, np.inf)
 
-    def __call__(self, lbx, ubx, lbg, ubg, p, **_ignored) -> dict:
-        c, g0, f0 = self._data(p)
-        c = np.asarray(c, dtype=float).ravel()
-        g0 = np.asarray(g0, dtype=float).ravel()
+    def _push(self, c, cl, cu, rl, ru) -> None:
         h = self._h
-        h.changeColsCost(self.n, self._cols, c)
-        h.changeColsBounds(self.n, self._cols, np.asarray(lbx, float), np.asarray(ubx, float))
-        h.changeRowsBounds(self.m, self._rows, np.asarray(lbg, float) - g0,
-                           np.asarray(ubg, float) - g0)  # fmt: skip
+        idx = np.flatnonzero(c != self._c)
+        if idx.size:
+            h.changeColsCost(idx.size, idx.astype(np.int32), c[idx])
+        idx = np.flatnonzero((cl != self._cl) | (cu != self._cu))
+        if idx.size:
+            h.changeColsBounds(idx.size, idx.astype(np.int32), cl[idx], cu[idx])
+        idx = np.flatnonzero((rl != self._rl) | (ru != self._ru))
+        if idx.size:
+            h.changeRowsBounds(idx.size, idx.astype(np.int32), rl[idx], ru[idx])
+        self._c, self._cl, self._cu, self._rl, self._ru = c, cl, cu, rl, ru
+
+    def _shifted_basis(self, col_src: np.ndarray, row_src: np.ndarray):
+        """The last optimal basis moved along ``col_src``/``row_src`` (None if there is none).
+
+        col_src[j]: the column whose last status column ``j`` takes (the same signal one step
+        later, for a horizon that moved one step); likewise rows. It is handed to HiGHS as an
+        alien basis, which HiGHS completes or repairs.
+        """
+        h = self._h
+        if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+            return None
+        old = h.getBasis()
+        if not old.valid:
+            return None
+        cols = np.array([s.value for s in old.col_status], dtype=np.int8)[col_src]
+        rows = np.array([s.value for s in old.row_status], dtype=np.int8)[row_src]
+        basis = highspy.HighsBasis()
+        basis.col_status = _STATUS[cols].tolist()
+        basis.row_status = _STATUS[rows].tolist()
+        basis.alien = int((cols == 1).sum() + (rows == 1).sum()) != self.m  # 1: kBasic
+        return basis
+
+    def __call__(self, c, col_lo, col_hi, row_lo, row_hi, shift=None) -> dict:
+        """Solve with new costs and bounds; ``shift=(col_src, row_src)`` moves the basis."""
+        c = np.array(c, dtype=float)
+        basis = None if shift is None else self._shifted_basis(*shift)
+        self._push(c, np.array(col_lo, float), np.array(col_hi, float),
+                   np.array(row_lo, float), np.array(row_hi, float))  # fmt: skip
+        h = self._h
+        if basis is not None:
+            h.setBasis(basis)
         t0 = time.perf_counter()
         h.run()
         status = h.getModelStatus()
@@ -139,12 +178,12 @@ class HighsLP:
             iterations += _iterations(h.getInfo())
             cold = True
         t_solver = time.perf_counter() - t0
-        x = np.array(h.getSolution().col_value, dtype=float)
+        x = np.asarray(h.getSolution().col_value, dtype=float)
         if x.size != self.n:
             x = np.zeros(self.n)
         return {
             "x": x,
-            "f": float(c @ x + float(f0)),
+            "f": float(c @ x),
             "status": h.modelStatusToString(status),
             "success": status == highspy.HighsModelStatus.kOptimal,
             "iterations": iterations,
