@@ -240,29 +240,6 @@ class RCModel:
         out["Description"] = [self.descriptions.get(n, "") for n in out.index]
         return out
 
-    # provisional: the fit branch's version replaces this at merge
-    def discretize_foh(self, dt: float, p=None):
-        """Exact discretisation over ``dt`` [s] with the controls held and the disturbances
-        linear between samples: ``x[k+1] = Ad x[k] + Bd u[k] + E0 d[k] + E1 d[k+1]``.
-
-        Returns ``(Ad, Bd, E0, E1)`` from one matrix exponential of the augmented system
-        ``[x, u, d, delta]`` with ``d(t) = d[k] + delta t / dt``, ``delta = d[k+1] - d[k]``.
-        """
-        A, B, E, *_ = self.linear(p)
-        dt = float(dt)
-        n, nu, nd = A.shape[0], B.shape[1], E.shape[1]
-        size = n + nu + 2 * nd
-        M = np.zeros((size, size))
-        M[:n, :n] = A
-        M[:n, n : n + nu] = B
-        M[:n, n + nu : n + nu + nd] = E
-        M[n + nu : n + nu + nd, n + nu + nd :] = np.eye(nd) / dt
-        eM = expm(M * dt)
-        Ad = eM[:n, :n]
-        Bd = eM[:n, n : n + nu]
-        G0 = eM[:n, n + nu : n + nu + nd]  # response to d[k]
-        G1 = eM[:n, n + nu + nd :]  # response to delta
-        return Ad, Bd, G0 - G1, G1
 
 
 def rk4_substeps(model: RCModel, dt: float, p=None, accuracy: float = 0.2) -> int:

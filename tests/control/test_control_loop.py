@@ -40,11 +40,6 @@ def _setup(days=2.0):
     return m, ex, band, x0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="perf branch: the OCP predicts with a first-order hold, ModelSystem (fit's plant.py) "
-    "still holds disturbances; exact again (6e-14 K) with fit's FOH plant: drop this marker",
-)
 def test_mpc_on_its_own_model_predicts_exactly_and_beats_thermostat():
     m, ex, band, x0 = _setup()
     problem = Problem(m, "cost", 48, 900.0, comfort_constraints(band))
@@ -186,11 +181,6 @@ def test_loop_input_errors():
         Thermostat(band.drop(columns="TZonMin_zon"), zones=("zon",))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="perf branch: with a first-order hold the first interval also reads the forecast at "
-    "lead dt (noisy), so its prediction is no longer exact; the last assertion needs rewriting",
-)
 def test_noisy_forecast_runs_are_reproducible():
     m, ex, band, x0 = _setup(days=1.0)
     problem = Problem(m, "cost", 48, 900.0, comfort_constraints(band))
@@ -215,8 +205,10 @@ def test_noisy_forecast_runs_are_reproducible():
     # each step plans with its own noisy outdoor forecast: the planned costs differ by seed
     assert not np.allclose(a.steps["objective"], c.steps["objective"], rtol=1e-6)
     assert not np.allclose(a.steps["objective"], exact.steps["objective"], rtol=1e-6)
-    # the first interval uses the measured present (no noise at lead 0): still exact
-    assert a.steps["err:TZon_zon"].abs().max() < 1e-6
+    # without noise the plan's first interval predicts the plant exactly (both first-order
+    # hold); with noise it also reads the forecast at lead dt, so only the noise-free run is exact
+    assert exact.steps["err:TZon_zon"].abs().max() < 1e-6
+    assert a.steps["err:TZon_zon"].abs().max() > exact.steps["err:TZon_zon"].abs().max()
 
 
 def test_demand_charge_running_peak_is_measured_not_predicted():
