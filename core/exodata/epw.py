@@ -30,18 +30,26 @@ illuminance and pressure...) become NaN; ``metadata["missing_counts"]`` counts t
 from __future__ import annotations
 
 import calendar
+import csv
 import datetime as dt
 import io
+import math
 from functools import lru_cache
 
 import numpy as np
 import pandas as pd
 
 from core.errors import DataError
+from core.exodata._clean import apply_bounds
 from core.exodata._source import PathOrBuffer, read_text
+from core.variables import lookup
 
 #: Upper bound of the default study year for multi-year (TMY) files, fixed for reproducibility.
 LATEST_DEFAULT_YEAR = 2025
+#: Study years accepted (``year=``, or the rows' own years of an actual-year file) [year].
+YEAR_RANGE = (1900, 2100)
+#: Years a row may carry at all (a TMY row's year only says where the month came from).
+ROW_YEAR_RANGE = (1, 9999)
 
 N_FIELDS = 35
 HEADER_LINES = 8
@@ -83,6 +91,7 @@ SHIFTED_RADIATION = ("weaHGloHor", "weaHDirNor", "weaHDifHor")
 # Fields kept per row in metadata["text_fields"] rather than as glossary columns.
 _TEXT_FIELDS = {6: "flags", 28: "present_weather_codes"}
 _EXTRA_NUMERIC = {27: "present_weather_observation", 35: "liquid_precipitation_quantity_h"}
+_DATE_FIELDS = ("year", "month", "day", "hour", "minute")
 _WEEKDAYS = ("monday", "tuesday", "wednesday", "thursday", "friday", "saturday", "sunday")
 
 
@@ -119,7 +128,8 @@ def read_epw(
     path_or_buffer : path, bytes or file-like
         The EPW file (a Streamlit upload works as is).
     year : int, optional
-        Study year that replaces the years of the rows (see the module docstring).
+        Study year that replaces the years of the rows (see the module docstring), an integer
+        in :data:`YEAR_RANGE` (1900..2100) [year].
     shift_radiation : bool
         Apply the Modelica Buildings half-interval shift to global, direct and diffuse radiation.
 
@@ -133,10 +143,53 @@ def read_epw(
         missing_counts, year, source_years, records_per_hour, start_weekday, radiation_shift_s,
         issues, file, text_fields`` (per row: the data-source flags, present-weather
         observation and codes, and the liquid-precipitation quantity [h], which the glossary
-        does not name).
+        does not name), ``out_of_range`` (``{column: {"clipped": n, "removed": n}}``) and
+        ``start_wrapped`` (True when 1 January 00:00 was taken from the last row, see below).
+
+    Notes
+    -----
+    A full-year file that starts with hour 1 of 1 January has its first stamp at 01:00 LST,
+    so a study starting at local midnight on 1 January would miss one sample. When the study
+    year replaces the rows' years (a TMY, or any file read with ``year=``) the year is
+    periodic: the last row (31 December hour 24, i.e. 1 January 00:00 of the next year) is
+    also put at 1 January 00:00 of the study year (the TMY wrap), so the frame covers the
+    whole closed year ``[1 Jan 00:00, 31 Dec 24:00]`` LST: 8761 hourly rows (8785 in a leap
+    year). An actual-year file read with its own years is not wrapped (its 1 January 00:00
+    belongs to the previous year's file). ``missing_counts`` count the file's rows.
+
+    Raises
+    ------
+    DataError
+        Naming file, line, field, what was expected and what was found, for a malformed file:
+        wrong field counts, text or non-finite numbers (``inf``, ``nan``) in numeric fields,
+        non-integer dates (month ``1.5``), dates or years out of range, a bad header. Blank
+        data fields are missing values (like the EPW missing codes). Values outside the
+        glossary's physical range are clipped when near it and removed (left empty) when far
+        (the CSV readers' policy, :func:`core.exodata._clean.apply_bounds`), and reported in
+        ``issues``.
     """
+    year = _check_year_argument(year, path_or_buffer)
     text, name, _ = read_text(path_or_buffer)
     return _parse_epw(text, name, year=year, shift_radiation=shift_radiation)
+
+
+def _check_year_argument(year, path_or_buffer) -> int | None:
+    if year is None:
+        return None
+    from core.exodata._source import source_name
+
+    ok = isinstance(year, int | np.integer) and not isinstance(year, bool)
+    if isinstance(year, float | np.floating) and math.isfinite(year) and year == int(year):
+        year, ok = int(year), True
+    if not ok or not YEAR_RANGE[0] <= int(year) <= YEAR_RANGE[1]:
+        raise DataError(
+            "the study year is out of range",
+            file=source_name(path_or_buffer),
+            column="year",
+            expected=f"an integer year from {YEAR_RANGE[0]} to {YEAR_RANGE[1]}",
+            found=repr(year),
+        )
+    return int(year)
 
 
 def _parse_epw(
@@ -157,23 +210,35 @@ def _parse_epw(
             found="end of file",
         )
     _check_field_counts(body, name)
-    raw = pd.read_csv(
-        io.StringIO("\n".join(body)),
-        header=None,
-        names=[f"f{i}" for i in range(1, N_FIELDS + 1)],
-        dtype={f"f{k}": str for k in _TEXT_FIELDS},
-        skipinitialspace=True,
-        engine="c",
-        na_filter=False,
-    )
+    try:
+        raw = pd.read_csv(
+            io.StringIO("\n".join(body)),
+            header=None,
+            names=[f"f{i}" for i in range(1, N_FIELDS + 1)],
+            dtype={f"f{k}": str for k in _TEXT_FIELDS},
+            skipinitialspace=True,
+            engine="c",
+            na_filter=False,
+            quoting=csv.QUOTE_NONE,  # a quote is text like any other (fields are counted so)
+        )
+    except (pd.errors.ParserError, ValueError, OverflowError) as err:  # pragma: no cover
+        raise DataError(
+            "the data rows cannot be parsed", file=name, expected="comma-separated numbers",
+            found=type(err).__name__,
+        ) from None  # fmt: skip
     raw.columns = list(range(1, N_FIELDS + 1))
-    _check_numeric(raw, name)
+    blanks = _to_numbers(raw, name)
+    _check_dates(raw, name)
     _check_length(raw, meta, name)
     issues: list[str] = []
+    periodic = year is not None or not _is_actual_year(raw)  # the study year replaces the rows'
     index, keep, study_year, source_years = _build_index(raw, meta, name, year, issues)
     raw = raw.loc[keep].reset_index(drop=True)
+    blanks = {k: v[keep] for k, v in blanks.items()}
     index = index[keep]
-    frame, missing = _to_base_units(raw)
+    frame, missing = _to_base_units(raw, blanks)
+    _fix_precipitable_water(frame, issues)
+    out_of_range = _apply_bounds(frame, issues)
     frame.index = index
     extra = {**_TEXT_FIELDS, **_EXTRA_NUMERIC}
     text_fields = pd.DataFrame({v: raw[k].to_numpy() for k, v in extra.items()}, index=index)
@@ -181,15 +246,17 @@ def _parse_epw(
     if calendar.isleap(study_year) and not has_feb29:
         frame, text_fields = _fill_leap_day(frame, text_fields, study_year, meta, issues)
     dt_s = 3600.0 / meta["records_per_hour"]
+    full_year = len(frame) * dt_s >= 365 * 86400
     if shift_radiation:
-        full_year = len(frame) * dt_s >= 365 * 86400
         for col in SHIFTED_RADIATION:
             values = frame[col].to_numpy()
             nxt = np.roll(values, -1)
             if not full_year:
                 nxt[-1] = values[-1]
             frame[col] = 0.5 * (values + nxt)
-    _fix_precipitable_water(frame, issues)
+    wrapped = periodic and full_year and _starts_the_year(raw)
+    if wrapped:
+        frame, text_fields = _wrap_start(frame, text_fields, dt_s)
     for col, count in missing.items():
         issues.append(f"{count} missing values of {col} (EPW missing-value code) are left empty.")
     meta.update(
@@ -201,14 +268,34 @@ def _parse_epw(
             "issues": issues,
             "file": name,
             "text_fields": text_fields,
+            "out_of_range": out_of_range,
+            "start_wrapped": wrapped,
         }
     )
     return frame, meta
 
 
+def _starts_the_year(raw: pd.DataFrame) -> bool:
+    """True when the first row is the first interval of 1 January."""
+    first = raw.iloc[0]
+    return bool(first[2] == 1 and first[3] == 1 and first[4] == 1 and first[5] in (0, 60))
+
+
+def _wrap_start(
+    frame: pd.DataFrame, text: pd.DataFrame, dt_s: float
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Put the last row (31 December 24:00 LST) also at 1 January 00:00 (the periodic year)."""
+    stamp = frame.index[0] - pd.Timedelta(seconds=dt_s)
+    head = frame.iloc[[-1]].copy()
+    head.index = pd.DatetimeIndex([stamp])
+    head_text = text.iloc[[-1]].copy()
+    head_text.index = head.index
+    return pd.concat([head, frame]), pd.concat([head_text, text])
+
+
 def _num(value: str, name: str, line: int, column: str, expected: str) -> float:
     try:
-        return float(value)
+        out = float(value)
     except ValueError:
         raise DataError(
             "a header value is not a number",
@@ -216,19 +303,30 @@ def _num(value: str, name: str, line: int, column: str, expected: str) -> float:
             line=line,
             column=column,
             expected=expected,
-            found=repr(value),
+            found=repr(value[:40]),
         ) from None
+    if not math.isfinite(out):
+        raise DataError(
+            "a header value is not a finite number",
+            file=name,
+            line=line,
+            column=column,
+            expected=expected,
+            found=repr(value[:40]),
+        )
+    return out
 
 
 def _parse_header(lines: list[str], name: str) -> dict:
     first = lines[0].strip() if lines else ""
     if not first.upper().startswith("LOCATION"):
+        # the first line is not quoted: a path pointing elsewhere must not echo that file
         raise DataError(
             "this is not an EPW weather file",
             file=name,
             line=1,
             expected="a first line starting with 'LOCATION,'",
-            found=repr(first[:60]),
+            found=f"a first line of {len(first)} characters that does not start so",
         )
     loc = [f.strip() for f in first.split(",")]
     if len(loc) < 10:
@@ -259,6 +357,15 @@ def _parse_header(lines: list[str], name: str) -> dict:
             expected="latitude in [-90, 90], longitude in [-180, 180], offset in [-12, 14]",
             found=f"{lat}, {lon}, {tz_off}",
         )
+    if not -500 <= elev <= 9000:
+        raise DataError(
+            "elevation out of range",
+            file=name,
+            line=1,
+            column="elevation",
+            expected="metres in [-500, 9000]",
+            found=str(elev),
+        )
     period = [f.strip() for f in lines[7].split(",")]
     if not period[0].upper().startswith("DATA PERIODS") or len(period) < 7:
         raise DataError(
@@ -268,15 +375,17 @@ def _parse_header(lines: list[str], name: str) -> dict:
             expected="'DATA PERIODS,1,1,Data,Sunday, 1/ 1,12/31'",
             found=repr(lines[7][:60]),
         )
-    rph = int(_num(period[2], name, 8, "records per hour", "an integer 1..60"))
-    if rph < 1 or 60 % rph:
+    rph_value = _num(period[2], name, 8, "records per hour", "an integer 1..60")
+    if rph_value != int(rph_value) or int(rph_value) < 1 or 60 % int(rph_value):
         raise DataError(
             "invalid records per hour",
             file=name,
             line=8,
-            expected="a divisor of 60",
-            found=str(rph),
+            column="records per hour",
+            expected="an integer that divides 60",
+            found=repr(period[2][:40]),
         )
+    rph = int(rph_value)
     weekday = period[4].lower() if period[4].lower() in _WEEKDAYS else None
     return {
         "city": loc[1],
@@ -312,22 +421,92 @@ def _check_field_counts(body: list[str], name: str) -> None:
         )
 
 
-def _check_numeric(raw: pd.DataFrame, name: str) -> None:
+def _label(col: int) -> str:
+    """``field 7 (weaTDryBul)``: how an error names an EPW field."""
+    if col <= len(_DATE_FIELDS):
+        label = _DATE_FIELDS[col - 1]
+    else:
+        label = VARIABLE_MAP.get(col) or _EXTRA_NUMERIC.get(col) or _TEXT_FIELDS.get(col, "")
+    return f"field {col} ({label})"
+
+
+def _to_numbers(raw: pd.DataFrame, name: str) -> dict[int, np.ndarray]:
+    """Make every numeric field float in place; return ``{field: blank mask}``.
+
+    Blank data fields are missing values; a blank date field, text or a non-finite number
+    (``inf``, ``nan``, ``1e400``) is a :class:`DataError`.
+    """
+    blanks: dict[int, np.ndarray] = {}
     for col in raw.columns:
-        if col in _TEXT_FIELDS or pd.api.types.is_numeric_dtype(raw[col]):
+        if col in _TEXT_FIELDS:
             continue
-        values = pd.to_numeric(raw[col], errors="coerce")
-        bad = np.flatnonzero(values.isna().to_numpy())
-        i = int(bad[0]) if bad.size else 0
-        label = VARIABLE_MAP.get(col) or ("year", "month", "day", "hour", "minute")[col - 1]
-        raise DataError(
-            "text in a numeric field",
-            file=name,
-            line=HEADER_LINES + i + 1,
-            column=f"field {col} ({label})",
-            expected="a number",
-            found=repr(str(raw[col].iloc[i])),
-        )
+        series = raw[col]
+        if pd.api.types.is_numeric_dtype(series):
+            values = series.to_numpy(dtype=np.float64, copy=True)
+            blank = np.zeros(len(values), dtype=bool)
+        else:
+            texts = series.astype(str).str.strip()
+            blank = (texts == "").to_numpy()
+            values = pd.to_numeric(texts.where(~blank, "0"), errors="coerce").to_numpy(
+                dtype=np.float64
+            )
+            if col <= len(_DATE_FIELDS) and blank.any():
+                i = int(np.flatnonzero(blank)[0])
+                raise DataError(
+                    "a date field is empty",
+                    file=name,
+                    line=HEADER_LINES + i + 1,
+                    column=_label(col),
+                    expected="an integer",
+                    found="an empty field",
+                )
+        bad = np.flatnonzero(~np.isfinite(values) & ~blank)
+        if bad.size:
+            i = int(bad[0])
+            text = str(series.iloc[i]).strip()
+            raise DataError(
+                "text in a numeric field" if _is_text(text) else "a number is not finite",
+                file=name,
+                line=HEADER_LINES + i + 1,
+                column=_label(col),
+                expected="a finite number",
+                found=repr(text[:40]),
+            )
+        values[blank] = np.nan
+        raw[col] = values
+        if blank.any():
+            blanks[col] = blank
+    return blanks
+
+
+def _is_text(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return True
+    return False
+
+
+def _check_dates(raw: pd.DataFrame, name: str) -> None:
+    """Year, month, day, hour and minute are integers; years within :data:`ROW_YEAR_RANGE`."""
+    for col, label in enumerate(_DATE_FIELDS, start=1):
+        values = raw[col].to_numpy(dtype=np.float64)
+        bad = np.flatnonzero(values != np.round(values))
+        if col == 1 and not bad.size:
+            lo, hi = ROW_YEAR_RANGE
+            bad = np.flatnonzero((values < lo) | (values > hi))
+        if bad.size:
+            i = int(bad[0])
+            raise DataError(
+                f"the {label} of a data row is not a whole number in range",
+                file=name,
+                line=HEADER_LINES + i + 1,
+                column=_label(col),
+                expected="a whole number"
+                + (f" from {ROW_YEAR_RANGE[0]} to {ROW_YEAR_RANGE[1]}" if col == 1 else ""),
+                found=f"{values[i]:g}",
+            )
+        raw[col] = values.astype(np.int64)
 
 
 def _period_days(meta: dict) -> int | None:
@@ -409,6 +588,17 @@ def _build_index(
         )
     if year is None and _is_actual_year(raw):
         years = raw[1].to_numpy(dtype=np.int64)
+        out = np.flatnonzero((years < YEAR_RANGE[0]) | (years > YEAR_RANGE[1]))
+        if out.size:
+            i = int(out[0])
+            raise DataError(
+                "the year of an actual-year file is out of range",
+                file=name,
+                line=HEADER_LINES + i + 1,
+                column=_label(1),
+                expected=f"a year from {YEAR_RANGE[0]} to {YEAR_RANGE[1]} (or read_epw(year=...))",
+                found=str(years[i]),
+            )
     else:  # a new year starts whenever the month goes back (a period across 31 December)
         wrap = np.concatenate([[0], np.cumsum(np.diff(month) < 0)])
         years = study_year + wrap
@@ -430,7 +620,7 @@ def _build_index(
             "a data row has a date that does not exist",
             file=name,
             expected="valid calendar dates",
-            found=str(exc),
+            found=str(exc)[:120],
         ) from None
     offset = hour * 3600 if meta["records_per_hour"] == 1 else (hour - 1) * 3600 + minute * 60
     local = pd.DatetimeIndex(dates) + pd.to_timedelta(offset, unit="s")
@@ -451,19 +641,47 @@ def _build_index(
     return pd.DatetimeIndex(full).tz_localize("UTC"), keep, study_year, source_years
 
 
-def _to_base_units(raw: pd.DataFrame) -> tuple[pd.DataFrame, dict[str, int]]:
+def _to_base_units(
+    raw: pd.DataFrame, blanks: dict[int, np.ndarray] | None = None
+) -> tuple[pd.DataFrame, dict[str, int]]:
+    """Base units; missing codes and blank fields become NaN, counted per column."""
     data: dict[str, np.ndarray] = {}
     missing: dict[str, int] = {}
+    blanks = blanks or {}
     for field, var, scale, offset, code in FIELDS:
         values = raw[field].to_numpy(dtype=np.float64)
+        mask = np.isnan(values) if field in blanks else np.zeros(len(values), dtype=bool)
         if code is not None:
-            mask = values >= code - 1e-9
-            n = int(mask.sum())
-            if n:
-                values = np.where(mask, np.nan, values)
-                missing[var] = n
+            mask |= values >= code - 1e-9
+        n = int(mask.sum())
+        if n:
+            values = np.where(mask, np.nan, values)
+            missing[var] = n
         data[var] = values * scale + offset
     return pd.DataFrame(data), missing
+
+
+def _apply_bounds(frame: pd.DataFrame, issues: list[str]) -> dict[str, dict[str, int]]:
+    """The glossary's physical range on every column, as for CSV columns (clip near, remove
+    far); return ``{column: {"clipped": n, "removed": n}}`` for the columns touched."""
+    out: dict[str, dict[str, int]] = {}
+    for col in frame.columns:
+        var = lookup(col)
+        values, clipped, removed = apply_bounds(frame[col].to_numpy(dtype=np.float64), var)
+        if not clipped and not removed:
+            continue
+        frame[col] = values
+        out[col] = {"clipped": clipped, "removed": removed}
+        lo = "-inf" if var.minimum is None else f"{var.minimum:g}"
+        hi = "inf" if var.maximum is None else f"{var.maximum:g}"
+        parts = [f"{n} {what}" for n, what in ((clipped, "clipped to the range"),
+                                                (removed, "far outside it removed")) if n]  # fmt: skip
+        issues.append(
+            f"{col}: values outside the physical range [{lo}, {hi}] {var.unit}: "
+            + " and ".join(parts)
+            + "."
+        )
+    return out
 
 
 def _fix_precipitable_water(frame: pd.DataFrame, issues: list[str]) -> None:

@@ -30,12 +30,16 @@ def chicago(chicago_epw):
 
 def test_chicago_shape_index_and_metadata(chicago):
     df, meta = chicago
-    assert len(df) == 8760
+    assert len(df) == 8761
     assert str(df.index.tz) == "UTC"
     assert (np.diff(df.index.asi8) == 3600 * 10**9).all()
     # hour 1 of 1 January, LST = UTC-6, ends at 01:00 LST = 07:00 UTC (default year 2023, the
-    # most recent non-leap year starting on the file's Sunday).
-    assert df.index[0] == pd.Timestamp("2023-01-01 07:00", tz="UTC")
+    # most recent non-leap year starting on the file's Sunday); 00:00 LST (06:00 UTC) is the
+    # last row, 31 December hour 24, put first too (the periodic year, TMY wrap).
+    assert df.index[1] == pd.Timestamp("2023-01-01 07:00", tz="UTC")
+    assert df.index[0] == pd.Timestamp("2023-01-01 06:00", tz="UTC")
+    pd.testing.assert_series_equal(df.iloc[0], df.iloc[-1], check_names=False)
+    assert meta["start_wrapped"] is True
     assert df.index[-1] == pd.Timestamp("2024-01-01 06:00", tz="UTC")
     assert pd.Timestamp("2023-01-01").day_name() == "Sunday"
     assert meta["year"] == 2023
@@ -55,10 +59,10 @@ def test_chicago_shape_index_and_metadata(chicago):
 
 def test_sf_metadata_and_first_stamp(sf_epw):
     df, meta = read_epw(sf_epw)
-    assert len(df) == 8760
+    assert len(df) == 8761
     assert meta["tz"] == "America/Los_Angeles"
     assert meta["tz_offset_hours"] == -8.0
-    start = pd.Timestamp(f"{meta['year']}-01-01 09:00", tz="UTC")
+    start = pd.Timestamp(f"{meta['year']}-01-01 08:00", tz="UTC")  # 00:00 LST, the wrap
     assert df.index[0] == start
 
 
@@ -105,10 +109,10 @@ def test_scalars_match_independent_parse_and_units(chicago_epw, chicago):
             raw = np.where(raw >= code, raw, raw / 10)
         expected = convert(raw, unit, lookup(var).unit)
         expected = np.where(raw >= code, np.nan, expected)
-        np.testing.assert_allclose(df[var].to_numpy(), expected, rtol=1e-12, err_msg=var)
+        np.testing.assert_allclose(df[var].to_numpy()[1:], expected, rtol=1e-12, err_msg=var)
     # sky cover: tenths -> fraction
     raw = np.array([float(r[22]) for r in rows])
-    np.testing.assert_allclose(df["weaNTot"].to_numpy(), raw / 10)
+    np.testing.assert_allclose(df["weaNTot"].to_numpy()[1:], raw / 10)
 
 
 def test_radiation_shift_on_a_known_noon(chicago_epw, chicago):
@@ -154,17 +158,18 @@ def test_missing_codes_become_nan_with_counts(chicago_epw, chicago):
     n_lum = sum(float(r[19]) >= 9999 for r in rows)
     n_alb = sum(float(r[32]) >= 999 for r in rows)
     assert n_lum > 0
-    assert meta["missing_counts"]["weaLumZen"] == n_lum == df["weaLumZen"].isna().sum()
-    assert meta["missing_counts"]["weaAlb"] == n_alb == df["weaAlb"].isna().sum()
+    rows_of_file = df.iloc[1:]  # without the wrapped 1 January 00:00
+    assert meta["missing_counts"]["weaLumZen"] == n_lum == rows_of_file["weaLumZen"].isna().sum()
+    assert meta["missing_counts"]["weaAlb"] == n_alb == rows_of_file["weaAlb"].isna().sum()
     assert "weaTDryBul" not in meta["missing_counts"]
     assert any(f"{n_lum} missing values of weaLumZen" in s for s in meta["issues"])
 
 
 def test_leap_year_fills_29_february(chicago_epw, chicago):
     df, meta = read_epw(chicago_epw, year=2024)
-    assert len(df) == 8784
+    assert len(df) == 8785
     assert (np.diff(df.index.asi8) == 3600 * 10**9).all()
-    assert df.index[0] == pd.Timestamp("2024-01-01 07:00", tz="UTC")
+    assert df.index[0] == pd.Timestamp("2024-01-01 06:00", tz="UTC")
     # 29 Feb 01:00..24:00 LST repeats 28 Feb 01:00..24:00 LST
     feb28 = df.loc["2024-02-28 07:00":"2024-02-29 06:00", "weaTDryBul"].to_numpy()
     feb29 = df.loc["2024-02-29 07:00":"2024-03-01 06:00", "weaTDryBul"].to_numpy()
@@ -253,7 +258,8 @@ def test_wrong_kind_of_file(tmp_path):
         read_epw(path)
     assert err.value.line == 1
     assert "not an EPW" in str(err.value)
-    assert "Time,TemperatureF" in err.value.found
+    # the first line is not quoted: a weather source pointing at another file must not echo it
+    assert "Time" not in str(err.value) and "TemperatureF" not in str(err.value)
 
 
 def test_bad_header_number(chicago_lines, tmp_path):
@@ -306,10 +312,10 @@ def test_29_february_rows_dropped_or_kept(sample_lines, tmp_path):
     body = body[:at] + feb29 + body[at:]
     body = [_with_year(ln, 1990) if ln.split(",")[1] == "1" else ln for ln in body]  # a TMY
     df, meta = _read(sample_lines[:8] + body, tmp_path)
-    assert meta["year"] == 2023 and len(df) == 8760
+    assert meta["year"] == 2023 and len(df) == 8761
     assert any("29 February rows were dropped" in s for s in meta["issues"])
     leap, meta = read_epw(tmp_path / "bad.epw", year=2024)
-    assert len(leap) == 8784 and not any("repeats" in s for s in meta["issues"])
+    assert len(leap) == 8785 and not any("repeats" in s for s in meta["issues"])
     assert (np.diff(leap.index.asi8) == 3600 * 10**9).all()
 
 
