@@ -448,6 +448,7 @@ def _to_numbers(raw: pd.DataFrame, name: str) -> dict[int, np.ndarray]:
             texts = series.astype(str).str.strip()
             blank = (texts == "").to_numpy()
             values = pd.to_numeric(texts.where(~blank, "0"), errors="coerce").to_numpy(
+                copy=True,
                 dtype=np.float64
             )
             if col <= len(_DATE_FIELDS) and blank.any():
