@@ -10,6 +10,7 @@ import pandas as pd
 
 from core.errors import DataError
 from core.exodata._time import check_utc_index, in_window, local_clock
+from core.variables import lookup
 
 #: ``GTE``/``LTE`` hard bounds, ``sGTE``/``sLTE`` soft bounds (penalised with ``weight``),
 #: ``dGTE``/``dLTE`` bounds on the time derivative [unit/s], ``initial``/``final`` values, and
@@ -37,12 +38,8 @@ class Constraint:
                 expected=", ".join(KINDS),
                 found=repr(self.kind),
             )
-        if self.kind.startswith("s") and (self.weight is None or not self.weight > 0):
-            raise DataError(
-                f"soft constraint on '{self.variable}' needs a positive weight",
-                expected="weight > 0",
-                found=str(self.weight),
-            )
+        if self.weight is not None or self.kind.startswith("s"):
+            _check_weight(self)
         if self.kind != "cyclic":
             if self.value is None:
                 raise DataError(
@@ -52,12 +49,15 @@ class Constraint:
                 )
             if isinstance(self.value, pd.Series):
                 check_utc_index(self.value.index, f"bound of '{self.variable}'")
-            elif not isinstance(self.value, int | float | np.floating | np.integer):
+            elif isinstance(self.value, bool) or not isinstance(
+                self.value, int | float | np.floating | np.integer
+            ):
                 raise DataError(
                     f"constraint {self.kind} on '{self.variable}' has a bad value",
                     expected="a float or a Series",
                     found=type(self.value).__name__,
                 )
+            _check_bound_values(self)
 
     @property
     def soft(self) -> bool:
@@ -76,6 +76,52 @@ class Constraint:
                 )
             return aligned.to_numpy(float)
         return np.full(len(index), float(self.value))
+
+
+def _check_weight(c: Constraint) -> None:
+    """A soft bound's weight is a positive finite number (a string such as ``"10"`` is refused:
+    the Scenario's JSON parses numbers, code passes them)."""
+    w = c.weight
+    number = isinstance(w, int | float | np.floating | np.integer) and not isinstance(w, bool)
+    if not number or not np.isfinite(w) or not w > 0:
+        raise DataError(
+            f"the weight of constraint {c.kind} on '{c.variable}' is not a positive number",
+            column="weight",
+            expected="a finite number > 0" + (" (soft bounds need one)" if c.soft else ""),
+            found=f"{w!r} ({type(w).__name__})",
+        )
+
+
+def _check_bound_values(c: Constraint) -> None:
+    """Bounds are finite (NaN in a Series: no bound there) and temperatures not below 0 K."""
+    values = c.value.to_numpy(dtype=float) if isinstance(c.value, pd.Series) else None
+    if values is None:
+        values = np.array([float(c.value)])
+        if np.isnan(values[0]):
+            raise DataError(
+                f"constraint {c.kind} on '{c.variable}' has no value",
+                expected="a finite number",
+                found="nan",
+            )
+    if np.isinf(values).any():
+        raise DataError(
+            f"constraint {c.kind} on '{c.variable}' has an infinite bound",
+            expected="finite numbers (leave a cell empty for no bound)",
+            found=str(values[np.isinf(values)][0]),
+        )
+    if c.kind in ("dGTE", "dLTE"):
+        return
+    try:
+        var = lookup(c.variable)
+    except DataError:
+        return  # a name outside the glossary: no physical range known
+    if var.unit == "K" and (values < 0).any():
+        low = float(np.nanmin(values))
+        raise DataError(
+            f"constraint {c.kind} on '{c.variable}' is below absolute zero",
+            expected="a temperature >= 0 K (-273.15 degC)",
+            found=f"{low:g} K ({low - 273.15:g} degC)",
+        )
 
 
 Schedule = tuple[float, float] | pd.Series | Callable[[pd.DatetimeIndex], np.ndarray]

@@ -29,20 +29,15 @@ def _scale(unit: str, base: str) -> float:
 
 
 def _number(text: str, name: str, line: int, column: str, required: bool) -> float:
+    """A cell as a float: empty (or ``nan``/``none``) is NaN, allowed only where not
+    ``required``; ``-inf`` is allowed only as a Minimum and ``inf`` only as a Maximum (no
+    bound); any other non-finite number is refused."""
     text = str(text).strip()
-    if text == "" or text.lower() in ("nan", "none", "-inf", "inf", "+inf"):
-        if required and text == "":
-            raise DataError(
-                "a parameter value is empty",
-                file=name,
-                line=line,
-                column=column,
-                expected="a number",
-                found="an empty cell",
-            )
-        return float(text) if text.lower() in ("-inf", "inf", "+inf") else np.nan
+    empty = text == "" or text.lower() in ("nan", "none")
+    if empty and not required:
+        return np.nan
     try:
-        return float(text)
+        value = np.nan if empty else float(text)
     except ValueError:
         raise DataError(
             "a parameter value is not a number",
@@ -50,8 +45,47 @@ def _number(text: str, name: str, line: int, column: str, required: bool) -> flo
             line=line,
             column=column,
             expected="a number",
-            found=repr(text),
+            found=repr(text[:40]),
         ) from None
+    if np.isfinite(value):
+        return value
+    if (column == "Minimum" and value == -np.inf) or (column == "Maximum" and value == np.inf):
+        return value
+    raise DataError(
+        "a parameter value is empty" if text == "" else "a parameter value is not finite",
+        file=name,
+        line=line,
+        column=column,
+        expected="a finite number" + {"Minimum": " or -inf", "Maximum": " or inf"}.get(column, ""),
+        found="an empty cell" if text == "" else repr(text[:40]),
+    )
+
+
+def _check_physical(pname, unit, base, row, name, line) -> None:
+    """Negative covariance (a variance) and absolute temperatures below 0 K are refused."""
+    if row["Covariance"] < 0:
+        raise DataError(
+            f"parameter '{pname}' has a negative Covariance (a variance)",
+            file=name,
+            line=line,
+            column="Covariance",
+            expected="a number >= 0 or an empty cell",
+            found=f"{row['Covariance']:g}",
+        )
+    if base != "K" or "delta" in unit.lower():
+        return
+    for c in ("Value", "Minimum", "Maximum"):
+        if row[c] < 0:  # NaN and -inf minimum (no bound) compare False / are skipped below
+            if c == "Minimum" and row[c] == -np.inf:
+                continue
+            raise DataError(
+                f"parameter '{pname}' is a temperature below absolute zero",
+                file=name,
+                line=line,
+                column=c,
+                expected="a temperature >= 0 K (-273.15 degC)",
+                found=f"{row[c]:g} K",
+            )
 
 
 def read_parameters(path_or_buffer: PathOrBuffer | pd.DataFrame) -> pd.DataFrame:
@@ -147,6 +181,7 @@ def read_parameters(path_or_buffer: PathOrBuffer | pd.DataFrame) -> pd.DataFrame
             row[c] = float(convert(vals[c], unit, base)) if np.isfinite(vals[c]) else vals[c]
         row["Covariance"] = vals["Covariance"] * factor**2
         row["Unit"] = base
+        _check_physical(pname, unit, base, row, name, line)
         rows.append(row)
     if not rows:
         raise DataError("the parameter table has no rows", file=name, expected="one row or more")
