@@ -14,6 +14,7 @@ three-zone emulator (:func:`core.systems.sample_fmu_path`).
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -36,6 +37,12 @@ SCHEMA_VERSION = 1
 
 SAMPLE_DATA = Path(__file__).resolve().parents[2] / "sample_data"
 BUILTIN_SAMPLE_FMU = "builtin:sample_fmu"
+#: Longest duration a Scenario takes (horizon, steps) [s]: one leap year.
+MAX_DURATION_S = 366 * 86400
+#: Years a Scenario's times may fall in [year] (the EPW reader's study-year range).
+YEAR_RANGE = (1900, 2100)
+#: Longest IANA time-zone name accepted (the longest real one has 32 characters).
+MAX_TZ_LENGTH = 64
 
 
 def _seconds(value: Any) -> float:
@@ -52,20 +59,46 @@ def _seconds(value: Any) -> float:
             ) from None
     else:
         raise ValueError(f"expected a duration, found {type(value).__name__}")
-    if not seconds > 0:
-        raise ValueError(f"a duration must be positive, found {value!r}")
+    if not math.isfinite(seconds) or not seconds > 0:
+        raise ValueError(f"a duration must be positive and finite, found {value!r}")
+    if seconds > MAX_DURATION_S:
+        raise ValueError(f"a duration must be at most 366 days ({MAX_DURATION_S} s)")
+    if seconds < 1 or seconds != round(seconds):
+        raise ValueError("a duration must be a whole number of seconds, 1 s or more")
     return seconds
 
 
 def _timestamp(value: Any) -> str:
     if not isinstance(value, str):
         value = str(value)
+    if len(value) > 64:
+        raise ValueError("expected an ISO 8601 time like '2026-01-05T00:00' (at most 64 characters)")
     try:
-        pd.Timestamp(value)
-    except ValueError:
+        ts = pd.Timestamp(value)
+    except (ValueError, OverflowError, TypeError):
         raise ValueError(
             f"expected an ISO 8601 time like '2026-01-05T00:00', found {value!r}"
         ) from None
+    if ts is pd.NaT or not YEAR_RANGE[0] <= ts.year <= YEAR_RANGE[1]:
+        raise ValueError(f"a time must fall in the years {YEAR_RANGE[0]} to {YEAR_RANGE[1]}")
+    return value
+
+
+def check_zone_name(value: str | None) -> str | None:
+    """An IANA time-zone name that this machine knows (or None); raises ValueError."""
+    if value is None:
+        return value
+    import zoneinfo
+
+    if len(value) > MAX_TZ_LENGTH:
+        raise ValueError(
+            f"unknown IANA time zone ({len(value)} characters; names have at most "
+            f"{MAX_TZ_LENGTH}, e.g. 'America/Chicago')"
+        )
+    try:
+        zoneinfo.ZoneInfo(value)
+    except (zoneinfo.ZoneInfoNotFoundError, ValueError, OSError):
+        raise ValueError(f"unknown IANA time zone {value!r}") from None
     return value
 
 
@@ -76,7 +109,8 @@ Time = Annotated[str, BeforeValidator(_timestamp)]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    # allow_inf_nan=False: Infinity/NaN in the JSON is refused for every number field
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
 
 
 class Period(_Model):
@@ -118,15 +152,7 @@ class Site(_Model):
     @field_validator("tz")
     @classmethod
     def _known_zone(cls, value: str | None) -> str | None:
-        if value is None:
-            return value
-        import zoneinfo
-
-        try:
-            zoneinfo.ZoneInfo(value)
-        except (zoneinfo.ZoneInfoNotFoundError, ValueError):
-            raise ValueError(f"unknown IANA time zone {value!r}") from None
-        return value
+        return check_zone_name(value)
 
 
 class ColumnSpec(_Model):
@@ -153,7 +179,7 @@ class DataSource(_Model):
     """CSV only: the time column (default: the first)."""
     time_format: str | None = None
     """CSV only: strptime format of the time column (default: ISO 8601 / inferred)."""
-    tz: str | None = None
+    tz: str | None = Field(None, max_length=MAX_TZ_LENGTH)
     """CSV only: time zone of naive times (default: the site's)."""
     year: int | None = None
     """EPW only: the study year that replaces the years of the rows."""
@@ -400,7 +426,12 @@ class Control(_Model):
     def _horizon(self) -> Control:
         if self.horizon < self.step:
             raise ValueError(
-                f"horizon ({self.horizon} s) must be at least one step ({self.step} s)"
+                f"horizon ({self.horizon:g} s) must be at least one step ({self.step:g} s)"
+            )
+        if self.horizon % self.step:
+            raise ValueError(
+                f"horizon ({self.horizon:g} s) must be a whole number of steps ({self.step:g} s):"
+                f" {self.horizon / self.step:.4g} steps (it is never rounded silently)"
             )
         return self
 
@@ -472,33 +503,53 @@ class Scenario(_Model):
                 f"control.comfort.zones names zone(s) {', '.join(unknown)} that the system does "
                 f"not have ({', '.join(self.system.zones)})"
             )
+        _check_zones(self)
         return self
 
     # -- JSON ---------------------------------------------------------------------------------
 
     @classmethod
     def from_json(cls, data: str | bytes | dict, *, source: str = "scenario") -> Scenario:
-        """Parse and validate a Scenario from JSON text or a dict; raises :class:`ScenarioError`."""
-        if isinstance(data, bytes | str):
+        """Parse and validate a Scenario from JSON text or a dict; raises :class:`ScenarioError`.
+
+        Bytes must be UTF-8 (JSON's encoding); JSON nested deeper than Python can parse, and
+        ``Infinity``/``NaN`` numbers, are refused with a sentence.
+        """
+        if isinstance(data, bytes | bytearray):
             try:
-                data = json.loads(data)
-            except json.JSONDecodeError as err:
+                data = bytes(data).decode("utf-8-sig")
+            except UnicodeDecodeError as err:
                 raise ScenarioError(
-                    f"{source}, line {err.lineno}, column {err.colno}: invalid JSON ({err.msg})"
+                    f"{source}: not UTF-8 text (byte {err.start} is {data[err.start]:#04x}); "
+                    "save the scenario as UTF-8 JSON"
                 ) from None
-        if not isinstance(data, dict):
-            raise ScenarioError(f"{source}: expected a JSON object, found {type(data).__name__}")
         try:
+            if isinstance(data, str):
+                try:
+                    data = json.loads(data)
+                except json.JSONDecodeError as err:
+                    raise ScenarioError(
+                        f"{source}, line {err.lineno}, column {err.colno}: invalid JSON ({err.msg})"
+                    ) from None
+            if not isinstance(data, dict):
+                raise ScenarioError(
+                    f"{source}: expected a JSON object, found {type(data).__name__}"
+                )
+            _check_depth(data, source)
             return cls.model_validate(data)
         except ValidationError as err:
             raise scenario_error(err, source) from None
+        except RecursionError:
+            raise ScenarioError(
+                f"{source}: the JSON is nested too deeply to be a Scenario"
+            ) from None
 
     @classmethod
     def load(cls, path: str | Path) -> Scenario:
         """Read a Scenario file; relative source paths are then taken from its folder."""
         path = Path(path)
         try:
-            text = path.read_text()
+            text = path.read_bytes()
         except OSError as err:
             raise ScenarioError(f"cannot read scenario file {path}: {err.strerror}") from None
         scenario = cls.from_json(text, source=str(path))
@@ -554,6 +605,49 @@ class Scenario(_Model):
         return list(self.system.zones)
 
 
+#: Deepest nesting of objects and lists a Scenario may have (the schema itself needs about 6).
+MAX_DEPTH = 32
+
+
+def _check_depth(data: dict, source: str) -> None:
+    """Refuse documents nested deeper than :data:`MAX_DEPTH` (walked without recursion)."""
+    stack = [(data, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise ScenarioError(
+                f"{source}: the JSON is nested too deeply to be a Scenario (more than "
+                f"{MAX_DEPTH} levels)"
+            )
+        children = node.values() if isinstance(node, dict) else node
+        stack.extend((c, depth + 1) for c in children if isinstance(c, dict | list | tuple))
+
+
+def _check_zones(scenario: Scenario) -> None:
+    """Zone names used by the estimation, the loads and the constraints are the system's."""
+    from core.variables import split_zone
+
+    zones = set(scenario.system.zones)
+
+    def check(field: str, names) -> None:
+        for name in names:
+            _, zone = split_zone(name)
+            if zone is not None and zone not in zones:
+                raise ValueError(
+                    f"{field} names zone {zone!r} ({name}) that the system does not have "
+                    f"({', '.join(scenario.system.zones)})"
+                )
+
+    check("estimation.outputs", scenario.estimation.outputs)
+    check("control.constraints", [c.variable for c in scenario.control.constraints])
+    extra = sorted(set(scenario.loads.zone_areas) - zones)
+    if extra:
+        raise ValueError(
+            f"loads.zone_areas names zone(s) {', '.join(extra)} that the system does not have "
+            f"({', '.join(scenario.system.zones)})"
+        )
+
+
 def scenario_error(err: ValidationError, source: str = "scenario") -> ScenarioError:
     """A :class:`ScenarioError` naming each wrong field by its dotted path and why."""
     lines = []
@@ -567,7 +661,8 @@ def scenario_error(err: ValidationError, source: str = "scenario") -> ScenarioEr
             message = message[len("Value error, ") :]
         found = item.get("input")
         if item["type"] not in ("missing", "extra_forbidden") and not isinstance(found, dict):
-            message += f" (found {found!r})"
+            text = repr(found)
+            message += f" (found {text if len(text) <= 80 else text[:77] + '...'})"
         lines.append(f"{path}: {message}")
         fields.append(path)
     error = ScenarioError(f"{source}: invalid Scenario: " + "; ".join(lines))
