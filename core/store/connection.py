@@ -17,6 +17,39 @@ log = logging.getLogger(__name__)
 
 ENV_VAR = "MPC_STUDIO_DB"
 
+#: DuckDB settings of every store connection. No extension is ever downloaded or loaded on its
+#: own (a foreign file, e.g. SQLite, would otherwise make DuckDB fetch the extension that reads
+#: it), and SQL cannot reach files outside the store (``Store.query`` cannot ``read_csv`` a
+#: server file): the store reads and writes only its own file and Python frames it is handed.
+CONNECTION_CONFIG = {
+    "autoinstall_known_extensions": False,
+    "autoload_known_extensions": False,
+    "enable_external_access": False,
+}
+
+#: What to do about a damaged store (appended to every StoreCorruptError about damage).
+DAMAGE_ADVICE = (
+    "Restore the file from a backup; if it still opens, export the runs that can be read "
+    "(mpc-studio export ID DIR) and import them into a new store"
+)
+
+#: Words in a DuckDB error that mean the file is damaged (truncated, overwritten, bad blocks).
+DAMAGE_MARKERS = (
+    "corrupt",
+    "checksum",
+    "could not read enough bytes",
+    "invalid block",
+    "block id",
+    "failed to read",
+    "serialization error",
+)
+
+
+def is_damage(err: Exception) -> bool:
+    """True when a DuckDB error says the file itself is damaged."""
+    text = str(err).lower()
+    return any(marker in text for marker in DAMAGE_MARKERS)
+
 
 def default_store_path() -> Path:
     """``$MPC_STUDIO_DB`` if set, else ``~/.mpc_studio/store.duckdb``."""
@@ -54,11 +87,50 @@ def _translate_open_error(path: Path, err: duckdb.Error) -> StoreError:
             f"store {path} is already open in this process with other settings "
             "(read-only and writable at once); use the open Store"
         )
-    if "not a valid DuckDB database" in text:
-        return StoreCorruptError(f"{path} is not an MPC Studio store: it is not a DuckDB database")
+    if "not a valid DuckDB database" in text or _foreign_header(path):
+        return StoreCorruptError(
+            f"{path} is not an MPC Studio store: it is not a DuckDB database"
+            + _foreign_kind(path)
+        )
     if isinstance(err, duckdb.IOException) and "permission" in text.lower():
         return StoreError(f"cannot open store {path}: permission denied")
-    return StoreCorruptError(f"{path} cannot be opened as an MPC Studio store: {text}")
+    return StoreCorruptError(
+        f"{path} cannot be opened as an MPC Studio store, it looks damaged "
+        f"({first_line(text)}). {DAMAGE_ADVICE}."
+    )
+
+
+def first_line(text: str) -> str:
+    line = text.strip().splitlines()[0] if text.strip() else "no detail"
+    return line if len(line) <= 160 else line[:157] + "..."
+
+
+_DUCKDB_MAGIC = b"DUCK"  # bytes 8..12 of every DuckDB database file
+
+
+def _head(path: Path) -> bytes:
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(16)
+    except OSError:
+        return b""
+
+
+def _foreign_header(path: Path) -> bool:
+    """True when the file exists and is not a DuckDB file by its first bytes."""
+    head = _head(path)
+    return bool(head) and head[8:12] != _DUCKDB_MAGIC
+
+
+def _foreign_kind(path: Path) -> str:
+    head = _head(path)
+    if head.startswith(b"SQLite format 3"):
+        return " (it is an SQLite database)"
+    if head.startswith(b"PAR1"):
+        return " (it is a Parquet file)"
+    if head.startswith(b"PK"):
+        return " (it is a zip archive)"
+    return ""
 
 
 def _schema_version(con: duckdb.DuckDBPyConnection, path: Path) -> int | None:
@@ -101,15 +173,29 @@ def open_store(path: Path, read_only: bool = False) -> tuple[duckdb.DuckDBPyConn
     """
     if path.is_dir():
         raise StoreError(f"cannot open store {path}: it is a directory, expected a file")
+    _check_parents(path)
     existed = path.exists()
     if existed and path.stat().st_size == 0:
         raise StoreCorruptError(f"{path} is not an MPC Studio store: the file is empty")
+    if existed and _foreign_header(path):
+        # refused before DuckDB sees it: DuckDB would try to read an SQLite file with the
+        # sqlite extension, and a foreign file must never be touched
+        raise StoreCorruptError(
+            f"{path} is not an MPC Studio store: it is not a DuckDB database"
+            + _foreign_kind(path)
+        )
     if not existed:
         if read_only:
             raise StoreError(f"cannot open store {path} read-only: the file does not exist")
-        path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise StoreError(
+                f"cannot create store {path}: its folder {path.parent} cannot be made "
+                f"({err.strerror or type(err).__name__})"
+            ) from None
     try:
-        con = duckdb.connect(str(path), read_only=read_only)
+        con = duckdb.connect(str(path), read_only=read_only, config=CONNECTION_CONFIG)
     except duckdb.Error as err:
         raise _translate_open_error(path, err) from None
     try:
@@ -135,5 +221,19 @@ def open_store(path: Path, read_only: bool = False) -> tuple[duckdb.DuckDBPyConn
         raise
     except duckdb.Error as err:
         con.close()
-        raise StoreCorruptError(f"{path}: damaged MPC Studio store ({err})") from None
+        raise StoreCorruptError(
+            f"{path}: damaged MPC Studio store ({first_line(str(err))}). {DAMAGE_ADVICE}."
+        ) from None
     return con, created
+
+
+def _check_parents(path: Path) -> None:
+    """A parent of the store path that is a file (``--db afile/s.duckdb``) is one sentence."""
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise StoreError(
+                    f"cannot create store {path}: {parent} is a file, not a folder; give "
+                    "--db (or MPC_STUDIO_DB) a path in a folder"
+                )
+            return

@@ -24,7 +24,15 @@ import pandas as pd
 from core.errors import StoreCorruptError, StoreError
 from core.store import runs as _runs
 from core.store import timeseries as _ts
-from core.store.connection import default_store_path, naive_utc, open_store, utcnow
+from core.store.connection import (
+    DAMAGE_ADVICE,
+    default_store_path,
+    first_line,
+    is_damage,
+    naive_utc,
+    open_store,
+    utcnow,
+)
 from core.store.records import RunRecord
 from core.store.schema import SCHEMA_VERSION
 
@@ -113,9 +121,11 @@ class Store:
         return cur
 
     def _error(self, err: duckdb.Error, doing: str = "") -> StoreError:
-        text = str(err)
-        if "corrupt" in text.lower() or "checksum" in text.lower():
-            return StoreCorruptError(f"store {self.path} is damaged: {text}")
+        text = first_line(str(err))
+        if is_damage(err):
+            return StoreCorruptError(
+                f"store {self.path} is damaged ({text}). {DAMAGE_ADVICE}."
+            )
         return StoreError(f"store {self.path}: {doing}{text}")
 
     @contextlib.contextmanager
