@@ -110,3 +110,7 @@ class StoreCorruptError(StoreError):
 
 class ScenarioError(MPCStudioError):
     """A Scenario is invalid or cannot be run."""
+
+
+class PathError(DataError):
+    """A path outside the allowed data roots, or a name that would become an unsafe path."""

@@ -40,6 +40,22 @@ def sf_epw(shared_data: Path) -> Path:
     return shared_data / "USA_CA_San.Francisco.Intl.AP.724940_TMY3.epw"
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _data_roots(tmp_path_factory):
+    """Studies in the tests read the shared weather, tests/data and pytest's temporary folders:
+    the allowed data roots of :mod:`core.datapaths`, as an administrator would list them."""
+    from core.datapaths import ENV_ROOTS
+
+    roots = [_shared_data_dir(), REPO_ROOT / "tests" / "data", tmp_path_factory.getbasetemp()]
+    saved = os.environ.get(ENV_ROOTS)
+    os.environ[ENV_ROOTS] = os.pathsep.join(str(r) for r in roots)
+    yield
+    if saved is None:
+        os.environ.pop(ENV_ROOTS, None)
+    else:
+        os.environ[ENV_ROOTS] = saved
+
+
 @pytest.fixture(autouse=True)
 def _restore_main_module():
     """Streamlit's AppTest runs page scripts as ``__main__`` and leaves them there.

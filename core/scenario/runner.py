@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from core.datapaths import source_file
 from core.errors import MPCStudioError, ScenarioError
 from core.scenario import stages, steps
 from core.scenario.schema import BUILTIN_SAMPLE_FMU, Scenario
@@ -59,10 +60,7 @@ def resolve_inputs(scenario: Scenario, store=None) -> dict[str, bytes]:
 
             out[name] = Path(sample_fmu_path()).read_bytes()
         else:
-            path = Path(source.path)
-            path = path if path.is_absolute() else scenario.base_dir / path
-            if not path.is_file():
-                raise ScenarioError(f"{where}.path: file not found: {path}")
+            path = source_file(scenario, source.path, f"{where}.path", store)
             out[name] = path.read_bytes()
     return out
 

@@ -63,6 +63,39 @@ def _read_bytes(data: bytes | str | Path | IO[bytes]) -> tuple[bytes, str | None
     raise StoreError(f"expected bytes, a path or a binary file object, found {type(data).__name__}")
 
 
+def check_record(record: RunRecord) -> None:
+    """Refuse a run record whose series names are unsafe or whose values are not numbers
+    (the series' own columns are checked as they are written)."""
+    from core.datapaths import check_name
+    from core.errors import PathError
+
+    for series in record.timeseries:
+        try:
+            check_name(series, "series name")
+        except PathError as err:
+            raise StoreError(f"run record: {err}") from None
+    tables = (
+        ("kpis", record.kpis, ("value",)),
+        ("metrics", record.metrics, ("value",)),
+        ("parameters", record.parameters, ("Value", "Minimum", "Maximum", "Covariance")),
+    )
+    for what, frame, columns in tables:
+        if frame is None or frame.empty:
+            continue
+        for col in columns:
+            if col not in frame.columns or pd.api.types.is_numeric_dtype(frame[col]):
+                continue
+            values = frame[col]
+            numbers = pd.to_numeric(values, errors="coerce")
+            bad = numbers.isna() & values.notna() & (values.astype(str).str.strip() != "")
+            if bad.any():
+                i = int(bad.to_numpy().nonzero()[0][0])
+                raise StoreError(
+                    f"run record {what}: row {i + 1}, column {col!r}: expected a number, "
+                    f"found {str(values.iloc[i])[:40]!r}"
+                )
+
+
 class Store:
     """The MPC Studio store.
 
@@ -416,7 +449,13 @@ class Store:
     # -- runs ---------------------------------------------------------------------------------
 
     def save_run(self, record: RunRecord) -> int:
-        """Write a whole run in one transaction (it appears whole or not at all); return its id."""
+        """Write a whole run in one transaction (it appears whole or not at all); return its id.
+
+        Series names must be safe file names (:func:`core.datapaths.check_name`: they become
+        ``timeseries/<series>.parquet`` on export); KPI, metric and parameter values must be
+        numbers (or empty): a value like ``"abc"`` is a :class:`StoreError`, never NaN.
+        """
+        check_record(record)
         with self.transaction() as cur:
             pid = self._project_id(cur, record.project, create=True)
             return _runs.insert_run(cur, record, pid)
@@ -519,11 +558,14 @@ class Store:
 
         return export_run(self, run_id, directory)
 
-    def import_run(self, directory: str | Path, project: str | None = None) -> int:
-        """Read a run exported by :meth:`export_run` into this store; return its new id."""
+    def import_run(
+        self, directory: str | Path, project: str | None = None, *, roots=None
+    ) -> int:
+        """Read a run exported by :meth:`export_run` into this store; return its new id
+        (``roots``: see :func:`core.store.transfer.import_run`)."""
         from core.store.transfer import import_run
 
-        return import_run(self, directory, project=project)
+        return import_run(self, directory, project=project, roots=roots)
 
     def compare(self, run_ids: list[int]):
         """Runs side by side (see :func:`core.store.compare.compare`)."""
@@ -532,4 +574,4 @@ class Store:
         return compare(self, run_ids)
 
 
-__all__ = ["DEFAULT_PROJECT", "SCHEMA_VERSION", "Store", "sha256_of"]
+__all__ = ["DEFAULT_PROJECT", "SCHEMA_VERSION", "Store", "check_record", "sha256_of"]

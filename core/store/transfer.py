@@ -11,6 +11,12 @@ Layout of an exported run::
                              time (ISO 8601, UTC) and one column per variable (base units)
 
 Import reads the Parquet files (exact) and falls back to the CSV files when Parquet is absent.
+
+Files stay in their place: series names (in ``run.json``, and in a record being exported) are
+checked by :func:`core.datapaths.check_name`, every file import reads must resolve (symbolic
+links followed) inside the export folder, and export writes only inside its target folder.
+Garbage (a file that is not Parquet, a KPI ``abc``, text that is not UTF-8 JSON) is a
+:class:`~core.errors.DataError` naming the file, never a NaN or a parser's exception.
 """
 
 from __future__ import annotations
@@ -20,7 +26,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from core.errors import DataError, StoreError
+from core.datapaths import allowed_roots, check_name, resolve_under, store_area
+from core.errors import DataError, PathError, StoreError
 from core.store.records import KPI_COLUMNS, METRIC_COLUMNS, PARAMETER_COLUMNS, RunRecord
 
 FORMAT = "mpc-studio-run"
@@ -37,7 +44,13 @@ def export_run(store, run_id: int, directory: str | Path) -> Path:
     if directory.exists() and (not directory.is_dir() or any(directory.iterdir())):
         raise StoreError(f"cannot export run {run_id} to {directory}: expected an empty folder")
     record = store.load_run(run_id)
+    for series in record.timeseries:
+        try:
+            check_name(series, "series name")
+        except PathError as err:
+            raise StoreError(f"cannot export run {run_id}: {err}") from None
     (directory / "timeseries").mkdir(parents=True, exist_ok=True)
+    directory = directory.resolve()
     info = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
@@ -61,37 +74,77 @@ def export_run(store, run_id: int, directory: str | Path) -> Path:
     record.parameters.to_csv(directory / "parameters.csv", index=True, index_label="Name")
     for series, frame in record.timeseries.items():
         out = frame.rename_axis("time")
-        out.to_parquet(directory / "timeseries" / f"{series}.parquet")
+        out.to_parquet(_inside(directory, f"timeseries/{series}.parquet"))
         text = out.copy()
         text.index = text.index.strftime("%Y-%m-%dT%H:%M:%S.%fZ")
-        text.to_csv(directory / "timeseries" / f"{series}.csv", float_format="%.17g")
+        text.to_csv(_inside(directory, f"timeseries/{series}.csv"), float_format="%.17g")
     return directory
 
 
-def _read_table(path: Path, columns: tuple[str, ...]) -> pd.DataFrame:
+def _inside(directory: Path, relative: str) -> Path:
+    """``directory / relative``, checked to stay inside ``directory`` (links followed)."""
+    try:
+        return resolve_under(directory / relative, [directory], what="exported file")
+    except PathError as err:
+        raise StoreError(f"export: {err}") from None
+
+
+def _read_table(
+    path: Path, columns: tuple[str, ...], numeric: tuple[str, ...] = ()
+) -> pd.DataFrame:
+    """A CSV of the export; ``numeric`` columns must hold numbers or empty cells."""
     if not path.exists():
         raise DataError("file missing from the exported run", file=str(path))
     try:
-        frame = pd.read_csv(path)
-    except (pd.errors.ParserError, UnicodeDecodeError) as err:
-        raise DataError(f"cannot parse CSV: {err}", file=str(path)) from None
+        frame = pd.read_csv(path, dtype={c: str for c in numeric}, keep_default_na=False)
     except pd.errors.EmptyDataError:
         frame = pd.DataFrame(columns=list(columns))
+    except (pd.errors.ParserError, UnicodeDecodeError, ValueError) as err:
+        raise DataError(
+            "cannot parse CSV", file=str(path), expected="the CSV written by export",
+            found=type(err).__name__,
+        ) from None  # fmt: skip
     missing = [c for c in columns if c not in frame.columns]
     if missing:
         raise DataError(
             "missing columns",
             file=str(path),
             expected=", ".join(columns),
-            found=", ".join(map(str, frame.columns)) or "none",
+            found=", ".join(map(str, frame.columns))[:200] or "none",
         )
+    for col in numeric:
+        text = frame[col].astype(str).str.strip()
+        empty = text.isin(["", "nan", "NaN", "None"])
+        values = pd.to_numeric(text.where(~empty, "nan"), errors="coerce")
+        bad = values.isna() & ~empty
+        if bad.any():
+            i = int(bad.to_numpy().nonzero()[0][0])
+            raise DataError(
+                "a value is not a number",
+                file=str(path),
+                line=i + 2,
+                column=col,
+                expected="a number or an empty cell",
+                found=repr(text.iloc[i][:40]),
+            )
+        frame[col] = values.astype(float)
+    for col in columns:
+        if col not in numeric and frame[col].dtype == object:
+            frame[col] = frame[col].replace({"": None})
     return frame
 
 
-def _read_series(folder: Path, series: str) -> pd.DataFrame:
+def _read_series(folder: Path, series: str, root: Path) -> pd.DataFrame:
     parquet = folder / f"{series}.parquet"
     if parquet.exists():
-        frame = pd.read_parquet(parquet)
+        source = _inside_export(parquet, root)
+        try:
+            frame = pd.read_parquet(source)
+        except Exception as err:  # pyarrow raises its own kinds on garbage: all mean "not Parquet"
+            raise DataError(
+                "not a readable Parquet file", file=str(parquet),
+                expected="the Parquet file written by export", found=type(err).__name__,
+            ) from None  # fmt: skip
     else:
         csv = folder / f"{series}.csv"
         if not csv.exists():
@@ -100,16 +153,59 @@ def _read_series(folder: Path, series: str) -> pd.DataFrame:
                 file=str(folder),
                 expected=f"{series}.parquet or {series}.csv",
             )
-        frame = pd.read_csv(csv, index_col="time")
+        source = _inside_export(csv, root)
+        try:
+            frame = pd.read_csv(source, index_col="time")
+        except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError,
+                ValueError) as err:  # fmt: skip
+            raise DataError(
+                "cannot parse CSV", file=str(csv), expected="the CSV written by export",
+                found=type(err).__name__,
+            ) from None  # fmt: skip
         try:
             frame.index = pd.to_datetime(frame.index, utc=True, format="ISO8601")
-        except (ValueError, TypeError) as err:
-            raise DataError(f"bad time values: {err}", file=str(csv), column="time") from None
+        except (ValueError, TypeError, OverflowError):
+            raise DataError(
+                "bad time values", file=str(csv), column="time", expected="ISO 8601 UTC times"
+            ) from None
+        parquet = csv
     if not isinstance(frame.index, pd.DatetimeIndex) or frame.index.tz is None:
         raise DataError(
             "time index must be tz-aware UTC", file=str(parquet), found=str(frame.index.dtype)
         )
+    bad = [c for c in frame.columns if not pd.api.types.is_numeric_dtype(frame[c])]
+    if bad:
+        raise DataError(
+            "a series column is not numeric",
+            file=str(parquet),
+            column=str(bad[0])[:60],
+            expected="numbers (base units)",
+            found=str(frame[bad[0]].dtype),
+        )
     return frame.tz_convert("UTC")
+
+
+def _inside_export(path: Path, root: Path) -> Path:
+    """``path`` resolved, refused unless it stays inside the export folder ``root``."""
+    try:
+        return resolve_under(path, [root], what="exported file")
+    except PathError as err:
+        raise DataError(str(err), file=str(path)) from None
+
+
+def _read_json(path: Path, root: Path):
+    try:
+        raw = _inside_export(path, root).read_bytes()
+    except OSError as err:
+        raise DataError(f"cannot read: {err.strerror}", file=str(path)) from None
+    try:
+        return raw.decode("utf-8-sig"), json.loads(raw.decode("utf-8-sig"))
+    except UnicodeDecodeError:
+        raise DataError("not UTF-8 text", file=str(path), expected="UTF-8 JSON") from None
+    except json.JSONDecodeError as err:
+        raise DataError(f"invalid JSON: {err.msg}", file=str(path), line=err.lineno) from None
+    except RecursionError:
+        raise DataError("the JSON is nested too deeply", file=str(path)) from None
 
 
 def _time_field(info: dict, key: str, path: Path) -> pd.Timestamp | None:
@@ -125,12 +221,19 @@ def _time_field(info: dict, key: str, path: Path) -> pd.Timestamp | None:
     return ts.tz_localize("UTC") if ts.tz is None else ts.tz_convert("UTC")
 
 
-def import_run(store, directory: str | Path, project: str | None = None) -> int:
+def import_run(store, directory: str | Path, project: str | None = None, *, roots=None) -> int:
     """Read an exported run from ``directory`` into ``store``; return the new run id.
 
-    ``project`` overrides the project named in ``run.json``.
+    ``project`` overrides the project named in ``run.json``. ``directory`` must lie under
+    ``roots`` (default: the allowed data roots of :mod:`core.datapaths` with the store's file
+    area; the CLI passes the folder its user named). Every file read must stay inside it.
     """
     directory = Path(directory)
+    try:
+        roots = allowed_roots(store_area(store)) if roots is None else roots
+        directory = resolve_under(directory, roots, what="import folder")
+    except PathError as err:
+        raise DataError(str(err), file=str(directory)) from None
     if not directory.is_dir():
         raise DataError(
             "no such folder" if not directory.exists() else "not a folder",
@@ -142,10 +245,7 @@ def import_run(store, directory: str | Path, project: str | None = None) -> int:
         raise DataError(
             "not an exported run (no run.json)", file=str(directory), expected="run.json"
         )
-    try:
-        info = json.loads(info_path.read_text())
-    except json.JSONDecodeError as err:
-        raise DataError(f"invalid JSON: {err.msg}", file=str(info_path), line=err.lineno) from None
+    _, info = _read_json(info_path, directory)
     if not isinstance(info, dict) or info.get("format") != FORMAT:
         raise DataError(
             "not an exported MPC Studio run",
@@ -164,10 +264,17 @@ def import_run(store, directory: str | Path, project: str | None = None) -> int:
     scenario_path = directory / "scenario.json"
     if not scenario_path.exists():
         raise DataError("file missing from the exported run", file=str(scenario_path))
-    parameters = _read_table(directory / "parameters.csv", ("Name", *PARAMETER_COLUMNS))
+    scenario_json, _ = _read_json(scenario_path, directory)
+    _check_fields(info, info_path)
+    series = [check_name(s, "series name", file=str(info_path)) for s in info.get("series", [])]
+    parameters = _read_table(
+        _inside_export(directory / "parameters.csv", directory), ("Name", *PARAMETER_COLUMNS),
+        ("Value", "Minimum", "Maximum", "Covariance"),
+    )  # fmt: skip
+    parameters["Free"] = parameters["Free"].map(_boolean)
     record = RunRecord(
         name=info.get("name", directory.name),
-        scenario_json=scenario_path.read_text(),
+        scenario_json=scenario_json,
         status=info.get("status", "succeeded"),
         project=project or info.get("project") or "Default",
         started_at=_time_field(info, "started_at", info_path),
@@ -176,9 +283,46 @@ def import_run(store, directory: str | Path, project: str | None = None) -> int:
         solver_stats=info.get("solver_stats") or {},
         error=info.get("error"),
         parameters=parameters.set_index("Name"),
-        metrics=_read_table(directory / "metrics.csv", METRIC_COLUMNS),
-        kpis=_read_table(directory / "kpis.csv", KPI_COLUMNS),
-        timeseries={s: _read_series(directory / "timeseries", s) for s in info.get("series", [])},
+        metrics=_read_table(
+            _inside_export(directory / "metrics.csv", directory), METRIC_COLUMNS, ("value",)
+        ),
+        kpis=_read_table(_inside_export(directory / "kpis.csv", directory), KPI_COLUMNS, ("value",)),
+        timeseries={s: _read_series(directory / "timeseries", s, directory) for s in series},
         variant=info.get("variant"),
     )
     return store.save_run(record)
+
+
+def _boolean(value):
+    text = str(value).strip().lower()
+    if text in ("true", "1", "1.0"):
+        return True
+    if text in ("false", "0", "0.0"):
+        return False
+    return None
+
+
+def _check_fields(info: dict, path: Path) -> None:
+    """The fields of run.json have the types export writes."""
+    kinds = {
+        "name": str, "project": str, "status": str, "code_version": str, "error": str,
+        "solver_stats": dict, "variant": dict, "series": list,
+    }  # fmt: skip
+    for key, kind in kinds.items():
+        value = info.get(key)
+        if value is not None and not isinstance(value, kind):
+            raise DataError(
+                f"field '{key}' has the wrong type",
+                file=str(path),
+                column=key,
+                expected=kind.__name__,
+                found=type(value).__name__,
+            )
+    if info.get("status", "succeeded") not in ("succeeded", "failed"):
+        raise DataError(
+            "field 'status' is not a run status",
+            file=str(path),
+            column="status",
+            expected="succeeded or failed",
+            found=repr(str(info["status"])[:40]),
+        )
