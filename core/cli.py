@@ -9,6 +9,7 @@ unexpected error.
 from __future__ import annotations
 
 import argparse
+import datetime as dt
 import json
 import logging
 import os
@@ -144,22 +145,65 @@ def cmd_run(args) -> int:
     from core.scenario import Scenario, run
 
     scenario = Scenario.load(args.scenario)
+    unexpected = None
     with _store(args) as store:
-        run_id = run(
-            scenario,
-            store,
-            progress=_progress(args.quiet or args.json),
-            project=args.project,
-            name=args.name,
-            raise_on_failure=False,
-        )
+        last_scenario = _last_scenario_id(store)
+        started = dt.datetime.now(dt.UTC)
+        try:
+            run_id = run(
+                scenario,
+                store,
+                progress=_progress(args.quiet or args.json),
+                project=args.project,
+                name=args.name,
+                raise_on_failure=False,
+            )
+        except (MPCStudioError, KeyboardInterrupt):
+            raise
+        except Exception as err:  # a bug: still recorded as a failed run, never an orphan row
+            if args.debug:
+                raise
+            unexpected = err
+            run_id = _record_unexpected(store, scenario, args, err, started, last_scenario)
         summary = _run_summary(store, run_id)
         summary["db"] = str(store.path)
     if args.json:
         _print_json(summary)
     else:
         _print_summary(summary)
+    if unexpected is not None:
+        log.debug("unexpected error in run %d", run_id, exc_info=unexpected)
+        return 3
     return 0 if summary["status"] == "succeeded" else 1
+
+
+def _last_scenario_id(store) -> int:
+    return int(store.query("SELECT coalesce(max(scenario_id), 0) AS m FROM scenarios")["m"][0])
+
+
+def _unexpected_sentence(err: Exception) -> str:
+    """``unexpected <Type>: <first line, at most 200 characters>`` (no file contents dumps)."""
+    text = str(err).strip().splitlines()[0] if str(err).strip() else ""
+    text = text if len(text) <= 200 else text[:197] + "..."
+    return f"unexpected {type(err).__name__}: {text} (a bug; run with --debug for the traceback)"
+
+
+def _record_unexpected(store, scenario, args, err, started, last_scenario) -> int:
+    """Store the failed run of an untyped error, linked to the scenario row ``run`` saved (the
+    store is this process's alone, so it is the newest one after ``last_scenario``)."""
+    from core.scenario.runner import failed_record
+
+    project = args.project or scenario.name
+    rows = store.query(
+        "SELECT max(scenario_id) AS m FROM scenarios WHERE scenario_id > ?", [last_scenario]
+    )["m"]
+    scenario_id = None if pd.isna(rows[0]) else int(rows[0])
+    if scenario_id is None:
+        scenario_id = store.save_scenario(scenario, project=project)
+    record = failed_record(scenario, _unexpected_sentence(err), started)
+    record.project, record.scenario_id = project, scenario_id
+    record.name = args.name or scenario.name
+    return store.save_run(record)
 
 
 def cmd_show(args) -> int:
@@ -215,7 +259,8 @@ def cmd_export(args) -> int:
 
 def cmd_import(args) -> int:
     with _store(args) as store:
-        run_id = store.import_run(args.directory, project=args.project)
+        # the folder this user named is trusted as theirs; nothing inside it may lead outside
+        run_id = store.import_run(args.directory, project=args.project, roots=[args.directory])
     print(f"imported run {run_id} from {args.directory}")
     return 0
 

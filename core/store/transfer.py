@@ -231,7 +231,7 @@ def import_run(store, directory: str | Path, project: str | None = None, *, root
     directory = Path(directory)
     try:
         roots = allowed_roots(store_area(store)) if roots is None else roots
-        directory = resolve_under(directory, roots, what="import folder")
+        root = resolve_under(directory, roots, what="import folder")
     except PathError as err:
         raise DataError(str(err), file=str(directory)) from None
     if not directory.is_dir():
@@ -245,7 +245,7 @@ def import_run(store, directory: str | Path, project: str | None = None, *, root
         raise DataError(
             "not an exported run (no run.json)", file=str(directory), expected="run.json"
         )
-    _, info = _read_json(info_path, directory)
+    _, info = _read_json(info_path, root)
     if not isinstance(info, dict) or info.get("format") != FORMAT:
         raise DataError(
             "not an exported MPC Studio run",
@@ -264,11 +264,11 @@ def import_run(store, directory: str | Path, project: str | None = None, *, root
     scenario_path = directory / "scenario.json"
     if not scenario_path.exists():
         raise DataError("file missing from the exported run", file=str(scenario_path))
-    scenario_json, _ = _read_json(scenario_path, directory)
+    scenario_json, _ = _read_json(scenario_path, root)
     _check_fields(info, info_path)
     series = [check_name(s, "series name", file=str(info_path)) for s in info.get("series", [])]
     parameters = _read_table(
-        _inside_export(directory / "parameters.csv", directory), ("Name", *PARAMETER_COLUMNS),
+        _inside_export(directory / "parameters.csv", root), ("Name", *PARAMETER_COLUMNS),
         ("Value", "Minimum", "Maximum", "Covariance"),
     )  # fmt: skip
     parameters["Free"] = parameters["Free"].map(_boolean)
@@ -284,10 +284,10 @@ def import_run(store, directory: str | Path, project: str | None = None, *, root
         error=info.get("error"),
         parameters=parameters.set_index("Name"),
         metrics=_read_table(
-            _inside_export(directory / "metrics.csv", directory), METRIC_COLUMNS, ("value",)
+            _inside_export(directory / "metrics.csv", root), METRIC_COLUMNS, ("value",)
         ),
-        kpis=_read_table(_inside_export(directory / "kpis.csv", directory), KPI_COLUMNS, ("value",)),
-        timeseries={s: _read_series(directory / "timeseries", s, directory) for s in series},
+        kpis=_read_table(_inside_export(directory / "kpis.csv", root), KPI_COLUMNS, ("value",)),
+        timeseries={s: _read_series(directory / "timeseries", s, root) for s in series},
         variant=info.get("variant"),
     )
     return store.save_run(record)
