@@ -11,6 +11,20 @@ import pytest
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
+def _hypothesis_profiles() -> None:
+    """Property tests: ``quick`` (CI, the default) or ``long`` (by hand, 10,000 examples per
+    property): ``MPC_STUDIO_HYPOTHESIS=long pytest -m hypothesis ...``."""
+    from hypothesis import HealthCheck, settings
+
+    common = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=False)
+    settings.register_profile("quick", max_examples=60, **common)
+    settings.register_profile("long", max_examples=10_000, **common)
+    settings.load_profile(os.environ.get("MPC_STUDIO_HYPOTHESIS", "quick"))
+
+
+_hypothesis_profiles()
+
+
 def _shared_data_dir() -> Path:
     """The real weather files: ``$MPC_STUDIO_SHARED_DATA`` or ``../shared/data`` beside the repo."""
     env = os.environ.get("MPC_STUDIO_SHARED_DATA")
