@@ -535,7 +535,7 @@ class Scenario(_Model):
                 raise ScenarioError(
                     f"{source}: expected a JSON object, found {type(data).__name__}"
                 )
-            _check_depth(data, source)
+            _check_document(data, source)
             return cls.model_validate(data)
         except ValidationError as err:
             raise scenario_error(err, source) from None
@@ -609,18 +609,26 @@ class Scenario(_Model):
 MAX_DEPTH = 32
 
 
-def _check_depth(data: dict, source: str) -> None:
-    """Refuse documents nested deeper than :data:`MAX_DEPTH` (walked without recursion)."""
-    stack = [(data, 1)]
+def _check_document(data: dict, source: str) -> None:
+    """Refuse documents nested deeper than :data:`MAX_DEPTH` and non-finite numbers anywhere
+    (also in free ``options``), walked without recursion."""
+    stack: list[tuple[Any, int, str]] = [(data, 1, "")]
     while stack:
-        node, depth = stack.pop()
+        node, depth, where = stack.pop()
         if depth > MAX_DEPTH:
             raise ScenarioError(
                 f"{source}: the JSON is nested too deeply to be a Scenario (more than "
                 f"{MAX_DEPTH} levels)"
             )
-        children = node.values() if isinstance(node, dict) else node
-        stack.extend((c, depth + 1) for c in children if isinstance(c, dict | list | tuple))
+        items = node.items() if isinstance(node, dict) else enumerate(node)
+        for key, child in items:
+            path = f"{where}.{key}" if where else str(key)
+            if isinstance(child, float) and not math.isfinite(child):
+                raise ScenarioError(
+                    f"{source}: invalid Scenario: {path}: numbers must be finite (found {child})"
+                )
+            if isinstance(child, dict | list | tuple):
+                stack.append((child, depth + 1, path))
 
 
 def _check_zones(scenario: Scenario) -> None:

@@ -21,9 +21,12 @@ Garbage (a file that is not Parquet, a KPI ``abc``, text that is not UTF-8 JSON)
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from core.datapaths import allowed_roots, check_name, resolve_under, store_area
@@ -92,18 +95,35 @@ def _inside(directory: Path, relative: str) -> Path:
 def _read_table(
     path: Path, columns: tuple[str, ...], numeric: tuple[str, ...] = ()
 ) -> pd.DataFrame:
-    """A CSV of the export; ``numeric`` columns must hold numbers or empty cells."""
+    """A CSV of the export; ``numeric`` columns must hold numbers or empty cells, the first
+    column (the row's name: controller, output, Name) text."""
     if not path.exists():
         raise DataError("file missing from the exported run", file=str(path))
     try:
-        frame = pd.read_csv(path, dtype={c: str for c in numeric}, keep_default_na=False)
-    except pd.errors.EmptyDataError:
-        frame = pd.DataFrame(columns=list(columns))
-    except (pd.errors.ParserError, UnicodeDecodeError, ValueError) as err:
+        text = path.read_bytes().decode("utf-8-sig")
+        rows = list(csv.reader(io.StringIO(text, newline="")))
+    except (UnicodeDecodeError, csv.Error) as err:
         raise DataError(
-            "cannot parse CSV", file=str(path), expected="the CSV written by export",
+            "cannot parse CSV", file=str(path), expected="the UTF-8 CSV written by export",
             found=type(err).__name__,
         ) from None  # fmt: skip
+    rows = [r for r in rows if r]  # blank lines
+    header = rows[0] if rows else list(columns)
+    for i, row in enumerate(rows[1:]):
+        if len(row) != len(header):
+            raise DataError(
+                "a row has a different number of fields than the header",
+                file=str(path),
+                line=i + 2,
+                expected=f"{len(header)} comma-separated fields",
+                found=f"{len(row)} fields",
+            )
+    if len(set(header)) != len(header):
+        raise DataError(
+            "the header names a column twice", file=str(path), line=1,
+            expected=", ".join(columns), found=",".join(header)[:200],
+        )  # fmt: skip
+    frame = pd.DataFrame(rows[1:], columns=header, dtype=object)
     missing = [c for c in columns if c not in frame.columns]
     if missing:
         raise DataError(
@@ -112,15 +132,22 @@ def _read_table(
             expected=", ".join(columns),
             found=", ".join(map(str, frame.columns))[:200] or "none",
         )
+    key = columns[0]
+    blank = frame[key].astype(str).str.strip().str.strip("\x00") == ""
+    if blank.any():
+        i = int(blank.to_numpy().nonzero()[0][0])
+        raise DataError(
+            "a row has no name", file=str(path), line=i + 2, column=key, expected="text"
+        )
     for col in numeric:
         text = frame[col].astype(str).str.strip()
         empty = text.isin(["", "nan", "NaN", "None"])
-        values = pd.to_numeric(text.where(~empty, "nan"), errors="coerce")
-        bad = values.isna() & ~empty
+        values = pd.to_numeric(text.where(~empty, "nan"), errors="coerce").astype(float)
+        bad = ~np.isfinite(values) & ~empty
         if bad.any():
             i = int(bad.to_numpy().nonzero()[0][0])
             raise DataError(
-                "a value is not a number",
+                "a value is not a finite number",
                 file=str(path),
                 line=i + 2,
                 column=col,
@@ -129,8 +156,8 @@ def _read_table(
             )
         frame[col] = values.astype(float)
     for col in columns:
-        if col not in numeric and frame[col].dtype == object:
-            frame[col] = frame[col].replace({"": None})
+        if col not in numeric:
+            frame[col] = frame[col].astype(object).where(frame[col] != "", None)
     return frame
 
 
@@ -266,7 +293,8 @@ def import_run(store, directory: str | Path, project: str | None = None, *, root
         raise DataError("file missing from the exported run", file=str(scenario_path))
     scenario_json, _ = _read_json(scenario_path, root)
     _check_fields(info, info_path)
-    series = [check_name(s, "series name", file=str(info_path)) for s in info.get("series", [])]
+    listed = info.get("series") or []
+    series = [check_name(s, "series name", file=str(info_path)) for s in listed]
     parameters = _read_table(
         _inside_export(directory / "parameters.csv", root), ("Name", *PARAMETER_COLUMNS),
         ("Value", "Minimum", "Maximum", "Covariance"),

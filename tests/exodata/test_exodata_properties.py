@@ -50,7 +50,11 @@ def _apply(ops) -> tuple[list[str], dict[int, str]]:
         kind = op[0]
         if kind == "cell":
             _, row, field, token = op
+            if 8 + row >= len(lines):
+                continue
             fields = lines[8 + row].split(",")
+            if field > len(fields):
+                continue
             fields[field - 1] = token
             lines[8 + row] = ",".join(fields)
             if field == 7:
@@ -63,9 +67,9 @@ def _apply(ops) -> tuple[list[str], dict[int, str]]:
             lines[line] = ",".join(fields)
         elif kind == "drop":
             del lines[8 + min(op[1], len(lines) - 9)]
-        elif kind == "dup":
+        elif kind == "dup" and 8 + op[1] < len(lines):
             lines.insert(8 + op[1], lines[8 + op[1]])
-        elif kind == "cut":
+        elif kind == "cut" and 8 + op[1] < len(lines):
             lines[8 + op[1]] = lines[8 + op[1]][: op[2]]
         elif kind == "line":
             lines[min(op[1], len(lines) - 1)] = op[2]
