@@ -8,13 +8,13 @@ so the Scenario is validated on every change and a wrong value is a sentence, no
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import pandas as pd
 import streamlit as st
 
 from app import cached, state
+from core.datapaths import source_file
 from core.errors import ScenarioError
 from core.scenario import SAMPLE_DATA, Scenario
 
@@ -230,8 +230,7 @@ def source_sha(name: str) -> tuple[str, str]:
     src = sc.sources[name]
     if src.sha256 is not None:
         return src.sha256, src.original_name or name
-    path = Path(src.path)
-    path = path if path.is_absolute() else sc.base_dir / path
+    path = source_file(sc, src.path, f"sources.{name}.path", cached.store())  # allowed roots only
     return cached.put_path(str(path), src.kind), path.name
 
 

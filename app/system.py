@@ -10,6 +10,7 @@ from pathlib import Path
 
 from app import cached
 from app.study import MEASURED_SOURCE, change, scenario, zones
+from core.datapaths import source_file
 from core.errors import ScenarioError
 
 
@@ -44,8 +45,7 @@ def fmu_path() -> Path:
         return cached.sample_fmu_path()
     if src.sha256 is not None:
         return cached.fmu_on_disk(src.sha256, src.original_name or "system.fmu")
-    path = Path(src.path)
-    return path if path.is_absolute() else scenario().base_dir / path
+    return source_file(scenario(), src.path, "sources.fmu.path", cached.store())  # allowed roots
 
 
 def set_fmu(sha: str, name: str) -> None:
