@@ -181,6 +181,16 @@ def read_parameters(path_or_buffer: PathOrBuffer | pd.DataFrame) -> pd.DataFrame
             row[c] = float(convert(vals[c], unit, base)) if np.isfinite(vals[c]) else vals[c]
         row["Covariance"] = vals["Covariance"] * factor**2
         row["Unit"] = base
+        for c in ("Value", "Minimum", "Maximum", "Covariance"):
+            if np.isfinite(vals[c]) and not np.isfinite(row[c]):
+                raise DataError(
+                    f"parameter '{pname}' is too large once converted to {base}",
+                    file=name,
+                    line=line,
+                    column=c,
+                    expected=f"a number whose value in {base} is finite",
+                    found=f"{vals[c]:g} {unit}",
+                )
         _check_physical(pname, unit, base, row, name, line)
         rows.append(row)
     if not rows:

@@ -28,6 +28,9 @@ BAD_PARAMETERS = [
     ("value below 0 K", "T0,False,-300,,,,degC\n", "Value", "below absolute zero"),
     ("minimum -500 degC", "T0,True,20,-500,40,,degC\n", "Minimum", "below absolute zero"),
     ("maximum below 0 K", "T0,True,-280,-290,-275,,degC\n", "Value", "below absolute zero"),
+    # found by the long hypothesis run: finite in its unit, inf in base units
+    ("value overflows in m", "L,True,1e306,,,,furlong\n", "Value", "too large once converted"),
+    ("covariance overflows", "L,True,0,,,1e304,furlong\n", "Covariance", "too large once"),
 ]
 
 
