@@ -11,6 +11,20 @@ import pytest
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
+def _hypothesis_profiles() -> None:
+    """Property tests: ``quick`` (CI, the default) or ``long`` (by hand, 10,000 examples per
+    property): ``MPC_STUDIO_HYPOTHESIS=long pytest -m hypothesis ...``."""
+    from hypothesis import HealthCheck, settings
+
+    common = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=False)
+    settings.register_profile("quick", max_examples=60, **common)
+    settings.register_profile("long", max_examples=10_000, **common)
+    settings.load_profile(os.environ.get("MPC_STUDIO_HYPOTHESIS", "quick"))
+
+
+_hypothesis_profiles()
+
+
 def _shared_data_dir() -> Path:
     """The real weather files: ``$MPC_STUDIO_SHARED_DATA`` or ``../shared/data`` beside the repo."""
     env = os.environ.get("MPC_STUDIO_SHARED_DATA")
@@ -38,6 +52,22 @@ def chicago_epw(shared_data: Path) -> Path:
 @pytest.fixture(scope="session")
 def sf_epw(shared_data: Path) -> Path:
     return shared_data / "USA_CA_San.Francisco.Intl.AP.724940_TMY3.epw"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _data_roots(tmp_path_factory):
+    """Studies in the tests read the shared weather, tests/data and pytest's temporary folders:
+    the allowed data roots of :mod:`core.datapaths`, as an administrator would list them."""
+    from core.datapaths import ENV_ROOTS
+
+    roots = [_shared_data_dir(), REPO_ROOT / "tests" / "data", tmp_path_factory.getbasetemp()]
+    saved = os.environ.get(ENV_ROOTS)
+    os.environ[ENV_ROOTS] = os.pathsep.join(str(r) for r in roots)
+    yield
+    if saved is None:
+        os.environ.pop(ENV_ROOTS, None)
+    else:
+        os.environ[ENV_ROOTS] = saved
 
 
 @pytest.fixture(autouse=True)

@@ -30,59 +30,43 @@ illuminance and pressure...) become NaN; ``metadata["missing_counts"]`` counts t
 from __future__ import annotations
 
 import calendar
+import csv
 import datetime as dt
 import io
+import math
 from functools import lru_cache
 
 import numpy as np
 import pandas as pd
 
 from core.errors import DataError
+from core.exodata._epw_checks import (
+    _EXTRA_NUMERIC,
+    _TEXT_FIELDS,
+    FIELDS,
+    HEADER_LINES,
+    N_FIELDS,
+    ROW_YEAR_RANGE,
+    SHIFTED_RADIATION,
+    VARIABLE_MAP,
+    YEAR_RANGE,
+    _apply_bounds,
+    _check_dates,
+    _check_field_counts,
+    _check_length,
+    _check_year_argument,
+    _label,
+    _to_numbers,
+)
 from core.exodata._source import PathOrBuffer, read_text
 
 #: Upper bound of the default study year for multi-year (TMY) files, fixed for reproducibility.
 LATEST_DEFAULT_YEAR = 2025
 
-N_FIELDS = 35
-HEADER_LINES = 8
-
-# (1-based field, variable, scale, offset, missing code: values >= code are missing)
-# base value = raw * scale + offset. Radiation "Wh/m2" per hour is the mean rate [W/m2].
-FIELDS: tuple[tuple[int, str, float, float, float | None], ...] = (
-    (7, "weaTDryBul", 1.0, 273.15, 99.9),  # degC -> K
-    (8, "weaTDewPoi", 1.0, 273.15, 99.9),  # degC -> K
-    (9, "weaRelHum", 0.01, 0.0, 999.0),  # percent -> 1
-    (10, "weaPAtm", 1.0, 0.0, 999999.0),  # Pa
-    (11, "weaHExtHor", 1.0, 0.0, 9999.0),  # extraterrestrial horizontal Wh/m2 -> W/m2
-    (12, "weaHExtNor", 1.0, 0.0, 9999.0),  # extraterrestrial direct normal
-    (13, "weaHHorIR", 1.0, 0.0, 9999.0),  # horizontal infrared
-    (14, "weaHGloHor", 1.0, 0.0, 9999.0),
-    (15, "weaHDirNor", 1.0, 0.0, 9999.0),
-    (16, "weaHDifHor", 1.0, 0.0, 9999.0),
-    (17, "weaIllGloHor", 1.0, 0.0, 999900.0),  # lux
-    (18, "weaIllDirNor", 1.0, 0.0, 999900.0),
-    (19, "weaIllDifHor", 1.0, 0.0, 999900.0),
-    (20, "weaLumZen", 1.0, 0.0, 9999.0),  # cd/m2
-    (21, "weaWinDir", np.pi / 180.0, 0.0, 999.0),  # deg -> rad
-    (22, "weaWinSpe", 1.0, 0.0, 999.0),  # m/s
-    (23, "weaNTot", 0.1, 0.0, 99.0),  # tenths -> 1
-    (24, "weaNOpa", 0.1, 0.0, 99.0),
-    (25, "weaVis", 1000.0, 0.0, 9999.0),  # km -> m
-    (26, "weaCelHei", 1.0, 0.0, 99999.0),  # m
-    (29, "weaPreWatCon", 0.001, 0.0, 999.0),  # precipitable water mm -> m
-    (30, "weaAerOptDep", 1.0, 0.0, 0.999),  # aerosol optical depth [1] as written
-    (31, "weaSnoDep", 0.01, 0.0, 999.0),  # cm -> m
-    (32, "weaDaySinSno", 86400.0, 0.0, 99.0),  # days -> s
-    (33, "weaAlb", 1.0, 0.0, 999.0),  # [1]
-    (34, "weaLiqPre", 0.001, 0.0, 999.0),  # mm -> m
-)
-#: EPW field (1-based) -> glossary name, the reader's VARIABLE_MAP.
-VARIABLE_MAP: dict[int, str] = {f[0]: f[1] for f in FIELDS}
-#: Columns that ReaderTMY3 reads half an interval late (interval means).
-SHIFTED_RADIATION = ("weaHGloHor", "weaHDirNor", "weaHDifHor")
-# Fields kept per row in metadata["text_fields"] rather than as glossary columns.
-_TEXT_FIELDS = {6: "flags", 28: "present_weather_codes"}
-_EXTRA_NUMERIC = {27: "present_weather_observation", 35: "liquid_precipitation_quantity_h"}
+__all__ = [
+    "FIELDS", "HEADER_LINES", "LATEST_DEFAULT_YEAR", "N_FIELDS", "ROW_YEAR_RANGE",
+    "SHIFTED_RADIATION", "VARIABLE_MAP", "YEAR_RANGE", "iana_zone", "read_epw",
+]  # fmt: skip
 _WEEKDAYS = ("monday", "tuesday", "wednesday", "thursday", "friday", "saturday", "sunday")
 
 
@@ -119,7 +103,8 @@ def read_epw(
     path_or_buffer : path, bytes or file-like
         The EPW file (a Streamlit upload works as is).
     year : int, optional
-        Study year that replaces the years of the rows (see the module docstring).
+        Study year that replaces the years of the rows (see the module docstring), an integer
+        in :data:`YEAR_RANGE` (1900..2100) [year].
     shift_radiation : bool
         Apply the Modelica Buildings half-interval shift to global, direct and diffuse radiation.
 
@@ -133,8 +118,32 @@ def read_epw(
         missing_counts, year, source_years, records_per_hour, start_weekday, radiation_shift_s,
         issues, file, text_fields`` (per row: the data-source flags, present-weather
         observation and codes, and the liquid-precipitation quantity [h], which the glossary
-        does not name).
+        does not name), ``out_of_range`` (``{column: {"clipped": n, "removed": n}}``) and
+        ``start_wrapped`` (True when 1 January 00:00 was taken from the last row, see below).
+
+    Notes
+    -----
+    A full-year file that starts with hour 1 of 1 January has its first stamp at 01:00 LST,
+    so a study starting at local midnight on 1 January would miss one sample. When the study
+    year replaces the rows' years (a TMY, or any file read with ``year=``) the year is
+    periodic: the last row (31 December hour 24, i.e. 1 January 00:00 of the next year) is
+    also put at 1 January 00:00 of the study year (the TMY wrap), so the frame covers the
+    whole closed year ``[1 Jan 00:00, 31 Dec 24:00]`` LST: 8761 hourly rows (8785 in a leap
+    year). An actual-year file read with its own years is not wrapped (its 1 January 00:00
+    belongs to the previous year's file). ``missing_counts`` count the file's rows.
+
+    Raises
+    ------
+    DataError
+        Naming file, line, field, what was expected and what was found, for a malformed file:
+        wrong field counts, text or non-finite numbers (``inf``, ``nan``) in numeric fields,
+        non-integer dates (month ``1.5``), dates or years out of range, a bad header. Blank
+        data fields are missing values (like the EPW missing codes). Values outside the
+        glossary's physical range are clipped when near it and removed (left empty) when far
+        (the CSV readers' policy, :func:`core.exodata._clean.apply_bounds`), and reported in
+        ``issues``.
     """
+    year = _check_year_argument(year, path_or_buffer)
     text, name, _ = read_text(path_or_buffer)
     return _parse_epw(text, name, year=year, shift_radiation=shift_radiation)
 
@@ -157,23 +166,35 @@ def _parse_epw(
             found="end of file",
         )
     _check_field_counts(body, name)
-    raw = pd.read_csv(
-        io.StringIO("\n".join(body)),
-        header=None,
-        names=[f"f{i}" for i in range(1, N_FIELDS + 1)],
-        dtype={f"f{k}": str for k in _TEXT_FIELDS},
-        skipinitialspace=True,
-        engine="c",
-        na_filter=False,
-    )
+    try:
+        raw = pd.read_csv(
+            io.StringIO("\n".join(body)),
+            header=None,
+            names=[f"f{i}" for i in range(1, N_FIELDS + 1)],
+            dtype={f"f{k}": str for k in _TEXT_FIELDS},
+            skipinitialspace=True,
+            engine="c",
+            na_filter=False,
+            quoting=csv.QUOTE_NONE,  # a quote is text like any other (fields are counted so)
+        )
+    except (pd.errors.ParserError, ValueError, OverflowError) as err:  # pragma: no cover
+        raise DataError(
+            "the data rows cannot be parsed", file=name, expected="comma-separated numbers",
+            found=type(err).__name__,
+        ) from None  # fmt: skip
     raw.columns = list(range(1, N_FIELDS + 1))
-    _check_numeric(raw, name)
+    blanks = _to_numbers(raw, name)
+    _check_dates(raw, name)
     _check_length(raw, meta, name)
     issues: list[str] = []
+    periodic = year is not None or not _is_actual_year(raw)  # the study year replaces the rows'
     index, keep, study_year, source_years = _build_index(raw, meta, name, year, issues)
     raw = raw.loc[keep].reset_index(drop=True)
+    blanks = {k: v[keep] for k, v in blanks.items()}
     index = index[keep]
-    frame, missing = _to_base_units(raw)
+    frame, missing = _to_base_units(raw, blanks)
+    _fix_precipitable_water(frame, issues)
+    out_of_range = _apply_bounds(frame, issues)
     frame.index = index
     extra = {**_TEXT_FIELDS, **_EXTRA_NUMERIC}
     text_fields = pd.DataFrame({v: raw[k].to_numpy() for k, v in extra.items()}, index=index)
@@ -181,15 +202,17 @@ def _parse_epw(
     if calendar.isleap(study_year) and not has_feb29:
         frame, text_fields = _fill_leap_day(frame, text_fields, study_year, meta, issues)
     dt_s = 3600.0 / meta["records_per_hour"]
+    full_year = len(frame) * dt_s >= 365 * 86400
     if shift_radiation:
-        full_year = len(frame) * dt_s >= 365 * 86400
         for col in SHIFTED_RADIATION:
             values = frame[col].to_numpy()
             nxt = np.roll(values, -1)
             if not full_year:
                 nxt[-1] = values[-1]
             frame[col] = 0.5 * (values + nxt)
-    _fix_precipitable_water(frame, issues)
+    wrapped = periodic and full_year and _starts_the_year(raw)
+    if wrapped:
+        frame, text_fields = _wrap_start(frame, text_fields, dt_s)
     for col, count in missing.items():
         issues.append(f"{count} missing values of {col} (EPW missing-value code) are left empty.")
     meta.update(
@@ -201,14 +224,34 @@ def _parse_epw(
             "issues": issues,
             "file": name,
             "text_fields": text_fields,
+            "out_of_range": out_of_range,
+            "start_wrapped": wrapped,
         }
     )
     return frame, meta
 
 
+def _starts_the_year(raw: pd.DataFrame) -> bool:
+    """True when the first row is the first interval of 1 January."""
+    first = raw.iloc[0]
+    return bool(first[2] == 1 and first[3] == 1 and first[4] == 1 and first[5] in (0, 60))
+
+
+def _wrap_start(
+    frame: pd.DataFrame, text: pd.DataFrame, dt_s: float
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Put the last row (31 December 24:00 LST) also at 1 January 00:00 (the periodic year)."""
+    stamp = frame.index[0] - pd.Timedelta(seconds=dt_s)
+    head = frame.iloc[[-1]].copy()
+    head.index = pd.DatetimeIndex([stamp])
+    head_text = text.iloc[[-1]].copy()
+    head_text.index = head.index
+    return pd.concat([head, frame]), pd.concat([head_text, text])
+
+
 def _num(value: str, name: str, line: int, column: str, expected: str) -> float:
     try:
-        return float(value)
+        out = float(value)
     except ValueError:
         raise DataError(
             "a header value is not a number",
@@ -216,19 +259,30 @@ def _num(value: str, name: str, line: int, column: str, expected: str) -> float:
             line=line,
             column=column,
             expected=expected,
-            found=repr(value),
+            found=repr(value[:40]),
         ) from None
+    if not math.isfinite(out):
+        raise DataError(
+            "a header value is not a finite number",
+            file=name,
+            line=line,
+            column=column,
+            expected=expected,
+            found=repr(value[:40]),
+        )
+    return out
 
 
 def _parse_header(lines: list[str], name: str) -> dict:
     first = lines[0].strip() if lines else ""
     if not first.upper().startswith("LOCATION"):
+        # the first line is not quoted: a path pointing elsewhere must not echo that file
         raise DataError(
             "this is not an EPW weather file",
             file=name,
             line=1,
             expected="a first line starting with 'LOCATION,'",
-            found=repr(first[:60]),
+            found=f"a first line of {len(first)} characters that does not start so",
         )
     loc = [f.strip() for f in first.split(",")]
     if len(loc) < 10:
@@ -259,6 +313,15 @@ def _parse_header(lines: list[str], name: str) -> dict:
             expected="latitude in [-90, 90], longitude in [-180, 180], offset in [-12, 14]",
             found=f"{lat}, {lon}, {tz_off}",
         )
+    if not -500 <= elev <= 9000:
+        raise DataError(
+            "elevation out of range",
+            file=name,
+            line=1,
+            column="elevation",
+            expected="metres in [-500, 9000]",
+            found=str(elev),
+        )
     period = [f.strip() for f in lines[7].split(",")]
     if not period[0].upper().startswith("DATA PERIODS") or len(period) < 7:
         raise DataError(
@@ -268,15 +331,17 @@ def _parse_header(lines: list[str], name: str) -> dict:
             expected="'DATA PERIODS,1,1,Data,Sunday, 1/ 1,12/31'",
             found=repr(lines[7][:60]),
         )
-    rph = int(_num(period[2], name, 8, "records per hour", "an integer 1..60"))
-    if rph < 1 or 60 % rph:
+    rph_value = _num(period[2], name, 8, "records per hour", "an integer 1..60")
+    if rph_value != int(rph_value) or int(rph_value) < 1 or 60 % int(rph_value):
         raise DataError(
             "invalid records per hour",
             file=name,
             line=8,
-            expected="a divisor of 60",
-            found=str(rph),
+            column="records per hour",
+            expected="an integer that divides 60",
+            found=repr(period[2][:40]),
         )
+    rph = int(rph_value)
     weekday = period[4].lower() if period[4].lower() in _WEEKDAYS else None
     return {
         "city": loc[1],
@@ -295,75 +360,6 @@ def _parse_header(lines: list[str], name: str) -> dict:
         "period_end": period[6].replace(" ", ""),
         "comments": [ln.split(",", 1)[1].strip() for ln in lines[5:7] if "," in ln],
     }
-
-
-def _check_field_counts(body: list[str], name: str) -> None:
-    counts = np.fromiter((ln.count(",") for ln in body), dtype=np.int64, count=len(body))
-    bad = np.flatnonzero(counts != N_FIELDS - 1)
-    if bad.size:
-        i = int(bad[0])
-        raise DataError(
-            "wrong number of fields in a data row"
-            + (" (the file looks truncated)" if i == len(body) - 1 else ""),
-            file=name,
-            line=HEADER_LINES + i + 1,
-            expected=f"{N_FIELDS} comma-separated fields",
-            found=f"{counts[i] + 1} fields",
-        )
-
-
-def _check_numeric(raw: pd.DataFrame, name: str) -> None:
-    for col in raw.columns:
-        if col in _TEXT_FIELDS or pd.api.types.is_numeric_dtype(raw[col]):
-            continue
-        values = pd.to_numeric(raw[col], errors="coerce")
-        bad = np.flatnonzero(values.isna().to_numpy())
-        i = int(bad[0]) if bad.size else 0
-        label = VARIABLE_MAP.get(col) or ("year", "month", "day", "hour", "minute")[col - 1]
-        raise DataError(
-            "text in a numeric field",
-            file=name,
-            line=HEADER_LINES + i + 1,
-            column=f"field {col} ({label})",
-            expected="a number",
-            found=repr(str(raw[col].iloc[i])),
-        )
-
-
-def _period_days(meta: dict) -> int | None:
-    try:
-        m0, d0 = (int(x) for x in meta["period_start"].split("/")[:2])
-        m1, d1 = (int(x) for x in meta["period_end"].split("/")[:2])
-        start = dt.date(2001, m0, d0)
-        end = dt.date(2001 if (m1, d1) >= (m0, d0) else 2002, m1, d1)
-    except ValueError:
-        return None
-    return (end - start).days + 1
-
-
-def _check_length(raw: pd.DataFrame, meta: dict, name: str) -> None:
-    days = _period_days(meta)
-    if days is None:
-        return
-    expected = days * 24 * meta["records_per_hour"]
-    feb29 = int(((raw[2] == 2) & (raw[3] == 29)).sum()) // (24 * meta["records_per_hour"])
-    if len(raw) < expected:
-        raise DataError(
-            "the EPW file is truncated",
-            file=name,
-            line=HEADER_LINES + len(raw),
-            expected=f"{expected} data rows for the period {meta['period_start']} to "
-            f"{meta['period_end']}",
-            found=f"{len(raw)} rows",
-        )
-    if len(raw) > expected + feb29 * 24 * meta["records_per_hour"]:
-        raise DataError(
-            "the EPW file has more rows than its DATA PERIODS line announces",
-            file=name,
-            line=HEADER_LINES + expected + 1,
-            expected=f"{expected} data rows",
-            found=f"{len(raw)} rows",
-        )
 
 
 def _is_actual_year(raw: pd.DataFrame) -> bool:
@@ -409,6 +405,17 @@ def _build_index(
         )
     if year is None and _is_actual_year(raw):
         years = raw[1].to_numpy(dtype=np.int64)
+        out = np.flatnonzero((years < YEAR_RANGE[0]) | (years > YEAR_RANGE[1]))
+        if out.size:
+            i = int(out[0])
+            raise DataError(
+                "the year of an actual-year file is out of range",
+                file=name,
+                line=HEADER_LINES + i + 1,
+                column=_label(1),
+                expected=f"a year from {YEAR_RANGE[0]} to {YEAR_RANGE[1]} (or read_epw(year=...))",
+                found=str(years[i]),
+            )
     else:  # a new year starts whenever the month goes back (a period across 31 December)
         wrap = np.concatenate([[0], np.cumsum(np.diff(month) < 0)])
         years = study_year + wrap
@@ -430,7 +437,7 @@ def _build_index(
             "a data row has a date that does not exist",
             file=name,
             expected="valid calendar dates",
-            found=str(exc),
+            found=str(exc)[:120],
         ) from None
     offset = hour * 3600 if meta["records_per_hour"] == 1 else (hour - 1) * 3600 + minute * 60
     local = pd.DatetimeIndex(dates) + pd.to_timedelta(offset, unit="s")
@@ -451,17 +458,22 @@ def _build_index(
     return pd.DatetimeIndex(full).tz_localize("UTC"), keep, study_year, source_years
 
 
-def _to_base_units(raw: pd.DataFrame) -> tuple[pd.DataFrame, dict[str, int]]:
+def _to_base_units(
+    raw: pd.DataFrame, blanks: dict[int, np.ndarray] | None = None
+) -> tuple[pd.DataFrame, dict[str, int]]:
+    """Base units; missing codes and blank fields become NaN, counted per column."""
     data: dict[str, np.ndarray] = {}
     missing: dict[str, int] = {}
+    blanks = blanks or {}
     for field, var, scale, offset, code in FIELDS:
         values = raw[field].to_numpy(dtype=np.float64)
+        mask = np.isnan(values) if field in blanks else np.zeros(len(values), dtype=bool)
         if code is not None:
-            mask = values >= code - 1e-9
-            n = int(mask.sum())
-            if n:
-                values = np.where(mask, np.nan, values)
-                missing[var] = n
+            mask |= values >= code - 1e-9
+        n = int(mask.sum())
+        if n:
+            values = np.where(mask, np.nan, values)
+            missing[var] = n
         data[var] = values * scale + offset
     return pd.DataFrame(data), missing
 
