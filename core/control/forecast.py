@@ -1,13 +1,19 @@
-"""Forecasts of the exogenous data for the controller: perfect, or with seeded noise.
+"""Forecasts of the exogenous data for the controller: perfect, or with seeded errors.
 
-A noisy forecast adds a random walk to chosen variables: zero at lead time 0 (the present is
-measured) and with standard deviation ``std`` at a lead time of 24 h, growing like
-``sqrt(lead / 24 h)``. Each control step draws a new walk from one seeded generator, so a run is
-reproducible.
+A noisy forecast adds to chosen variables an AR(1) error issued afresh at each control step:
+zero at lead time 0 (the present is measured), ``e_k = phi e_(k-1) + w_k`` with
+``phi = exp(-dt / tau)`` at each later node, scaled so that its standard deviation at a lead of
+24 h is the variable's ``std``. The standard deviation grows with lead time like
+``sqrt(1 - phi^(2k))`` (:func:`error_growth`): fast over the first hours, levelling off past
+``tau`` (day-ahead weather forecasts behave like that: about a third of the day-ahead error one
+hour ahead for ``tau`` = 24 h). With ``tau`` = inf the error is a random walk, growing like
+``sqrt(lead / 24 h)``. Each control step draws from one seeded generator, so a run is
+reproducible given its seed.
 """
 
 from __future__ import annotations
 
+import fnmatch
 from collections.abc import Mapping
 
 import numpy as np
@@ -17,10 +23,13 @@ from core.errors import DataError
 from core.optimization.series import horizon_nodes, interpolate
 
 DAY = 86400.0
+DEFAULT_TAU = DAY
+"""[s] default correlation time of the forecast errors."""
 
 
 def noise_spec(forecast_noise) -> dict[str, float]:
-    """``{variable: std at 24 h}`` from a number (outdoor temperature [K]) or a mapping."""
+    """``{variable or pattern: std at 24 h}`` from a number (outdoor temperature [K]) or a
+    mapping; a key may be a shell pattern (``"intConGai_*"``)."""
     if forecast_noise is None:
         return {}
     if isinstance(forecast_noise, Mapping):
@@ -35,6 +44,53 @@ def noise_spec(forecast_noise) -> dict[str, float]:
     return {k: v for k, v in spec.items() if v > 0}
 
 
+def _check_tau(tau: float) -> float:
+    tau = float(tau)
+    if not tau > 0:
+        raise DataError(
+            "the forecast error's correlation time must be positive",
+            expected="tau > 0 [s] (inf for a random walk)",
+            found=str(tau),
+        )
+    return tau
+
+
+def error_growth(lead, dt: float, tau: float = DEFAULT_TAU) -> np.ndarray:
+    """[1] standard deviation of the AR(1) forecast error at ``lead`` [s] relative to its value
+    at 24 h (0 at lead 0), for nodes every ``dt`` [s]."""
+    tau = _check_tau(tau)
+    k = np.asarray(lead, dtype=float) / dt
+    k24 = DAY / dt
+    if np.isinf(tau):
+        return np.sqrt(k / k24)
+    phi2 = np.exp(-2.0 * dt / tau)
+    return np.sqrt((1.0 - phi2**k) / (1.0 - phi2**k24))
+
+
+def ar1_error(n_steps: int, std: float, dt: float, tau: float, rng) -> np.ndarray:
+    """One AR(1) error path on ``n_steps + 1`` nodes (0 at the first), std ``std`` at 24 h."""
+    tau = _check_tau(tau)
+    phi = np.exp(-dt / tau)  # 1 for tau = inf: a random walk
+    # innovation std so that the path's std at 24 h is ``std``
+    k24 = DAY / dt
+    var24 = k24 if np.isinf(tau) else (1.0 - phi ** (2 * k24)) / (1.0 - phi**2)
+    sigma = std / np.sqrt(var24)
+    w = rng.standard_normal(n_steps) * sigma
+    e = np.zeros(n_steps + 1)
+    for k in range(n_steps):
+        e[k + 1] = phi * e[k] + w[k]
+    return e
+
+
+def _matches(spec: Mapping[str, float], columns) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for key, std in spec.items():
+        for c in columns:
+            if c == key or fnmatch.fnmatchcase(c, key):
+                out[c] = std
+    return out
+
+
 def forecast(
     exogenous: pd.DataFrame,
     start,
@@ -43,24 +99,22 @@ def forecast(
     columns,
     noise: Mapping[str, float] | None = None,
     rng: np.random.Generator | None = None,
+    tau: float = DEFAULT_TAU,
 ) -> pd.DataFrame:
-    """The exogenous ``columns`` on the horizon nodes from ``start``, with optional noise.
+    """The exogenous ``columns`` on the horizon nodes from ``start``, with optional errors.
 
-    noise: ``{variable: std at 24 h lead}`` [base units]; rng: the generator (needed if noise).
-    Irradiances and gains stay >= 0 after noise (clipped).
+    noise: ``{variable or pattern: std at 24 h lead}`` [base units]; rng: the generator (needed
+    with noise); tau: the errors' correlation time [s]. Irradiances and gains stay >= 0 after
+    noise (clipped).
     """
     nodes = horizon_nodes(start, dt, n_steps)
     columns = list(dict.fromkeys(columns))
     values = interpolate(exogenous, nodes, columns, "exogenous data")
     frame = pd.DataFrame(values, index=nodes, columns=columns)
-    for name, std in (noise or {}).items():
-        if name not in frame.columns:
-            continue
+    for name, std in _matches(noise or {}, frame.columns).items():
         if rng is None:
             raise DataError("a noisy forecast needs a random generator", expected="rng")
-        steps = rng.standard_normal(n_steps) * std * np.sqrt(dt / DAY)
-        walk = np.concatenate([[0.0], np.cumsum(steps)])
-        frame[name] = frame[name] + walk
+        frame[name] = frame[name] + ar1_error(n_steps, std, dt, tau, rng)
         if not name.startswith("weaT"):
             frame[name] = frame[name].clip(lower=0.0)
     return frame

@@ -19,11 +19,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from core.control.forecast import forecast, noise_spec
+from core.control.forecast import DEFAULT_TAU, error_growth, forecast, noise_spec
 from core.control.kpis import electric_power
 from core.control.kpis import kpis as _kpis
 from core.errors import DataError, InfeasibleError, MPCStudioError, OptimizationError
-from core.optimization.series import step_times
+from core.optimization.series import horizon_nodes, step_times
 
 log = logging.getLogger(__name__)
 
@@ -53,7 +53,9 @@ class ClosedLoopResult:
     ``peak:<charge>`` (the running peak [W] of each demand charge, from measured power); predictions:
     the predicted outputs at the end of each step (to compare with the next measurement);
     estimates: the state estimate at each step [K]; parameters: the parameter values after each
-    re-estimation (adaptive runs) with the prediction RMSE before it; step: control step [s].
+    re-estimation (adaptive runs) with the prediction RMSE before it; step: control step [s];
+    demand_charges: the MPC problem's (billed in :meth:`kpis`); record_step: [s] the largest
+    spacing of the measurements (the record the KPIs integrate).
     """
 
     measurements: pd.DataFrame
@@ -65,6 +67,8 @@ class ClosedLoopResult:
     step: float
     controller: str
     warnings: list = field(default_factory=list)
+    demand_charges: tuple = ()
+    record_step: float | None = None
 
     def to_frame(self) -> pd.DataFrame:
         """Measurements with the held controls and per-step statistics on one UTC index."""
@@ -80,18 +84,29 @@ class ClosedLoopResult:
         pred = self.predictions.add_prefix("pred:")
         return frame.join(pred, how="left")
 
-    def kpis(self, comfort_band=None, prices=None, area: float = 1.0, emission_factor=None):
-        """BOPTEST KPIs of this run (:func:`core.control.kpis`); measurements only."""
-        frame = self.measurements.copy()
-        frame["timCon"] = self.steps["timCon"].reindex(frame.index)
+    def kpis(
+        self,
+        comfort_band=None,
+        prices=None,
+        area: float = 1.0,
+        emission_factor=None,
+        demand_charges=None,
+        **options,
+    ):
+        """BOPTEST KPIs of this run (:func:`core.control.kpis`) on the measurements;
+        demand_charges: default the MPC problem's (``()`` for none); options: ``allow_gaps``,
+        ``max_gap``, ``peak_origin``."""
+        charges = self.demand_charges if demand_charges is None else demand_charges
         return _kpis(
-            frame,
+            self.measurements,
             comfort_band,
             prices,
             area,
             emission_factor,
             step=self.step,
             control_times=self.steps["timCon"].to_numpy(),
+            demand_charges=tuple(charges),
+            **options,
         )
 
 
@@ -130,10 +145,34 @@ class _Record:
         return pd.DataFrame(self.controls)
 
 
+def _chunks(t: pd.Timestamp, step: float, record_step: float | None) -> list[pd.Timestamp]:
+    """The ends of the advances inside the control step from ``t``: one, or every
+    ``record_step``."""
+    if record_step is None:
+        return [t + pd.Timedelta(seconds=step)]
+    n = round(step / record_step)
+    return [t + pd.Timedelta(seconds=record_step * (j + 1)) for j in range(n)]
+
+
+def _check_record_step(step: float, record_step: float | None) -> float | None:
+    if record_step is None:
+        return None
+    record_step = float(record_step)
+    n = step / record_step if record_step > 0 else 0.0
+    if not (record_step > 0 and n >= 1 and abs(n - round(n)) < 1e-9):
+        raise DataError(
+            "the record step must divide the control step",
+            expected=f"a record step that divides {step:g} s (e.g. 60 s)",
+            found=f"{record_step:g} s",
+        )
+    return record_step
+
+
 def _run(
-    system, controller, exogenous, start, end, step, progress, x_init, name
+    system, controller, exogenous, start, end, step, progress, x_init, name, record_step=None
 ) -> ClosedLoopResult:
     report = progress or (lambda f, m: None)
+    record_step = _check_record_step(float(step), record_step)
     times = step_times(start, end, step)
     init = system.reset(times[0], x_init=x_init)
     meas = _first_measurement(init, x_init, system)
@@ -145,9 +184,14 @@ def _run(
         u, info = controller(t, meas, float(step), rec)
         info["timCon"] = time.perf_counter() - t0
         until = t + pd.Timedelta(seconds=step)
-        out = system.advance(until, window(exogenous, t, until), pd.DataFrame([u], index=[t]))
-        if out is None or len(out) == 0:
-            raise DataError(f"the system returned no measurement for {t} to {until}")
+        held = pd.DataFrame([u], index=[t])  # the controls, held over the whole step
+        parts = []
+        for chunk_end in _chunks(t, float(step), record_step):
+            part = system.advance(chunk_end, window(exogenous, t, until), held)
+            if part is None or len(part) == 0:
+                raise DataError(f"the system returned no measurement for {t} to {chunk_end}")
+            parts.append(part)
+        out = parts[0] if len(parts) == 1 else pd.concat(parts)
         rec.frames.append(out)
         meas = out.iloc[-1]
         rec.controls.append(pd.Series(u, name=t))
@@ -162,8 +206,10 @@ def _run(
             ests.append(pd.Series(x_hat, name=t))
         stats.append(pd.Series(info, name=t))
         report((k + 1) / len(times), f"{name}: step {k + 1} of {len(times)} ({t:%Y-%m-%d %H:%M})")
+    measured = rec.measurements()
+    spacing = np.diff(measured.index.asi8) / 1e9 if len(measured) > 1 else np.array([np.nan])
     return ClosedLoopResult(
-        measurements=rec.measurements(),
+        measurements=measured,
         controls=rec.control_frame(),
         steps=pd.DataFrame(stats),
         predictions=pd.DataFrame(preds),
@@ -172,6 +218,8 @@ def _run(
         step=float(step),
         controller=name,
         warnings=list(getattr(controller, "warnings", [])),
+        demand_charges=tuple(getattr(getattr(controller, "problem", None), "demand_charges", ())),
+        record_step=float(np.max(spacing)),
     )
 
 
@@ -179,12 +227,26 @@ class _MPC:
     """The MPC controller: estimate the state, forecast, solve, keep the first control."""
 
     def __init__(
-        self, system, model, problem, exogenous, estimator, noise, seed, adaptive, prices, x0
+        self,
+        system,
+        model,
+        problem,
+        exogenous,
+        estimator,
+        noise,
+        seed,
+        adaptive,
+        prices,
+        x0,
+        noise_tau=DEFAULT_TAU,
+        hedge=0.0,
     ):
         self.system, self.model, self.problem = system, model, problem
         self.exogenous = exogenous
         self.estimator = estimator
         self.noise = noise_spec(noise)
+        self.noise_tau = float(noise_tau)
+        self.hedge = float(hedge)
         self.rng = np.random.default_rng(seed)
         self.adaptive = adaptive
         self.prices = prices
@@ -195,6 +257,7 @@ class _MPC:
         self.last_pred_state: dict | None = None
         self.last_d: np.ndarray | None = None
         self.peaks: dict = {}
+        self.period_peaks: dict = {}  # {charge: {billing period: measured peak [W]}}
         self.history = pd.DataFrame()
         self.warnings: list = []
         self.start: pd.Timestamp | None = None
@@ -254,6 +317,7 @@ class _MPC:
             self.model.disturbances,
             self.noise,
             self.rng,
+            self.noise_tau,
         )
         x = self._estimate(t, meas, fc.iloc[0].to_numpy(dtype=float))
         prices = self.prices
@@ -261,8 +325,10 @@ class _MPC:
             prices = {"price": self.exogenous["price"]}
         if self.last_t is not None:
             self._measured_peaks(self.last_t, rec.frames[-1])
+        self._billing_peaks(t)
+        bounds = self._hedged_bounds(t) if self.hedge else None
         try:
-            sol = self.problem.solve(x, fc, prices=prices, start=t, peaks=self.peaks)
+            sol = self.problem.solve(x, fc, prices=prices, start=t, peaks=self.peaks, bounds=bounds)
         except InfeasibleError as err:  # say which control step it stopped at
             log.error("MPC solve infeasible at %s", t)
             new = InfeasibleError(f"MPC step at {t}: {err}")
@@ -311,7 +377,46 @@ class _MPC:
         held = np.diff((edges - t_prev).total_seconds().to_numpy(dtype=float))  # [s]
         mean = float(np.sum(power.to_numpy(dtype=float) * held) / np.sum(held))
         for ch in charges:
-            self.peaks[ch.name] = max(self.peaks.get(ch.name, 0.0), mean)
+            label = str(ch.period(pd.DatetimeIndex([t_prev]))[0])
+            seen = self.period_peaks.setdefault(ch.name, {})
+            seen[label] = max(seen.get(label, 0.0), mean)
+
+    def _billing_peaks(self, t: pd.Timestamp) -> None:
+        """The peak each demand charge has already reached in the billing period of ``t`` [W]
+        (what the problem pays only to raise): the period's measured peak, or the ratchet's
+        floor from earlier periods if higher; a new period starts from the floor."""
+        for ch in self.problem.demand_charges:
+            label = str(ch.period(pd.DatetimeIndex([t]))[0])
+            seen = self.period_peaks.get(ch.name, {})
+            self.peaks[ch.name] = max(seen.get(label, 0.0), ch.floor(seen, label))
+
+    def _hedged_bounds(self, t: pd.Timestamp) -> dict:
+        """Comfort bounds tightened by a margin growing with lead time like the forecast error
+        (``hedge`` [K] at 24 h lead, 0 now): lower zone-temperature bounds raised, upper ones
+        lowered, as overrides of :meth:`Problem.solve`'s ``bounds``."""
+        p = self.problem
+        end = t + pd.Timedelta(seconds=p.dt * p.N)
+        out = {}
+        labels = getattr(p, "labels", None) or [f"{c.variable} {c.kind}" for c in p.constraints]
+        for c, label in zip(p.constraints, labels, strict=True):
+            if not str(c.variable).startswith("TZon_") or c.kind not in (
+                "GTE", "sGTE", "LTE", "sLTE"
+            ):  # fmt: skip
+                continue
+            sign = 1.0 if c.kind.endswith("GTE") else -1.0
+            value = c.value
+            if isinstance(value, pd.DataFrame):
+                value = value.iloc[:, 0]
+            if isinstance(value, pd.Series):
+                i0 = max(int(value.index.searchsorted(t, side="right")) - 2, 0)
+                i1 = int(value.index.searchsorted(end, side="right")) + 1
+                series = value.iloc[i0:i1].astype(float)
+            else:
+                series = pd.Series(float(value), index=horizon_nodes(t, p.dt, p.N))
+            lead = np.clip((series.index - t).total_seconds().to_numpy(dtype=float), 0.0, None)
+            margin = self.hedge * error_growth(lead, p.dt, self.noise_tau)
+            out[label] = series + sign * margin
+        return out
 
     def _maybe_refit(self, t: pd.Timestamp, rec: _Record) -> None:
         from core.models import estimate
@@ -393,6 +498,10 @@ def run_closed_loop(
     prices=None,
     x_init=None,
     x0=None,
+    *,
+    record_step: float | None = None,
+    noise_tau: float = DEFAULT_TAU,
+    hedge: float = 0.0,
 ) -> ClosedLoopResult:
     """Run MPC on ``system`` from ``start`` to ``end`` every ``step`` [s] (default: problem.dt).
 
@@ -401,12 +510,18 @@ def run_closed_loop(
     estimator: an object with ``update(y, u, d) -> x_hat`` (e.g. the models engineer's
     ``KalmanFilter``), ``"plant"`` to read the true state of a :class:`ModelSystem`, or None to
     trust ``x_init`` and the model; forecast_noise: std [K] of the outdoor temperature forecast
-    at 24 h lead, or ``{variable: std}``, drawn from ``seed``; adaptive: re-estimation settings;
+    at 24 h lead, or ``{variable or pattern: std}``, AR(1) errors with correlation time
+    ``noise_tau`` [s] (:mod:`core.control.forecast`) drawn from ``seed``; adaptive: re-estimation settings;
     progress: ``progress(fraction, message)``; prices: ``{'price': Series [$/J]}`` (default:
     the ``price`` column of ``exogenous``); x_init: start values for the system (e.g.
     ``{'TZon_wes': K}``, passed to ``system.reset``); x0: the controller's initial state
     estimate ``{state: K}`` (default: ``x_init`` if it names every model state, else the
-    measured zone temperatures for their zone's nodes).
+    measured zone temperatures for their zone's nodes); record_step: [s] advance the system in
+    chunks of this length inside each control step, controls held, so that the record has a
+    sample at least this often whatever the system's own output interval (None: one advance
+    per control step, the system's own output grid); hedge: [K] comfort margin at 24 h lead
+    that tightens the zone-temperature bounds, growing with lead time like the forecast error
+    (:func:`core.control.forecast.error_growth`; 0 at lead 0).
     """
     step = float(problem.dt if step is None else step)
     if step != float(problem.dt):
@@ -431,15 +546,26 @@ def run_closed_loop(
     if x0 is None and x_init is not None and all(s in x_init for s in model.states):
         x0 = {s: float(x_init[s]) for s in model.states}
     ctrl = _MPC(
-        system, model, problem, exogenous, estimator, forecast_noise, seed, adaptive, prices, x0
-    )
-    return _run(system, ctrl, exogenous, start, end, step, progress, x_init, "mpc")
+        system, model, problem, exogenous, estimator, forecast_noise, seed, adaptive, prices, x0,
+        noise_tau, hedge,
+    )  # fmt: skip
+    return _run(system, ctrl, exogenous, start, end, step, progress, x_init, "mpc", record_step)
 
 
 def run_baseline(
-    system, controller, exogenous: pd.DataFrame, start, end, step: float, progress=None, x_init=None
+    system,
+    controller,
+    exogenous: pd.DataFrame,
+    start,
+    end,
+    step: float,
+    progress=None,
+    x_init=None,
+    *,
+    record_step: float | None = None,
 ) -> ClosedLoopResult:
-    """Run a baseline controller (``decide(t, measurement, dt)``) through the same loop."""
+    """Run a baseline controller (``decide(t, measurement, dt)``) through the same loop
+    (record_step: as in :func:`run_closed_loop`)."""
     controller.reset()
 
     def decide(t, meas, dt, rec):
@@ -451,4 +577,4 @@ def run_baseline(
         }
 
     name = type(controller).__name__.lower()
-    return _run(system, decide, exogenous, start, end, step, progress, x_init, name)
+    return _run(system, decide, exogenous, start, end, step, progress, x_init, name, record_step)

@@ -62,9 +62,22 @@ def time_of_use(
     return pd.DataFrame({"price": price}, index=index)
 
 
+BILLING_PERIODS = ("month", "run")
+"""How a demand charge's peak resets: every calendar month of the tariff clock, or never (one
+period for the whole run)."""
+
+
 @dataclass(frozen=True)
 class DemandCharge:
-    """A demand charge on the peak electric power within a daily local-time period."""
+    """A demand charge on the peak electric power within a daily local-time period, billed per
+    billing period.
+
+    Each billing period (a calendar month of the tariff clock by default) is charged
+    ``price * billed``, where ``billed`` is the period's peak power inside the daily window or,
+    with a ratchet, at least ``ratchet`` times the highest peak of the previous
+    ``ratchet_months`` periods of the same run (a common utility clause: a peak keeps costing
+    for a year). The peak resets at each period start.
+    """
 
     price: float
     """[$/W] charge per watt of the period's peak power (e.g. 15 $/kW is 0.015)."""
@@ -78,6 +91,13 @@ class DemandCharge:
     """Label for results and the UI."""
     weekdays_only: bool = False
     """Count Monday to Friday only."""
+    billing: str = "month"
+    """Billing period: ``"month"`` (the peak resets each calendar month of the tariff clock) or
+    ``"run"`` (one period for the whole run)."""
+    ratchet: float = 0.0
+    """[1] fraction of the previous periods' highest peak billed at least (0 = no ratchet)."""
+    ratchet_months: int = 11
+    """How many previous billing periods the ratchet looks back over."""
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.price) and self.price >= 0):
@@ -85,6 +105,24 @@ class DemandCharge:
                 f"demand charge '{self.name}' has an invalid price",
                 expected="a price >= 0 [$/W]",
                 found=str(self.price),
+            )
+        if self.billing not in BILLING_PERIODS:
+            raise DataError(
+                f"demand charge '{self.name}' has an unknown billing period",
+                expected=f"one of {list(BILLING_PERIODS)}",
+                found=repr(self.billing),
+            )
+        if not (np.isfinite(self.ratchet) and 0 <= self.ratchet <= 1):
+            raise DataError(
+                f"demand charge '{self.name}' has an invalid ratchet",
+                expected="a fraction from 0 to 1",
+                found=str(self.ratchet),
+            )
+        if not (isinstance(self.ratchet_months, int) and self.ratchet_months >= 0):
+            raise DataError(
+                f"demand charge '{self.name}' has an invalid ratchet look-back",
+                expected="a whole number of billing periods >= 0",
+                found=repr(self.ratchet_months),
             )
         check_tz(self.tz)
         in_window(np.zeros(1), self.start_hour, self.end_hour)
@@ -97,9 +135,45 @@ class DemandCharge:
             mask &= days < 5
         return pd.Series(mask, index=check_utc_index(index), name=self.name)
 
-    def cost(self, power: pd.Series) -> float:
-        """Charge [$] for a power series [W]: price times its peak within the period."""
-        mask = self.active(power.index).to_numpy()
-        if not mask.any():
+    def period(self, index: pd.DatetimeIndex) -> np.ndarray:
+        """The billing period of each instant: ``"YYYY-MM"`` of the tariff clock (``"run"`` for
+        one period)."""
+        index = check_utc_index(index)
+        if self.billing == "run":
+            return np.full(len(index), "run", dtype=object)
+        local = index.tz_convert(check_tz(self.tz) or "UTC").tz_localize(None)
+        return np.asarray(local.strftime("%Y-%m"), dtype=object)
+
+    def floor(self, peaks: dict[str, float], period: str) -> float:
+        """[W] the ratchet's floor for ``period``: ``ratchet`` times the highest of the peaks of
+        the ``ratchet_months`` periods before it (``peaks``: ``{period: W}``)."""
+        if not self.ratchet or self.billing == "run":
             return 0.0
-        return float(self.price * np.nanmax(power.to_numpy(float)[mask]))
+        earlier = sorted(p for p in peaks if p < period)[-self.ratchet_months :]
+        if not self.ratchet_months or not earlier:
+            return 0.0
+        return float(self.ratchet * max(peaks[p] for p in earlier))
+
+    def bill(self, power: pd.Series) -> pd.DataFrame:
+        """The bill per billing period of a power series [W] (each value the mean power of the
+        interval it starts, e.g. the 15-minute window means): ``peak`` [W] inside the daily
+        window, ``billed`` [W] (the peak or the ratchet's floor), ``cost`` [$]."""
+        values = power.to_numpy(float)
+        mask = self.active(power.index).to_numpy() & np.isfinite(values)
+        periods = self.period(power.index)
+        rows, peaks = [], {}
+        for label in dict.fromkeys(periods):
+            inside = mask & (periods == label)
+            peak = float(np.max(values[inside])) if inside.any() else 0.0
+            billed = max(peak, self.floor(peaks, label))
+            peaks[label] = peak
+            rows.append((label, peak, billed, self.price * billed))
+        frame = pd.DataFrame(rows, columns=["period", "peak", "billed", "cost"])
+        return frame.set_index("period")
+
+    def cost(self, power: pd.Series) -> float:
+        """Charge [$] for a power series [W]: the sum over billing periods of price times the
+        billed peak (see :meth:`bill`)."""
+        if len(power) == 0:
+            return 0.0
+        return float(self.bill(power)["cost"].sum())
