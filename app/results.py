@@ -13,8 +13,15 @@ KPI_LABELS = {
     "cost_tot": "operational cost",
     "emis_tot": "emissions",
     "pele_tot": "peak electric power",
-    "time_rat_tot": "computation time ratio",
+    "time_rat": "computation time ratio",
+    "time_rat_tot": "computation time ratio",  # runs stored before the BOPTEST name
+    "cost_dem": "demand charges (in the cost)",
+    "coverage": "record coverage",
 }
+
+
+#: KPIs that are no saving to quote (a time ratio, the record's coverage).
+NO_SAVING = ("time_rat", "time_rat_tot", "coverage")
 
 
 def last_training_run() -> int | None:
@@ -71,7 +78,7 @@ def kpi_table(run_id: int) -> pd.DataFrame | None:
     wide = wide.reset_index()
     wide.insert(0, "KPI", [KPI_LABELS.get(k, k) for k in wide["kpi"]])
     if {"mpc", "baseline"} <= set(wide.columns):
-        base = wide["baseline"].where((wide["baseline"] != 0) & (wide["kpi"] != "time_rat_tot"))
+        base = wide["baseline"].where((wide["baseline"] != 0) & ~wide["kpi"].isin(NO_SAVING))
         wide["MPC saving [%]"] = (1 - wide["mpc"] / base) * 100
     return wide.set_index("KPI").rename(columns={"mpc": "MPC", "baseline": "baseline"})
 

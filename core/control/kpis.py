@@ -84,6 +84,10 @@ EXTRA_UNITS: dict[str, str] = {"cost_dem": "$/m2", "coverage": "1"}
 ALIASES: dict[str, str] = {"time_rat_tot": "time_rat"}
 """Old KPI names of stored runs -> BOPTEST's names (for readers of older stores)."""
 
+RECORD_STEP = 60.0
+"""[s] the record step of a study's closed loops (BOPTEST samples every 30 s; 60 s keeps the
+trapezoid on zone temperatures within 0.1 % of a 30-s record on the sample study)."""
+
 PEAK_WINDOW_S = 900.0
 """[s] the averaging window of the peak-demand KPI."""
 

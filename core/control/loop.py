@@ -207,7 +207,8 @@ def _run(
         stats.append(pd.Series(info, name=t))
         report((k + 1) / len(times), f"{name}: step {k + 1} of {len(times)} ({t:%Y-%m-%d %H:%M})")
     measured = rec.measurements()
-    spacing = np.diff(measured.index.asi8) / 1e9 if len(measured) > 1 else np.array([np.nan])
+    spacing = (measured.index[1:] - measured.index[:-1]).total_seconds().to_numpy()
+    spacing = spacing if len(spacing) else np.array([np.nan])
     return ClosedLoopResult(
         measurements=measured,
         controls=rec.control_frame(),

@@ -279,7 +279,9 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
             from core.scenario import measured as recorded
 
             # the fitted model is the plant (a recorded building cannot be driven)
-            plant_step = gcd(round(scenario.system.step), round(ctl_step))
+            from core.control.kpis import RECORD_STEP
+
+            plant_step = gcd(round(scenario.system.step), round(ctl_step), round(RECORD_STEP))
             plant, x_init = recorded.model_plant(model, scenario, exo, c0, plant_step)
             stats = {"plant": "fitted RC model (core.control.ModelSystem)",
                      "plant_x_init": x_init}  # fmt: skip

@@ -414,6 +414,7 @@ def build_model(scenario: Scenario, inputs: dict[str, bytes]):
 
 def build_system(scenario: Scenario, inputs: dict[str, bytes], scratch: Path, site: dict):
     """The emulator as an :class:`core.systems.FMUSystem` (its file written in ``scratch``)."""
+    from core.control.kpis import RECORD_STEP
     from core.systems import FMUSystem
 
     spec = scenario.system
@@ -427,7 +428,8 @@ def build_system(scenario: Scenario, inputs: dict[str, bytes], scratch: Path, si
     kwargs = {}
     if site.get("tz_offset_hours") is not None:
         kwargs["tz_offset_hours"] = site["tz_offset_hours"]
-    step = gcd(round(spec.step), round(scenario.control.step))
+    # the closed loops record the emulator at least every RECORD_STEP for exact KPIs
+    step = gcd(round(spec.step), round(scenario.control.step), round(RECORD_STEP))
     return FMUSystem(path, inputs_map=spec.inputs_map, outputs=spec.outputs,
                      parameters=spec.parameters or None, step=step, **kwargs)  # fmt: skip
 

@@ -28,7 +28,10 @@ KPI_UNITS = {
     "pele_tot": "kW/m2",
     "pgas_tot": "kW/m2",
     "pdih_tot": "kW/m2",
-    "time_rat_tot": "1",
+    "time_rat": "1",
+    "time_rat_tot": "1",  # the name of time_rat in runs stored before it was renamed
+    "cost_dem": "$/m2",
+    "coverage": "1",
 }
 
 

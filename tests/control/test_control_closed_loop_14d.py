@@ -61,4 +61,4 @@ def test_mpc_cheaper_than_thermostat_at_no_more_discomfort(sample_study):
     # the controller's one-step predictions of the emulator stay within 0.1 K RMS
     err = mpc.steps[[c for c in mpc.steps.columns if c.startswith("err:")]]
     assert float((err**2).mean().mean()) ** 0.5 < 0.1
-    assert 0 < km["time_rat_tot"] < 1e-3
+    assert 0 < km["time_rat"] < 1e-3

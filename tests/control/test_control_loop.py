@@ -64,7 +64,7 @@ def test_mpc_on_its_own_model_predicts_exactly_and_beats_thermostat():
     assert (exact.steps["status"] == "Optimal").all()
     frame = exact.to_frame()
     assert {"TZon_zon", "PTot", "conHea_zon", "timCon", "pred:TZon_zon"} <= set(frame.columns)
-    # KPIs integrate samples by the trapezoidal rule: sample the plant every minute
+    # the KPIs integrate temperatures by the trapezoid: sample the plant every minute
     res = run_closed_loop(
         ModelSystem(m, x0, output_step=60.0),
         m,
@@ -89,7 +89,7 @@ def test_mpc_on_its_own_model_predicts_exactly_and_beats_thermostat():
     assert k_mpc["cost_tot"] < k_base["cost_tot"]
     # MPC keeps the hard band at the 15-min nodes; between them the plant may dip by a few mK
     assert k_mpc["tdis_tot"] <= k_base["tdis_tot"] + 0.05
-    assert k_mpc["time_rat_tot"] > 0
+    assert k_mpc["time_rat"] > 0
 
 
 def test_thermostat_tracks_set_point():
