@@ -19,14 +19,23 @@ from core.optimization.series import hold
 
 @dataclass
 class Thermostat:
-    """Heating thermostat following the lower comfort bound of each zone.
+    """Heating thermostat on the comfort band, with setback and optimal start.
 
-    comfort_band: ``TZonMin_<z>`` [K] on a UTC index (the same band the MPC uses); zones: the
-    zones to control (default: every ``TZonMin_<z>`` of the band); offset: set point above the
-    lower bound [K]; mode: ``pi`` (proportional-integral with anti-windup) or ``hysteresis``
-    (on below set point - ``deadband``/2, off above + ``deadband``/2); kp: proportional gain
-    [1/K]; ti: integral time [s]; deadband: [K]; control: name pattern of the heater signal
-    (``conHea_{zone}``, 0..``u_max``).
+    The set point is the lower comfort bound of each zone plus ``offset``: the band's own
+    unoccupied bound is the setback (the same band the MPC keeps and the KPIs count). With
+    ``optimal_start`` the thermostat raises the set point early, so the zone is warm when the
+    band rises: it looks ``max_lead`` ahead, and starts when the time left is no more than the
+    warm-up needed at its heating rate (``warmup_rate``, then learned from each step at full
+    power: an exponential average of the measured rise), like a building automation system's
+    optimal start.
+
+    comfort_band: ``TZonMin_<z>`` [K] on a UTC index; zones: the zones to control (default:
+    every ``TZonMin_<z>`` of the band); offset: set point above the lower bound [K]; mode:
+    ``pi`` (proportional-integral with anti-windup) or ``hysteresis`` (on below set point -
+    ``deadband``/2, off above + ``deadband``/2); kp: proportional gain [1/K]; ti: integral time
+    [s]; deadband: [K]; control: name pattern of the heater signal (``conHea_{zone}``,
+    0..``u_max``); optimal_start: start the morning warm-up early; warmup_rate: first guess of
+    the rise at full power [K/s]; max_lead: [s] the longest early start; learn: adapt the rate.
     """
 
     comfort_band: pd.DataFrame
@@ -38,8 +47,14 @@ class Thermostat:
     deadband: float = 1.0
     control: str = "conHea_{zone}"
     u_max: float = 1.0
+    optimal_start: bool = False
+    warmup_rate: float = 2.0 / 3600.0
+    max_lead: float = 4 * 3600.0
+    learn: bool = True
     _integral: dict = field(default_factory=dict, repr=False)
     _on: dict = field(default_factory=dict, repr=False)
+    _rate: dict = field(default_factory=dict, repr=False)
+    _last: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         if self.mode not in ("pi", "hysteresis"):
@@ -61,14 +76,49 @@ class Thermostat:
                 found=str(list(self.comfort_band.columns)),
             )
 
+        if not (self.warmup_rate > 0 and self.max_lead >= 0):
+            raise DataError(
+                "optimal start needs a positive warm-up rate and a lead >= 0",
+                expected="warmup_rate > 0 [K/s], max_lead >= 0 [s]",
+                found=f"warmup_rate={self.warmup_rate}, max_lead={self.max_lead}",
+            )
+
     def reset(self) -> None:
         self._integral.clear()
         self._on.clear()
+        self._rate.clear()
+        self._last.clear()
 
     def setpoint(self, t: pd.Timestamp, zone: str) -> float:
         """Set point at ``t`` [K]: the lower comfort bound plus ``offset``."""
         lo = hold(self.comfort_band[f"TZonMin_{zone}"], pd.DatetimeIndex([t]), "comfort band")
         return float(lo[0]) + self.offset
+
+    def _early(self, t: pd.Timestamp, zone: str, temp: float, now: float, dt: float) -> float:
+        """The set point with optimal start: the next higher set point within ``max_lead`` if
+        the warm-up to it takes at least the time left (minus this step)."""
+        band = self.comfort_band[f"TZonMin_{zone}"]
+        i0 = int(band.index.searchsorted(t, side="right"))
+        i1 = int(band.index.searchsorted(t + pd.Timedelta(seconds=self.max_lead), side="right"))
+        ahead = band.iloc[i0:i1]
+        higher = ahead[ahead.to_numpy(dtype=float) + self.offset > now + 1e-9]
+        if higher.empty:
+            return now
+        t_rise, target = higher.index[0], float(higher.iloc[0]) + self.offset
+        rate = self._rate.get(zone, self.warmup_rate)
+        needed = max(target - temp, 0.0) / rate  # [s]
+        left = (t_rise - t).total_seconds()
+        return target if left <= needed + dt else now
+
+    def _learn(self, zone: str, t: pd.Timestamp, temp: float) -> None:
+        last = self._last.get(zone)
+        if last is not None and self.learn:
+            t_prev, temp_prev, u_prev = last
+            span = (t - t_prev).total_seconds()
+            rise = (temp - temp_prev) / span if span > 0 else 0.0
+            if u_prev >= 0.99 * self.u_max and rise > 0:
+                old = self._rate.get(zone, self.warmup_rate)
+                self._rate[zone] = 0.7 * old + 0.3 * rise
 
     def decide(self, t: pd.Timestamp, measurement: pd.Series, dt: float) -> dict[str, float]:
         out = {}
@@ -81,7 +131,12 @@ class Thermostat:
                     expected=name,
                     found=str(list(measurement.index)),
                 )
-            err = self.setpoint(t, z) - float(measurement[name])
+            temp = float(measurement[name])
+            sp = self.setpoint(t, z)
+            if self.optimal_start:
+                self._learn(z, t, temp)
+                sp = self._early(t, z, temp, sp, dt)
+            err = sp - temp
             if self.mode == "hysteresis":
                 on = self._on.get(z, False)
                 if err > self.deadband / 2:
@@ -97,6 +152,7 @@ class Thermostat:
                 if u == u_raw or (u_raw > 1.0 and err < 0) or (u_raw < 0.0 and err > 0):
                     self._integral[z] = i_prev + err * dt  # integrate unless it winds up
                 u *= self.u_max
+            self._last[z] = (t, temp, u)
             out[self.control.format(zone=z)] = u
         return out
 

@@ -105,9 +105,14 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
         training = stages.train(scenario, prep, experiment, steps.scaled(report, 0.25, 0.5))
         fit, check = training.fit, training.check
         t = lap("estimation", t)
+        extra = bool(scenario.control.evaluation)
         loops = stages.closed_loop(scenario, prep, training, experiment,
-                                   steps.scaled(report, 0.5, 0.97), system=system)  # fmt: skip
+                                   steps.scaled(report, 0.5, 0.8 if extra else 0.97),
+                                   system=system)  # fmt: skip
         t = lap("closed_loops", t)
+        evaluated = stages.evaluate(scenario, prep, training, experiment,
+                                    steps.scaled(report, 0.8, 0.97), system=system)  # fmt: skip
+        t = lap("evaluation", t)
     results = loops.results
     system_stats = {**experiment.system, **loops.plant}
 
@@ -120,6 +125,7 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     )
     prices = exo[["price"]]
     kpis = {name: r.kpis(band, prices, area) for name, r in results.items()}
+    kpis.update(evaluated)  # the trade-off and forecast-uncertainty runs, by controller name
     kpis = {c: {k: v for k, v in values.items() if v is not None} for c, values in kpis.items()}
     timeseries = {
         # measured: the recorded data with the controls derived from them, as they are

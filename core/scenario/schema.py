@@ -395,6 +395,10 @@ class Control(_Model):
     middle of the occupied band."""
     options: dict[str, Any] = Field(default_factory=dict)
     """Extra keyword arguments of :class:`core.optimization.Problem`."""
+    evaluation: dict[str, Any] = Field(default_factory=dict)
+    """Keyword arguments of :class:`core.control.Evaluation`: extra closed loops for the
+    savings-discomfort trade-off (``weights``, ``offsets``) and forecast uncertainty
+    (``seeds``, ``hedge``...); none by default."""
 
     @model_validator(mode="after")
     def _horizon(self) -> Control:

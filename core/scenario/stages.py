@@ -276,10 +276,9 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
     stats: dict = {}
     with ExitStack() as stack:
         if experiment.is_measured:
-            from core.scenario import measured as recorded
-
             # the fitted model is the plant (a recorded building cannot be driven)
             from core.control.kpis import RECORD_STEP
+            from core.scenario import measured as recorded
 
             plant_step = gcd(round(scenario.system.step), round(ctl_step), round(RECORD_STEP))
             plant, x_init = recorded.model_plant(model, scenario, exo, c0, plant_step)
@@ -317,6 +316,57 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
                                                x_init=x_init)  # fmt: skip
     report(1.0, "closed loops done")
     return ClosedLoops(results, stats, float(getattr(ocp, "build_time", float("nan"))))
+
+
+def evaluate(scenario, prepared, training, experiment, progress=None, *, system=None) -> dict:
+    """KPIs of the extra closed loops of ``control.evaluation`` (:class:`core.control.Evaluation`):
+    ``{controller name: KPIs}``, on the same plant, period and start as :func:`closed_loop`."""
+    from core.control import Evaluation, Thermostat, evaluate, noise_for
+    from core.control import run_baseline as baseline_loop
+    from core.control import run_closed_loop as mpc_loop
+    from core.control.kpis import RECORD_STEP
+
+    settings = with_options(Evaluation, "control.evaluation")(**scenario.control.evaluation)
+    if not settings.active:
+        return {}
+    tz, exo, band = prepared.tz, experiment.exogenous, prepared.band
+    c0, c1 = scenario.control.period.bounds(tz)
+    ctl = scenario.control
+    model = training.model
+    area = sum(scenario.loads.zone_areas.values())
+    prices = exo[["price"]]
+    if experiment.is_measured:
+        from core.scenario import measured as recorded
+
+        plant_step = gcd(round(scenario.system.step), round(ctl.step), round(RECORD_STEP))
+        plant, x_init = recorded.model_plant(model, scenario, exo, c0, plant_step)
+    else:
+        plant, x_init = system, steps.initial_state(scenario)
+    noise = noise_for(exo, model.disturbances, settings.load_error,
+                      settings.weather_error or None)  # fmt: skip
+
+    def run_mpc(weight=None, seed=None, hedge=0.0):
+        sc = scenario if weight is None else scenario.with_changes(
+            {"control.comfort.soft_weight": weight}
+        )  # fmt: skip
+        estimator = None
+        if ctl.estimator == "kalman":
+            from core.models import KalmanFilter
+
+            estimator = KalmanFilter(model, ctl.step)
+        res = mpc_loop(plant, model, problem(sc, prepared, model), exo, c0, c1, ctl.step,
+                       estimator, forecast_noise=ctl.forecast_noise if seed is None else noise,
+                       seed=0 if seed is None else seed, x_init=x_init, noise_tau=settings.tau,
+                       hedge=hedge)  # fmt: skip
+        return res.kpis(band, prices, area)
+
+    def run_base(offset):
+        options = {**ctl.baseline.options, "offset": offset}
+        make = with_options(Thermostat, "control.baseline.options")
+        res = baseline_loop(plant, make(band, **options), exo, c0, c1, ctl.step, x_init=x_init)
+        return res.kpis(band, prices, area)
+
+    return evaluate(settings, run_mpc, run_base, progress)
 
 
 def open_loop(scenario: Scenario, prepared: Prepared, model, start, end=None, x0=None):
