@@ -16,6 +16,10 @@ import pandas as pd
 from core.errors import DataError
 from core.optimization.series import hold
 
+THERMOSTAT_STEP = 300.0
+"""[s] the decision step of a study's thermostat baseline (a room thermostat acts every few
+minutes; at a 30-min MPC step a PI on a fast zone would oscillate)."""
+
 
 @dataclass
 class Thermostat:

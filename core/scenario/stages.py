@@ -260,6 +260,7 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
     """MPC (and the baseline, if any) over ``control.period``: :class:`ClosedLoops`. The plant
     is the emulator (``system``, or a new one) or, for a measured study, the fitted model."""
     from core.control import Thermostat, run_baseline, run_closed_loop
+    from core.control.baselines import THERMOSTAT_STEP
 
     report = progress or steps.noop
     tz, exo = prepared.tz, experiment.exogenous
@@ -311,7 +312,9 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
             report(split, "running the thermostat baseline")
             make = with_options(Thermostat, "control.baseline.options")
             thermostat = make(prepared.band, **scenario.control.baseline.options)
-            results["baseline"] = run_baseline(plant, thermostat, exo, c0, c1, ctl_step,
+            # the thermostat decides every few minutes, as a room thermostat does
+            base_step = gcd(round(ctl_step), round(THERMOSTAT_STEP))
+            results["baseline"] = run_baseline(plant, thermostat, exo, c0, c1, base_step,
                                                progress=steps.scaled(report, split, 1.0),
                                                x_init=x_init)  # fmt: skip
     report(1.0, "closed loops done")
@@ -324,6 +327,7 @@ def evaluate(scenario, prepared, training, experiment, progress=None, *, system=
     from core.control import Evaluation, Thermostat, evaluate, noise_for
     from core.control import run_baseline as baseline_loop
     from core.control import run_closed_loop as mpc_loop
+    from core.control.baselines import THERMOSTAT_STEP
     from core.control.kpis import RECORD_STEP
 
     settings = with_options(Evaluation, "control.evaluation")(**scenario.control.evaluation)
@@ -363,7 +367,8 @@ def evaluate(scenario, prepared, training, experiment, progress=None, *, system=
     def run_base(offset):
         options = {**ctl.baseline.options, "offset": offset}
         make = with_options(Thermostat, "control.baseline.options")
-        res = baseline_loop(plant, make(band, **options), exo, c0, c1, ctl.step, x_init=x_init)
+        res = baseline_loop(plant, make(band, **options), exo, c0, c1,
+                            gcd(round(ctl.step), round(THERMOSTAT_STEP)), x_init=x_init)  # fmt: skip
         return res.kpis(band, prices, area)
 
     return evaluate(settings, run_mpc, run_base, progress)
