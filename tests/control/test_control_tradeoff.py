@@ -119,27 +119,45 @@ def test_mpc_saves_at_equal_comfort_on_a_small_case(case):
 
 
 def test_seed_distribution_is_deterministic_and_hedging_is_shown(case):
+    """12:00-18:00 local before an x5 evening tariff (16-20 h) on a slow zone (air node time
+    constant 6 h), which MPC pre-heats by an amount it reads from the forecast: the forecast
+    errors (AR(1), 3 K outdoor and 100 W of gains at 24 h) move its decisions."""
+    m, ex, band, _ = case
+    m = m.with_parameters({"CAir_zon": 1.6e7})
+    ex = ex.drop(columns="price").join(time_of_use(ex.index, 0.1 / 3.6e6, [(16, 20, 5.0)], TZ))
+    start = pd.Timestamp("2017-01-03 18:00", tz="UTC")
+    x0 = {"TZon_zon": 295.5, "TMas_zon": 295.0}
     noise = {"weaTDryBul": 3.0, "intConGai_zon": 100.0}
-    base = _thermostat(case, 0.5)["cost_tot"]
 
     def run(seed, hedge):
-        return _mpc(case, seed=seed, noise=noise, hedge=hedge)
+        problem = Problem(m, "cost", 24, STEP, comfort_constraints(band, soft_weight=2e-4))
+        res = run_closed_loop(ModelSystem(m, x0, output_step=300.0), m, problem, ex, start,
+                              start + pd.Timedelta("6h"), estimator="plant", x_init=x0,
+                              forecast_noise=noise, seed=seed, hedge=hedge)  # fmt: skip
+        return res.kpis(band, ex["price"], area=40.0)
 
+    base = 0.02  # [$/m2] a reference cost for the savings column
     seeds = seed_runs(run, base, range(3), hedges=(0.0, 0.5))
     again = seed_runs(run, base, [1], hedges=(0.0,))
     plain = seeds[seeds["hedge"] == 0.0].reset_index(drop=True)
     cols = ["tdis_tot", "cost_tot"]
-    assert np.allclose(plain[cols].iloc[[1]].to_numpy(), again[cols].to_numpy(), rtol=0, atol=0)
+    # deterministic given the seed: the same numbers to the last bit
+    assert np.array_equal(plain[cols].iloc[[1]].to_numpy(), again[cols].to_numpy())
     assert plain["cost_tot"].nunique() == 3  # each seed its own forecasts
     table = spread(seeds)
     vals = plain["saving_pct"].to_numpy()
+    assert vals == pytest.approx(100 * (base - plain["cost_tot"].to_numpy()) / base)
     assert table.loc[0.0, "saving_pct_median"] == pytest.approx(np.median(vals))
     assert table.loc[0.0, "saving_pct_p10"] == pytest.approx(np.percentile(vals, 10))
+    assert table.loc[0.0, "saving_pct_p90"] == pytest.approx(np.percentile(vals, 90))
     assert table.loc[0.0, "n"] == 3
-    # the margin buys comfort under forecast errors, for a higher cost
+    # unhedged, the forecast errors leave the zone below the band before 18:00 (0.03-0.04
+    # K.h); a 0.5 K margin at 24 h removes that at every seed, for a higher cost
     hedged = seeds[seeds["hedge"] == 0.5]
-    assert hedged["tdis_tot"].median() <= plain["tdis_tot"].median()
-    assert hedged["cost_tot"].median() >= plain["cost_tot"].median()
+    assert plain["tdis_tot"].min() > 0.01 and hedged["tdis_tot"].max() < 0.2 * plain[
+        "tdis_tot"
+    ].min()  # fmt: skip
+    assert hedged["cost_tot"].median() > plain["cost_tot"].median()
 
 
 def test_evaluation_runs_name_their_controllers():
