@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import pandas as pd
+import plotly.graph_objects as go
 import streamlit as st
 
 from app import cached, charts, results, state, steps, ui
 from app import study as studies
 from app import system as systems
+from core.control import curves_from_kpis, equal_comfort, seeds_from_kpis, spread
+from core.control.evaluation import study_defaults
+from core.scenario import Scenario
 
 PAGE = "control"
 PROBLEMS = {
@@ -16,6 +20,78 @@ PROBLEMS = {
     "cost_demand": "Least cost with demand charges: also keep the billed peak power low.",
     "peak": "Least peak: keep the highest power draw as low as possible.",
 }
+
+def _tradeoff_figure(curves: pd.DataFrame, point) -> go.Figure:
+    fig = go.Figure()
+    names = {"mpc": "MPC (comfort weights)", "baseline": "thermostat (set-point offsets)"}
+    for kind, label in names.items():
+        part = curves[curves["controller"] == kind].sort_values("tdis_tot")
+        text = [f"{kind} {s:g}" for s in part["setting"]]
+        fig.add_trace(go.Scatter(x=part["tdis_tot"], y=part["cost_tot"], mode="lines+markers",
+                                 name=label, text=text))  # fmt: skip
+    if point.baseline_cost is not None:
+        fig.add_trace(go.Scatter(x=[point.tdis, point.tdis], y=[point.cost, point.baseline_cost],
+                                 mode="lines", name="saving at equal comfort",
+                                 line={"dash": "dot"}))  # fmt: skip
+    fig.update_layout(title="Savings-discomfort trade-off", xaxis_title="discomfort [K.h/zone]",
+                      yaxis_title="cost [$/m2]")  # fmt: skip
+    return fig
+
+
+def _seed_figure(table: pd.DataFrame) -> go.Figure:
+    fig = go.Figure()
+    for hedge, row in table.iterrows():
+        fig.add_trace(go.Scatter(
+            x=[row["tdis_tot_median"]], y=[row["saving_pct_median"]], mode="markers",
+            name=f"comfort margin {hedge:g} K at 24 h" if hedge else "no margin",
+            error_x={"type": "data", "symmetric": False,
+                     "array": [row["tdis_tot_p90"] - row["tdis_tot_median"]],
+                     "arrayminus": [row["tdis_tot_median"] - row["tdis_tot_p10"]]},
+            error_y={"type": "data", "symmetric": False,
+                     "array": [row["saving_pct_p90"] - row["saving_pct_median"]],
+                     "arrayminus": [row["saving_pct_median"] - row["saving_pct_p10"]]},
+        ))  # fmt: skip
+    fig.update_layout(title="Under forecast errors: median and 10-90 % range over seeds",
+                      xaxis_title="discomfort [K.h/zone]",
+                      yaxis_title="cost saving against the thermostat [%]")  # fmt: skip
+    return fig
+
+
+def _equal_comfort(run_id: int) -> None:
+    """The trade-off curves and the seed spread of a run that has them (core computes)."""
+    long = cached.kpis(run_id)
+    run_sc = Scenario.from_json(cached.store().run_info(run_id)["scenario_json"])
+    own = {"mpc": run_sc.control.comfort.soft_weight,
+           "baseline": run_sc.control.baseline.options.get("offset", 0.5)}  # fmt: skip
+    curves = curves_from_kpis(long, own)
+    has_curves = (curves["controller"] == "baseline").sum() >= 2 and (
+        curves["controller"] == "mpc"
+    ).any()  # fmt: skip
+    mine = curves[(curves["controller"] == "mpc") & (curves["setting"].isna()
+                                                     | (curves["setting"] == own["mpc"]))]
+    if has_curves and len(mine):
+        st.markdown("**Savings at equal comfort**")
+        point = equal_comfort(curves, float(mine["tdis_tot"].iloc[0]),
+                              float(mine["cost_tot"].iloc[0]))  # fmt: skip
+        (st.success if (point.saving_pct or point.bound_pct or 0) > 0 else st.warning)(
+            point.sentence
+        )
+        st.plotly_chart(_tradeoff_figure(curves, point), width="stretch",
+                        key=state.widget_key(PAGE, "tradeoff"))  # fmt: skip
+    elif "baseline" in set(long["controller"]) if not long.empty else False:
+        st.caption(
+            "The saving above compares the controllers at unequal comfort. Tick *Also compare "
+            "at equal comfort* before running to read the saving at equal discomfort."
+        )
+    seeds = seeds_from_kpis(long)
+    if len(seeds):
+        st.markdown("**Forecast uncertainty**")
+        table = spread(seeds)
+        st.plotly_chart(_seed_figure(table), width="stretch",
+                        key=state.widget_key(PAGE, "seeds"))  # fmt: skip
+        show = table.rename(columns=lambda c: c.replace("_", " "))
+        st.dataframe(show, width="stretch")
+
 
 st.title("Control")
 if not ui.need_study():
@@ -100,11 +176,25 @@ with c2:
         else "The closed loop runs the whole study: it emulates the training experiment, "
         "trains the model, then runs MPC and the baseline against the emulator over the period."
     )
+    evaluate = st.checkbox(
+        "Also compare at equal comfort and under forecast errors (slower)",
+        value=bool(ctl.evaluation), key=state.widget_key(PAGE, "evaluate"),
+        help="Runs MPC at other comfort weights and the thermostat at other set-point offsets "
+        "(two trade-off curves, the saving read at equal discomfort), and MPC over 5 seeds of "
+        "forecast errors with and without a comfort margin.",
+    )  # fmt: skip
     if st.button("Run closed loop for the period", type="primary",
                  key=state.widget_key(PAGE, "closed")):  # fmt: skip
         with ui.guard("starting the closed loop"):
+            run_sc = studies.scenario()
+            if evaluate and not run_sc.control.evaluation:
+                offset = run_sc.control.baseline.options.get("offset", 0.5)
+                extra = study_defaults(run_sc.control.comfort.soft_weight, offset)
+                run_sc = run_sc.with_changes({"control.evaluation": extra})
+            elif not evaluate:
+                run_sc = run_sc.with_changes({"control.evaluation": {}})
             ui.start_job(
-                "control", f"Closed loop: {name}", steps.closed_loop, studies.scenario(),
+                "control", f"Closed loop: {name}", steps.closed_loop, run_sc,
                 cached.store(), state.study_name(), name,
             )  # fmt: skip
 
@@ -182,3 +272,5 @@ with ui.guard("showing the control results"):
         if found:
             sentence, good = found
             (st.success if good else st.warning)(sentence)
+    _equal_comfort(run_id)
+

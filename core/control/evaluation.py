@@ -75,6 +75,16 @@ class Evaluation:
         return (0.0, self.hedge) if self.hedge > 0 else (0.0,)
 
 
+def study_defaults(soft_weight: float | None, offset: float = 0.5, seeds: int = 5) -> dict:
+    """A study's ``control.evaluation`` to start from: MPC at a tenth, a third and three times
+    its comfort weight (none with hard bounds), the thermostat 0.5 K below to 1 K above its
+    offset, ``seeds`` forecast-error seeds with and without a 0.3 K hedge."""
+    weights = [] if not soft_weight else [soft_weight / 10, soft_weight / 3, soft_weight * 3]
+    offsets = [max(offset - 0.5, 0.0), offset + 0.5, offset + 1.0]
+    offsets = sorted({round(o, 6) for o in offsets if abs(o - offset) > 1e-9})
+    return {"weights": weights, "offsets": offsets, "seeds": int(seeds), "hedge": 0.3}
+
+
 def evaluate(
     settings: Evaluation,
     run_mpc: Callable[..., dict],

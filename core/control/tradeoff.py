@@ -133,13 +133,20 @@ def controller_name(kind: str, setting: float) -> str:
     return f"{kind}@{setting:g}"
 
 
-def curves_from_kpis(kpis: pd.DataFrame) -> pd.DataFrame:
+def curves_from_kpis(kpis: pd.DataFrame, own: dict | None = None) -> pd.DataFrame:
     """The trade-off frame from a run's long KPI rows (``controller kpi value``): the rows of
-    controllers named ``mpc@<weight>`` / ``baseline@<offset>`` (:func:`controller_name`)."""
+    controllers named ``mpc@<weight>`` / ``baseline@<offset>`` (:func:`controller_name`), and
+    the run's own ``mpc`` and ``baseline`` as points at the settings ``own`` gives
+    (``{"mpc": weight, "baseline": offset}``; NaN where unknown)."""
     rows = []
     if kpis is None or kpis.empty:
         return frame_of(rows)
     for name, group in kpis.groupby("controller"):
+        if own is not None and name in ("mpc", "baseline"):
+            setting = own.get(str(name))
+            value = float("nan") if setting is None else float(setting)
+            rows.append((str(name), value, dict(zip(group["kpi"], group["value"], strict=True))))
+            continue
         kind, sep, setting = str(name).partition("@")
         if not sep or kind not in ("mpc", "baseline"):
             continue
