@@ -10,10 +10,12 @@ from core.control import (
     FixedSchedule,
     ModelSystem,
     Thermostat,
+    error_growth,
     forecast,
     run_baseline,
     run_closed_loop,
 )
+from core.control.forecast import ar1_error
 from core.errors import DataError, InfeasibleError, OptimizationError
 from core.exodata import Constraint, DemandCharge, comfort_band, comfort_constraints, time_of_use
 from core.models import two_r_two_c
@@ -154,13 +156,24 @@ def test_noisy_forecasts_are_seeded_and_start_exact():
     pd.testing.assert_frame_equal(a, b)
     assert not a.equals(c)
     assert a["weaTDryBul"].iloc[0] == true["weaTDryBul"].iloc[0]
-    # std at 24 h lead over many draws is the requested 2 K (500 draws: +-7 % at 2 sigma)
+    # std at 24 h lead over many draws is the requested 2 K (500 draws: +-6 % at 2 sigma)
     rng = np.random.default_rng(0)
     ends = [
         forecast(ex, START, 900.0, 96, cols, {"weaTDryBul": 2.0}, rng)["weaTDryBul"].iloc[-1]
         for _ in range(500)
     ]
     assert np.std(np.array(ends) - true["weaTDryBul"].iloc[-1]) == pytest.approx(2.0, rel=0.1)
+    # AR(1) errors grow with lead time: at 1 h the std is error_growth(1 h) x 2 K (0.61 K for
+    # the default 24-h correlation time), computed independently here from the AR(1) variance
+    phi2 = np.exp(-2 * 900.0 / 86400.0)
+    ratio = np.sqrt((1 - phi2**4) / (1 - phi2**96))
+    assert error_growth(3600.0, 900.0) == pytest.approx(ratio, rel=1e-12)
+    rng = np.random.default_rng(1)
+    paths = np.array([ar1_error(96, 2.0, 900.0, 86400.0, rng) for _ in range(2000)])
+    assert np.all(paths[:, 0] == 0.0)  # the present is measured
+    # 2000 draws: the sample std is within +-3 % at 2 sigma
+    assert np.std(paths[:, 4]) == pytest.approx(2.0 * ratio, rel=0.04)
+    assert np.std(paths[:, 96]) == pytest.approx(2.0, rel=0.04)
 
 
 def test_loop_input_errors():

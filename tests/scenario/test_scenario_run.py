@@ -26,10 +26,10 @@ def _check_record(store: Store, run_id: int, scenario: Scenario) -> dict:
         assert frame.index[0] == c0 and frame.index[-1] >= c1 - pd.Timedelta(
             seconds=scenario.control.step
         )
-        # second computation of the energy KPI from the stored power [W] -> kWh/m2: the same
-        # trapezoid rule on the same samples, so only float rounding separates them (1e-9)
+        # second computation of the energy KPI from the stored power [W] -> kWh/m2: each
+        # sample held over the interval ending at it, so only float rounding separates them
         t = (frame.index - frame.index[0]).total_seconds().to_numpy()
-        energy = np.trapezoid(frame["PTot"].to_numpy(), t) / 3.6e6 / area
+        energy = np.sum(frame["PTot"].to_numpy()[1:] * np.diff(t)) / 3.6e6 / area
         assert table[controller]["ener_tot"] == pytest.approx(energy, rel=1e-9)
     metrics = store.metrics(run_id)
     rmse = metrics[metrics["metric"] == "RMSE"].set_index("output")["value"]
