@@ -69,9 +69,15 @@ def run_summary(run_id: int) -> dict:
     }
 
 
+def _main_controllers(long: pd.DataFrame) -> pd.DataFrame:
+    """The run's own MPC and baseline rows (not its trade-off or seed runs, which the Control
+    page shows as curves)."""
+    return long[long["controller"].isin(["mpc", "baseline"])] if not long.empty else long
+
+
 def kpi_table(run_id: int) -> pd.DataFrame | None:
     """KPIs with MPC and baseline side by side and the saving of MPC [%]."""
-    long = cached.kpis(run_id)
+    long = _main_controllers(cached.kpis(run_id))
     if long.empty:
         return None
     wide = long.pivot_table(index=["kpi", "unit"], columns="controller", values="value")
@@ -91,7 +97,7 @@ def summary(run_id: int) -> tuple[str, bool] | None:
     """``(sentence, good)``: what MPC saves against the baseline and how comfort compares;
     ``good`` is False when MPC had more discomfort (the sentence then says so, and by how much)
     or cost more. ``None`` without both controllers."""
-    long = cached.kpis(run_id)
+    long = _main_controllers(cached.kpis(run_id))
     if long.empty or not {"mpc", "baseline"} <= set(long["controller"]):
         return None
     k = long.pivot_table(index="kpi", columns="controller", values="value")
