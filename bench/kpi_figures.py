@@ -178,8 +178,10 @@ def fourteen_days(args) -> dict:
 
     runs: dict = {}
     own = {"mpc": mpc(keep=runs), "baseline": thermostat(0.5, keep=runs)}
-    record = _rerecord(runs, ex, band, prices, area, x_init,
-                       lambda n: 900.0 if n == "mpc" else 300.0, start, end)  # fmt: skip
+    record = None
+    if args.rerecord:
+        record = _rerecord(runs, ex, band, prices, area, x_init,
+                           lambda n: 900.0 if n == "mpc" else 300.0, start, end)  # fmt: skip
     curves = tradeoff_curves(lambda w: mpc(weight=w), thermostat, args.weights, args.offsets)
     curves = pd.concat([curves, _row("mpc", 2e-4, own["mpc"]), _row("baseline", 0.5,
                         own["baseline"])], ignore_index=True)  # fmt: skip
@@ -203,6 +205,8 @@ def main() -> None:
     parser.add_argument("--days", type=float, default=14.0)
     parser.add_argument("--weights", type=float, nargs="*", default=[2e-5, 1e-3])
     parser.add_argument("--offsets", type=float, nargs="*", default=[0.0, 1.0, 1.5])
+    parser.add_argument("--no-rerecord", dest="rerecord", action="store_false",
+                        help="14d: skip the 30-s re-record of the two runs")
     parser.add_argument("--json", type=Path, help="write the figures to this file")
     args = parser.parse_args()
     out = sample(args) if args.case == "sample" else fourteen_days(args)
