@@ -220,7 +220,9 @@ with ui.guard("showing the control results"):
         frame = cached.series(run_id, "mpc")
         exo = cached.series(run_id, "exogenous") if "exogenous" in info["series"] else None
         if exo is not None:
-            frame = frame.join(exo[[c for c in exo.columns if c not in frame.columns]], how="left")
+            # prices and bounds are held: each stored value until the next, onto the fine record
+            held = exo[[c for c in exo.columns if c not in frame.columns]]
+            frame = frame.join(held.reindex(frame.index, method="ffill"), how="left")
         zones = studies.zones()
         temps = [f"TZon_{z}" for z in zones if f"TZon_{z}" in frame]
         band = [(f"TZonMin_{z}", f"TZonMax_{z}") for z in zones[:1] if f"TZonMin_{z}" in frame]
