@@ -13,8 +13,15 @@ KPI_LABELS = {
     "cost_tot": "operational cost",
     "emis_tot": "emissions",
     "pele_tot": "peak electric power",
-    "time_rat_tot": "computation time ratio",
+    "time_rat": "computation time ratio",
+    "time_rat_tot": "computation time ratio",  # runs stored before the BOPTEST name
+    "cost_dem": "demand charges (in the cost)",
+    "coverage": "record coverage",
 }
+
+
+#: KPIs that are no saving to quote (a time ratio, the record's coverage).
+NO_SAVING = ("time_rat", "time_rat_tot", "coverage")
 
 
 def last_training_run() -> int | None:
@@ -62,16 +69,22 @@ def run_summary(run_id: int) -> dict:
     }
 
 
+def _main_controllers(long: pd.DataFrame) -> pd.DataFrame:
+    """The run's own MPC and baseline rows (not its trade-off or seed runs, which the Control
+    page shows as curves)."""
+    return long[long["controller"].isin(["mpc", "baseline"])] if not long.empty else long
+
+
 def kpi_table(run_id: int) -> pd.DataFrame | None:
     """KPIs with MPC and baseline side by side and the saving of MPC [%]."""
-    long = cached.kpis(run_id)
+    long = _main_controllers(cached.kpis(run_id))
     if long.empty:
         return None
     wide = long.pivot_table(index=["kpi", "unit"], columns="controller", values="value")
     wide = wide.reset_index()
     wide.insert(0, "KPI", [KPI_LABELS.get(k, k) for k in wide["kpi"]])
     if {"mpc", "baseline"} <= set(wide.columns):
-        base = wide["baseline"].where((wide["baseline"] != 0) & (wide["kpi"] != "time_rat_tot"))
+        base = wide["baseline"].where((wide["baseline"] != 0) & ~wide["kpi"].isin(NO_SAVING))
         wide["MPC saving [%]"] = (1 - wide["mpc"] / base) * 100
     return wide.set_index("KPI").rename(columns={"mpc": "MPC", "baseline": "baseline"})
 
@@ -84,7 +97,7 @@ def summary(run_id: int) -> tuple[str, bool] | None:
     """``(sentence, good)``: what MPC saves against the baseline and how comfort compares;
     ``good`` is False when MPC had more discomfort (the sentence then says so, and by how much)
     or cost more. ``None`` without both controllers."""
-    long = cached.kpis(run_id)
+    long = _main_controllers(cached.kpis(run_id))
     if long.empty or not {"mpc", "baseline"} <= set(long["controller"]):
         return None
     k = long.pivot_table(index="kpi", columns="controller", values="value")

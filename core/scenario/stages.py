@@ -260,6 +260,7 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
     """MPC (and the baseline, if any) over ``control.period``: :class:`ClosedLoops`. The plant
     is the emulator (``system``, or a new one) or, for a measured study, the fitted model."""
     from core.control import Thermostat, run_baseline, run_closed_loop
+    from core.control.baselines import THERMOSTAT_STEP
 
     report = progress or steps.noop
     tz, exo = prepared.tz, experiment.exogenous
@@ -276,10 +277,11 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
     stats: dict = {}
     with ExitStack() as stack:
         if experiment.is_measured:
+            # the fitted model is the plant (a recorded building cannot be driven)
+            from core.control.kpis import RECORD_STEP
             from core.scenario import measured as recorded
 
-            # the fitted model is the plant (a recorded building cannot be driven)
-            plant_step = gcd(round(scenario.system.step), round(ctl_step))
+            plant_step = gcd(round(scenario.system.step), round(ctl_step), round(RECORD_STEP))
             plant, x_init = recorded.model_plant(model, scenario, exo, c0, plant_step)
             stats = {"plant": "fitted RC model (core.control.ModelSystem)",
                      "plant_x_init": x_init}  # fmt: skip
@@ -310,11 +312,66 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
             report(split, "running the thermostat baseline")
             make = with_options(Thermostat, "control.baseline.options")
             thermostat = make(prepared.band, **scenario.control.baseline.options)
-            results["baseline"] = run_baseline(plant, thermostat, exo, c0, c1, ctl_step,
+            # the thermostat decides every few minutes, as a room thermostat does
+            base_step = gcd(round(ctl_step), round(THERMOSTAT_STEP))
+            results["baseline"] = run_baseline(plant, thermostat, exo, c0, c1, base_step,
                                                progress=steps.scaled(report, split, 1.0),
                                                x_init=x_init)  # fmt: skip
     report(1.0, "closed loops done")
     return ClosedLoops(results, stats, float(getattr(ocp, "build_time", float("nan"))))
+
+
+def evaluate(scenario, prepared, training, experiment, progress=None, *, system=None) -> dict:
+    """KPIs of the extra closed loops of ``control.evaluation`` (:class:`core.control.Evaluation`):
+    ``{controller name: KPIs}``, on the same plant, period and start as :func:`closed_loop`."""
+    from core.control import Evaluation, Thermostat, evaluate, noise_for
+    from core.control import run_baseline as baseline_loop
+    from core.control import run_closed_loop as mpc_loop
+    from core.control.baselines import THERMOSTAT_STEP
+    from core.control.kpis import RECORD_STEP
+
+    settings = with_options(Evaluation, "control.evaluation")(**scenario.control.evaluation)
+    if not settings.active:
+        return {}
+    tz, exo, band = prepared.tz, experiment.exogenous, prepared.band
+    c0, c1 = scenario.control.period.bounds(tz)
+    ctl = scenario.control
+    model = training.model
+    area = sum(scenario.loads.zone_areas.values())
+    prices = exo[["price"]]
+    if experiment.is_measured:
+        from core.scenario import measured as recorded
+
+        plant_step = gcd(round(scenario.system.step), round(ctl.step), round(RECORD_STEP))
+        plant, x_init = recorded.model_plant(model, scenario, exo, c0, plant_step)
+    else:
+        plant, x_init = system, steps.initial_state(scenario)
+    noise = noise_for(exo, model.disturbances, settings.load_error,
+                      settings.weather_error or None)  # fmt: skip
+
+    def run_mpc(weight=None, seed=None, hedge=0.0):
+        sc = scenario if weight is None else scenario.with_changes(
+            {"control.comfort.soft_weight": weight}
+        )  # fmt: skip
+        estimator = None
+        if ctl.estimator == "kalman":
+            from core.models import KalmanFilter
+
+            estimator = KalmanFilter(model, ctl.step)
+        res = mpc_loop(plant, model, problem(sc, prepared, model), exo, c0, c1, ctl.step,
+                       estimator, forecast_noise=ctl.forecast_noise if seed is None else noise,
+                       seed=0 if seed is None else seed, x_init=x_init, noise_tau=settings.tau,
+                       hedge=hedge)  # fmt: skip
+        return res.kpis(band, prices, area)
+
+    def run_base(offset):
+        options = {**ctl.baseline.options, "offset": offset}
+        make = with_options(Thermostat, "control.baseline.options")
+        res = baseline_loop(plant, make(band, **options), exo, c0, c1,
+                            gcd(round(ctl.step), round(THERMOSTAT_STEP)), x_init=x_init)  # fmt: skip
+        return res.kpis(band, prices, area)
+
+    return evaluate(settings, run_mpc, run_base, progress)
 
 
 def open_loop(scenario: Scenario, prepared: Prepared, model, start, end=None, x0=None):
