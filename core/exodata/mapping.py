@@ -14,7 +14,8 @@ signal: ``Zone 1 Space Temp (°F)``, ``North Office Zone Temp``, ``RTU-1 Htg kW`
 words give the variable (zone air temperature, heating or cooling power, set point, valve
 signal, occupancy, outdoor air, the building meter); supply, return and mixed air, dampers,
 fans, flows and statuses are recognised and left unmapped (the glossary has no such variable).
-The label gives the zone: ``Zone 1`` becomes ``zone_1``, ``North Office`` ``north_office``. An
+The label gives the zone: ``Zone 1`` becomes ``zone-1``, ``North Office`` ``north-office``
+(zone names are letters, digits and ``-``). An
 equipment label (``RTU-1``) is paired with the zone of the same number, else with the only zone,
 else with the zones in order when there are as many of each; otherwise it names its own zone.
 """
@@ -32,7 +33,7 @@ from core.exodata._timeparse import _TIME_NAMES, _TIME_PREFIX
 from core.units import base_unit, parse_unit
 from core.variables import GLOSSARY, is_known, split_zone
 
-DEFAULT_ZONE = "zone_1"
+DEFAULT_ZONE = "zone-1"
 """Zone of a per-zone signal whose name carries no zone label (``Space Temp``, ``Heating kW``)."""
 
 _BRACKET = re.compile(r"^(.*?)[\s_]*[\[(]\s*([^\])]+?)\s*[\])]\s*$")
@@ -357,7 +358,7 @@ def _unit_from_values(variable: str, nums: np.ndarray) -> str | None:
 
 
 def _slug(words: list[str]) -> str:
-    return "_".join(re.sub(r"[^a-z0-9]+", "", w) for w in words if re.sub(r"[^a-z0-9]+", "", w))
+    return "-".join(re.sub(r"[^a-z0-9]+", "", w) for w in words if re.sub(r"[^a-z0-9]+", "", w))
 
 
 def _number_of(words: list[str]) -> tuple[int, ...]:
@@ -376,7 +377,7 @@ def _zone_names(points: dict[str, tuple[str, list[str]]]) -> dict[str, str]:
                 zones.append(name)
     equipment = [c for c, (stem, label) in points.items() if c not in zone_of]
     labels = list(dict.fromkeys(_slug(points[c][1]) for c in equipment))
-    by_number = {_number_of(z.split("_")): z for z in zones if _number_of(z.split("_"))}
+    by_number = {_number_of(z.split("-")): z for z in zones if _number_of(z.split("-"))}
     for col in equipment:
         label = points[col][1]
         number = _number_of(label)
@@ -409,7 +410,7 @@ def suggest_mapping(columns, sample=None) -> dict[str, tuple[str | None, str | N
     -------
     dict
         Time columns and unrecognised columns get ``(None, unit-in-name or None)``. Per-zone
-        variables carry the zone read from the name (``TZon_zone_1``, ``PHea_north_office``).
+        variables carry the zone read from the name (``TZon_zone-1``, ``PHea_north-office``).
     """
     found: dict[str, tuple[str | None, str | None]] = {}
     zoned: dict[str, tuple[str, list[str]]] = {}
