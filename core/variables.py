@@ -197,3 +197,118 @@ def names(kind: str | None = None, zones: tuple[str, ...] = ()) -> list[str]:
         else:
             out.append(v.name)
     return out
+
+
+# -- plain labels (what a person reads in the UI, instead of or beside the code) ---------------
+
+#: Short plain names of the glossary entries; per-zone ones get the zone in brackets.
+PLAIN: dict[str, str] = {
+    "weaTDryBul": "Outdoor air temperature",
+    "weaTDewPoi": "Outdoor dew point",
+    "weaTWetBul": "Outdoor wet-bulb temperature",
+    "weaTBlaSky": "Sky temperature",
+    "weaRelHum": "Outdoor humidity",
+    "weaPAtm": "Air pressure",
+    "weaHGloHor": "Sunshine on the ground (global)",
+    "weaHDirNor": "Direct sunshine",
+    "weaHDifHor": "Diffuse sunshine",
+    "weaHHorIR": "Infrared from the sky",
+    "weaHExtHor": "Sunshine above the atmosphere (horizontal)",
+    "weaHExtNor": "Sunshine above the atmosphere (direct)",
+    "weaHGloWes": "Sunshine on west facades",
+    "weaHGloEas": "Sunshine on east facades",
+    "weaHGloSou": "Sunshine on south facades",
+    "weaHGloNor": "Sunshine on north facades",
+    "weaIllGloHor": "Daylight (global)",
+    "weaIllDirNor": "Daylight (direct)",
+    "weaIllDifHor": "Daylight (diffuse)",
+    "weaLumZen": "Sky brightness overhead",
+    "weaWinSpe": "Wind speed",
+    "weaWinDir": "Wind direction",
+    "weaNTot": "Cloud cover",
+    "weaNOpa": "Opaque cloud cover",
+    "weaVis": "Visibility",
+    "weaCelHei": "Cloud base height",
+    "weaPreWatCon": "Precipitable water",
+    "weaAerOptDep": "Aerosol optical depth",
+    "weaSnoDep": "Snow depth",
+    "weaDaySinSno": "Time since last snowfall",
+    "weaAlb": "Ground reflectance",
+    "weaLiqPre": "Rain",
+    "weaLiqPreRat": "Rain duration",
+    "weaSolZen": "Sun angle from overhead",
+    "weaSolAlt": "Sun height",
+    "weaSolAzi": "Sun direction",
+    "intConGai": "Internal gains, convective",
+    "intRadGai": "Internal gains, radiative",
+    "intLatGai": "Internal gains, latent",
+    "intGai": "Internal gains",
+    "occ": "Occupancy",
+    "TZon": "Zone air temperature",
+    "TMas": "Zone mass temperature",
+    "TWal": "Wall temperature",
+    "TSla": "Floor slab temperature",
+    "RHZon": "Zone humidity",
+    "conHea": "Heating signal",
+    "conCoo": "Cooling signal",
+    "QHea": "Heat delivered",
+    "QCoo": "Heat removed",
+    "PHea": "Heating power",
+    "PCoo": "Cooling power",
+    "TSet": "Heating set point",
+    "TSetCoo": "Cooling set point",
+    "PTot": "Building electric power (meter)",
+    "PEle": "Metered electric power",
+    "PGas": "Gas power",
+    "ETot": "Total energy",
+    "price": "Energy price",
+    "priceDem": "Demand charge",
+    "emiFac": "Emission factor",
+    "TZonMin": "Lowest comfortable temperature",
+    "TZonMax": "Highest comfortable temperature",
+}
+
+#: Plain names of the KPIs (BOPTEST's names as the keys).
+KPI_PLAIN: dict[str, str] = {
+    "tdis_tot": "Thermal discomfort",
+    "idis_tot": "Air quality discomfort",
+    "ener_tot": "Energy use",
+    "cost_tot": "Operational cost",
+    "emis_tot": "Emissions",
+    "pele_tot": "Peak electric power",
+    "pgas_tot": "Peak gas power",
+    "pdih_tot": "Peak district heating power",
+    "time_rat_tot": "Computation time ratio",
+}
+
+#: Plain names of the controllers a run compares.
+CONTROLLER_PLAIN: dict[str, str] = {"mpc": "MPC", "baseline": "Baseline"}
+
+
+def zone_label(zone: str) -> str:
+    """A zone name as people read it: ``north-office`` -> ``north office``."""
+    return str(zone).replace("-", " ").replace("_", " ")
+
+
+def plain_label(name: str) -> str:
+    """The plain name of a glossary variable or a KPI, without its code.
+
+    ``TZon_zone-1`` -> ``Zone air temperature (zone 1)``; ``tdis_tot`` -> ``Thermal discomfort``;
+    ``mpc/tdis_tot`` -> ``Thermal discomfort (MPC)``. A name neither knows is returned as is.
+    """
+    name = str(name)
+    if name in KPI_PLAIN:
+        return KPI_PLAIN[name]
+    head, sep, tail = name.partition("/")
+    if sep and tail in KPI_PLAIN:
+        return f"{KPI_PLAIN[tail]} ({CONTROLLER_PLAIN.get(head, head)})"
+    stem, zone = split_zone(name)
+    if stem not in PLAIN or not is_known(name):
+        return name
+    return PLAIN[stem] if zone is None else f"{PLAIN[stem]} ({zone_label(zone)})"
+
+
+def label_with_code(name: str) -> str:
+    """``Zone air temperature (zone 1) · TZon_zone-1`` (a dropdown entry: both, plain first)."""
+    plain = plain_label(name)
+    return name if plain == name else f"{plain} · {name}"
