@@ -16,7 +16,7 @@ from plotly.subplots import make_subplots
 
 from core.errors import DataError
 from core.units import convert
-from core.variables import base_unit_of
+from core.variables import base_unit_of, plain_label
 
 # Base unit -> display unit, by the user's two choices (temperature, power).
 _DISPLAY = {
@@ -55,6 +55,18 @@ def _base(column: str) -> str:
         return base_unit_of(column)
     except DataError:  # a column outside the glossary (e.g. a KPI) is plotted as is
         return "1"
+
+
+_PREFIX_WORDS = {"pred:": "MPC prediction", "err:": "error", "peak:": "running peak"}
+
+
+def series_label(column: str) -> str:
+    """The plain name of a plotted column: ``pred:TZon_zone-1`` -> ``Zone air temperature
+    (zone 1), MPC prediction``; a name outside the glossary is shown as it is."""
+    for prefix, words in _PREFIX_WORDS.items():
+        if column.startswith(prefix):
+            return f"{plain_label(column[len(prefix) :])}, {words}"
+    return plain_label(column)
 
 
 def to_display(
@@ -130,7 +142,8 @@ def timeseries(
             go.Scatter(
                 x=shown.index,
                 y=shown[lo],
-                name=f"comfort band ({lo}..{hi})",
+                name=f"comfort band ({series_label(lo)} .. {series_label(hi)})",
+                meta=f"{lo}..{hi}",
                 fill="tonexty",
                 fillcolor="rgba(46, 160, 67, 0.18)",
                 line={"width": 0},
@@ -147,7 +160,8 @@ def timeseries(
             go.Scatter(
                 x=shown.index,
                 y=shown[col],
-                name=f"{col} [{units[col]}]",
+                name=f"{series_label(col)} [{units[col]}]",
+                meta=col,
                 mode="lines",
                 line_shape="hv" if col in steps else "linear",
             ),
@@ -185,15 +199,20 @@ def measured_vs_predicted(
     if tz and isinstance(shown.index, pd.DatetimeIndex):
         shown.index = shown.index.tz_convert(tz)
     fig = go.Figure()
-    fig.add_trace(go.Scatter(x=shown.index, y=shown["measured"], name="measured", mode="lines"))
+    name = str(measured.name)
     fig.add_trace(
-        go.Scatter(x=shown.index, y=shown["predicted"], name="predicted", line={"dash": "dash"})
+        go.Scatter(x=shown.index, y=shown["measured"], name="measured", mode="lines", meta=name)
+    )
+    fig.add_trace(
+        go.Scatter(
+            x=shown.index, y=shown["predicted"], name="predicted", line={"dash": "dash"}, meta=name
+        )
     )
     fig.update_layout(
         title=title or None,
         height=280,
         margin={"l": 60, "r": 20, "t": 70 if title else 40, "b": 40},
-        yaxis_title=f"{measured.name} [{unit}]",
+        yaxis_title=f"{series_label(name)} [{unit}]",
         xaxis_title=f"local time ({tz or 'UTC'})",
         legend={"orientation": "h", "y": 1.0, "yanchor": "bottom", "x": 0},
     )
@@ -246,7 +265,7 @@ def overlay(
         title=title or None,
         height=320,
         margin={"l": 60, "r": 20, "t": 70 if title else 40, "b": 40},
-        yaxis_title=f"{variable} [{unit}]",
+        yaxis_title=f"{series_label(variable)} [{unit}]",
         xaxis_title="time since the run's start [h]" if elapsed else f"local time ({tz or 'UTC'})",
         legend={"orientation": "h", "y": 1.0, "yanchor": "bottom", "x": 0},
         hovermode="x unified",

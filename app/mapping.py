@@ -13,7 +13,8 @@ import pandas as pd
 import streamlit as st
 
 from app import cached, state, ui
-from core.variables import names
+from core.exodata.mapping import zones_of
+from core.variables import label_with_code, names
 
 IGNORE = "(ignore)"
 DETECT = "(detect)"
@@ -107,6 +108,10 @@ def variable_choices(zones: tuple[str, ...], kinds: tuple[str, ...] | None = Non
     return [IGNORE, *dict.fromkeys(found)]
 
 
+def _index(options: list, value, default: int = 0) -> int:
+    return options.index(value) if value in options else default
+
+
 def mapping_ui(
     page: str,
     sha: str,
@@ -115,18 +120,27 @@ def mapping_ui(
     zones: tuple[str, ...],
     site: dict,
     kinds: tuple[str, ...] | None = None,
+    kept: Mapping | None = None,
 ) -> Mapping | None:
     """Show the mapping table for a stored CSV; return the user's :class:`Mapping`.
 
-    Returns ``None`` (with a sentence on the page) while nothing is mapped.
+    The table starts from ``kept`` (the mapping kept with the study, edited again) or else from
+    :func:`core.exodata.suggest_mapping`. Zones named by the suggestion are offered beside the
+    study's. Returns ``None`` (with a sentence on the page) while nothing is mapped.
     """
     columns, sample = cached.peek_csv(sha, name)
     suggested = cached.suggest_mapping(tuple(columns), sample)
-    choices = variable_choices(zones, kinds)
+    if kept is not None:
+        suggested = {c: (None, None) for c in columns} | {
+            c: (v, u) for c, v, u in kept.column_map
+        }
+    offered = tuple(dict.fromkeys([*zones, *zones_of(suggested)]))
+    choices = variable_choices(offered, kinds)
     st.caption(
-        "Pre-filled from the column names and values. Pick the variable and the unit of each "
-        f"column, or '{IGNORE}' to leave it out."
-    )
+        ("The mapping kept with the study; change it here and keep it again. "
+         if kept is not None else "Pre-filled from the column names and values. ")
+        + f"Pick the variable and the unit of each column, or '{IGNORE}' to leave it out."
+    )  # fmt: skip
     head = st.columns([3, 2, 3, 2])
     for col, title in zip(head, ["CSV column", "first value", "variable", "unit"], strict=True):
         col.markdown(f"**{title}**")
@@ -145,6 +159,7 @@ def mapping_ui(
             f"variable of {col}",
             choices,
             index=choices.index(var),
+            format_func=label_with_code,
             key=state.widget_key(page, f"map.{sha[:12]}.{i}.var"),
             label_visibility="collapsed",
         )
@@ -161,6 +176,7 @@ def mapping_ui(
     time_column = c1.selectbox(
         "Time column",
         time_options,
+        index=_index(time_options, kept.time_column if kept else None),
         key=state.widget_key(page, f"timecol.{sha[:12]}"),
         help=f"'{DETECT}' takes the first column named like Time, Timestamp or Date.",
     )
@@ -168,6 +184,7 @@ def mapping_ui(
     time_format = c2.selectbox(
         "Time format",
         _TIME_FORMATS,
+        index=_index(list(_TIME_FORMATS), kept.time_format if kept else None),
         key=state.widget_key(page, f"timefmt.{sha[:12]}"),
         help="'(detect)' recognises ISO 8601 and other common layouts; epoch_s and epoch_ms "
         "are seconds or milliseconds since 1970-01-01 UTC.",
@@ -176,6 +193,7 @@ def mapping_ui(
     tz_pick = c3.selectbox(
         "Time zone of the time stamps",
         zone_options,
+        index=_index(zone_options, kept.tz if kept else None),
         key=state.widget_key(page, f"tz.{sha[:12]}"),
         help="Local clock time with daylight saving is handled; the data is kept in UTC.",
     )
@@ -242,23 +260,57 @@ def mapped_csv_ui(
     kinds: tuple[str, ...],
     what: str,
     map_key: str | None = None,
+    kept: tuple[str, str, Mapping] | None = None,
 ) -> MappedCSV | None:
     """Upload a CSV, map its columns, read it with :func:`core.exodata.read_csv` and list the
     data issues found; ``None`` until a file is uploaded and mapped (or when reading failed: the
-    sentence is on the page). ``map_key`` names the mapping table's widgets (``page.map_key``)."""
+    sentence is on the page). ``map_key`` names the mapping table's widgets (``page.map_key``).
+
+    ``kept`` is ``(sha256, file name, mapping)`` of the file the study keeps for this purpose:
+    without an upload, its mapping is shown again to be edited (the file is read back from the
+    store, nothing to upload again)."""
     upload = st.file_uploader(
         label, type=["csv", "txt"], key=state.widget_key(page, key), help=ui.upload_note("CSV")
     )
     st.caption(ui.upload_note(caption))
-    if upload is None:
+    if upload is None and kept is None:
         return None
-    with ui.guard(f"reading {upload.name}"):
-        sha, name = cached.put_upload(upload, "csv")
+    what_file = upload.name if upload is not None else kept[1]
+    with ui.guard(f"reading {what_file}"):
+        previous = None
+        if upload is not None:
+            sha, name = cached.put_upload(upload, "csv")
+            if kept is not None and kept[0] == sha:
+                previous = kept[2]  # the same file again: start from what was kept
+        else:
+            sha, name, previous = kept
+            st.caption(f"Mapping of **{name}** as kept with the study (read from the store).")
         table = f"{page}.{map_key or key}"
-        chosen = mapping_ui(table, sha, name, zones=zones, site=site, kinds=kinds)
+        chosen = mapping_ui(
+            table, sha, name, zones=zones, site=site, kinds=kinds, kept=previous
+        )
         if chosen is None:
             return None
         frame, meta = cached.read_csv(sha, name, *chosen.reader_args())
         issues_ui(meta, what)
         return MappedCSV(sha, name, chosen, frame, meta)
     return None
+
+
+def kept_source(scenario, source: str, sha_of) -> tuple[str, str, Mapping] | None:
+    """``(sha256, file name, Mapping)`` of the CSV source ``source`` the study keeps, for
+    :func:`mapped_csv_ui` to edit again; ``None`` when the study has no such CSV.
+    ``sha_of(source)`` gives ``(sha256, file name)`` (a file on disk is put in the store)."""
+    src = scenario.sources.get(source)
+    if src is None or src.kind != "csv":
+        return None
+    sha, name = sha_of(source)
+    mapping = Mapping(
+        column_map=tuple((c, s.variable, s.unit) for c, s in (src.column_map or {}).items()),
+        time_column=src.time_column,
+        time_format=src.time_format,
+        tz=src.tz,
+        latitude=scenario.site.latitude,
+        longitude=scenario.site.longitude,
+    )
+    return sha, name, mapping

@@ -6,15 +6,7 @@ import pandas as pd
 
 from app import cached, state
 from core.scenario import Scenario
-
-KPI_LABELS = {
-    "tdis_tot": "thermal discomfort",
-    "ener_tot": "energy",
-    "cost_tot": "operational cost",
-    "emis_tot": "emissions",
-    "pele_tot": "peak electric power",
-    "time_rat_tot": "computation time ratio",
-}
+from core.variables import plain_label
 
 
 def last_training_run() -> int | None:
@@ -26,7 +18,7 @@ def last_training_run() -> int | None:
         return None
     mine = runs[
         (runs["project"] == state.study_name())
-        & runs["name"].str.startswith(f"{TRAINING}:")
+        & (runs["kind"] == TRAINING)
         & (runs["status"] == "succeeded")
     ]
     return int(mine["run_id"].max()) if not mine.empty else None
@@ -41,7 +33,7 @@ def control_runs() -> dict[int, str]:
         return {}
     mine = runs[
         (runs["project"] == state.study_name())
-        & ~runs["name"].str.startswith(f"{TRAINING}:")
+        & (runs["kind"] != TRAINING)
         & (runs["status"] == "succeeded")
     ].sort_values("run_id", ascending=False)
     return {int(r): str(n) for r, n in zip(mine["run_id"], mine["name"], strict=True)}
@@ -63,17 +55,22 @@ def run_summary(run_id: int) -> dict:
 
 
 def kpi_table(run_id: int) -> pd.DataFrame | None:
-    """KPIs with MPC and baseline side by side and the saving of MPC [%]."""
+    """KPIs (plain names, the BOPTEST code in its own column) with MPC and baseline side by side
+    and the saving of MPC [%]."""
     long = cached.kpis(run_id)
     if long.empty:
         return None
     wide = long.pivot_table(index=["kpi", "unit"], columns="controller", values="value")
     wide = wide.reset_index()
-    wide.insert(0, "KPI", [KPI_LABELS.get(k, k) for k in wide["kpi"]])
+    wide.insert(0, "KPI", [plain_label(k) for k in wide["kpi"]])
     if {"mpc", "baseline"} <= set(wide.columns):
         base = wide["baseline"].where((wide["baseline"] != 0) & (wide["kpi"] != "time_rat_tot"))
         wide["MPC saving [%]"] = (1 - wide["mpc"] / base) * 100
-    return wide.set_index("KPI").rename(columns={"mpc": "MPC", "baseline": "baseline"})
+    wide = wide.set_index("KPI").rename(
+        columns={"mpc": "MPC", "baseline": "Baseline", "kpi": "code", "unit": "unit"}
+    )
+    wide.columns.name = None
+    return wide[[c for c in wide.columns if c != "code"] + ["code"]]
 
 
 #: [K.h/zone] a discomfort difference below this is rounding in the sentence (2 decimals).

@@ -84,6 +84,7 @@ with loads_tab:
             PAGE, "loads_csv", "Upload internal gains (CSV)",
             "CSV with a time column and gains per zone", zones=zones, site=studies.site(),
             kinds=("gains",), what="loads CSV", map_key="loads",
+            kept=mapping.kept_source(sc, "loads", studies.source_sha),
         )  # fmt: skip
         if got is not None:
             st.plotly_chart(
@@ -104,6 +105,7 @@ with measured_tab:
         PAGE, "measured_csv", "Upload measured data (CSV)", "CSV with a time column",
         zones=zones, site=studies.site(), kinds=("zone", "system", "control", "weather"),
         what="measured data", map_key="measured",
+        kept=mapping.kept_source(sc, studies.MEASURED_SOURCE, studies.source_sha),
     )  # fmt: skip
     if got is not None:
         st.metric("Rows read", f"{len(got.frame):,}")
@@ -144,6 +146,7 @@ with prices_tab:
             PAGE, "prices_csv", "Upload energy prices (CSV)",
             "CSV with a time column and a price column (e.g. cents/kWh)", zones=zones,
             site=studies.site(), kinds=("price",), what="price CSV", map_key="prices",
+            kept=mapping.kept_source(sc, studies.PRICE_SOURCE, studies.source_sha),
         )  # fmt: skip
         if got is not None:
             st.plotly_chart(
@@ -318,6 +321,7 @@ with comfort_tab:
             "CSV with a time column and TZonMin_<zone> / TZonMax_<zone>", zones=zones,
             site=studies.site(), kinds=("constraint",), what="constraints CSV",
             map_key="constraints",
+            kept=mapping.kept_source(sc, studies.CONSTRAINTS_SOURCE, studies.source_sha),
         )  # fmt: skip
         if got is not None:
             frame = got.frame

@@ -10,6 +10,7 @@ import streamlit as st
 from app import cached, charts, state, steps, ui
 from app import study as studies
 from core.errors import ScenarioError
+from core.variables import label_with_code, plain_label
 
 PAGE = "compare"
 
@@ -47,6 +48,12 @@ def _label(run_id: int) -> str:
     return f"{run_id}: {row['name']}"
 
 
+def _metric_label(name: str) -> str:
+    """``TZon_zone-1/RMSE`` -> ``Zone air temperature (zone 1): RMSE``."""
+    output, sep, metric = str(name).rpartition("/")
+    return f"{plain_label(output)}: {metric}" if sep else str(name)
+
+
 ids = [int(r) for r in shown["run_id"]]
 with st.expander("Delete runs"):
     doomed = st.multiselect("Runs to delete", ids, format_func=_label,
@@ -74,9 +81,13 @@ with ui.guard("comparing the runs"):
     labels = {rid: _label(rid) for rid in picked}
 
     st.subheader("KPIs side by side")
-    kpi = table[table["section"] == "kpi"].set_index(["name", "unit"])[list(picked)]
+    kpi = table[table["section"] == "kpi"].copy()
+    kpi.insert(0, "KPI", [plain_label(n) for n in kpi["name"]])
+    kpi = kpi.rename(columns={"name": "code"}).set_index(["KPI", "unit"])[[*picked, "code"]]
     st.dataframe(kpi.rename(columns=labels), width="stretch")
-    metric = table[table["section"] == "metric"].set_index("name")[list(picked)]
+    metric = table[table["section"] == "metric"].copy()
+    metric["name"] = [_metric_label(n) for n in metric["name"]]
+    metric = metric.set_index("name")[list(picked)]
     if not metric.empty:
         st.markdown("**Validation metrics**")
         st.dataframe(metric.rename(columns=labels), width="stretch")
@@ -114,14 +125,15 @@ with ui.guard("comparing the runs"):
         variables = list(dict.fromkeys(series[which].columns.get_level_values("variable")))
         default = [v for v in variables if v.startswith("TZon_")][:1] or variables[:1]
         chosen = c2.multiselect(
-            "Variables", variables, default=default, key=state.widget_key(PAGE, "vars")
-        )
+            "Variables", variables, default=default, format_func=label_with_code,
+            key=state.widget_key(PAGE, "vars"),
+        )  # fmt: skip
         t_unit, p_unit = ui.unit_pickers(PAGE)
         for var in chosen:
             frame = comparison.overlay(var, which)
             st.plotly_chart(
                 charts.overlay(frame, var, labels, tz=studies.site_tz_or_none(),
-                               temp_unit=t_unit, power_unit=p_unit, title=f"{var} ({which})"),
+                               temp_unit=t_unit, power_unit=p_unit, title=f"{plain_label(var)} ({which})"),
                 width="stretch", key=state.widget_key(PAGE, f"ov.{which}.{var}"),
             )  # fmt: skip
 

@@ -78,12 +78,17 @@ def figures(at) -> list[dict]:
 
 
 def trace(fig: dict, prefix: str) -> list:
-    """The y values of the first trace whose name starts with ``prefix`` (typed arrays decoded)."""
+    """The y values of the first trace whose name or code (``meta``) starts with ``prefix``
+    (typed arrays decoded)."""
     import base64
 
     import numpy as np
 
-    found = next(t for t in fig["data"] if str(t.get("name", "")).startswith(prefix))
+    found = next(
+        t
+        for t in fig["data"]
+        if str(t.get("name", "")).startswith(prefix) or str(t.get("meta", "")).startswith(prefix)
+    )
     y = found["y"]
     if isinstance(y, dict) and "bdata" in y:
         return np.frombuffer(base64.b64decode(y["bdata"]), dtype=np.dtype(y["dtype"])).tolist()

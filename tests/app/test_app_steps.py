@@ -106,7 +106,7 @@ def test_model_control_compare(study, h, store_path):
     predicted = np.array(h.trace(fig, "predicted"))
     ok = np.isfinite(measured) & np.isfinite(predicted)
     rmse = float(np.sqrt(np.mean((measured[ok] - predicted[ok]) ** 2)))
-    zone = fig["layout"]["yaxis"]["title"]["text"].split(" ")[0]
+    zone = fig["data"][0]["meta"]  # the output's code; the axis says its plain name
     # The table's RMSE [K] equals the RMSE of the plotted series [degC] (a difference of
     # temperatures is the same in K and degC); 1e-9 K covers float rounding.
     assert abs(shown.loc[zone, "RMSE [K]"] - rmse) < 1e-9
@@ -137,19 +137,20 @@ def test_model_control_compare(study, h, store_path):
         h.texts(at)
     )
     kpis = next(d.value for d in at.dataframe if "MPC saving [%]" in d.value.columns)
-    assert {"MPC", "baseline", "MPC saving [%]"} <= set(kpis.columns)
-    energy = kpis.loc["energy"]
+    assert {"MPC", "Baseline", "MPC saving [%]", "code"} <= set(kpis.columns)
+    assert "tdis_tot" not in kpis.index  # plain names; the code stands beside them
+    energy = kpis.loc["Energy use"]
     # The saving column is (1 - MPC / baseline) in %, recomputed here from the two columns.
-    assert abs(energy["MPC saving [%]"] - (1 - energy["MPC"] / energy["baseline"]) * 100) < 1e-9
+    assert abs(energy["MPC saving [%]"] - (1 - energy["MPC"] / energy["Baseline"]) * 100) < 1e-9
     # The summary is a success only when MPC is not less comfortable (nor dearer) than the
     # baseline; otherwise a warning says plainly that comfort was worse and by how much.
     said = [a for a in [*at.success, *at.warning] if a.value.startswith("Over the period, MPC")]
     assert len(said) == 1, h.texts(at)
-    tdis = kpis.loc["thermal discomfort"]
-    worse = tdis["MPC"] > tdis["baseline"] + 0.005  # 0.005 K.h/zone: the sentence's rounding
+    tdis = kpis.loc["Thermal discomfort"]
+    worse = tdis["MPC"] > tdis["Baseline"] + 0.005  # 0.005 K.h/zone: the sentence's rounding
     if worse:
         assert said[0] in at.warning and "but comfort was worse" in said[0].value
-        more = f"({tdis['MPC'] - tdis['baseline']:.2f} K.h/zone more"
+        more = f"({tdis['MPC'] - tdis['Baseline']:.2f} K.h/zone more"
         assert more in said[0].value
     else:
         assert "comfort was worse" not in said[0].value
