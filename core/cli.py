@@ -85,6 +85,7 @@ def _run_summary(store, run_id: int) -> dict:
     return {
         "run_id": run_id,
         "name": info["name"],
+        "kind": info.get("kind"),
         "status": info["status"],
         "error": info["error"],
         "kpis": store.kpis(run_id).to_dict(orient="records"),
@@ -220,6 +221,29 @@ def cmd_import(args) -> int:
     return 0
 
 
+def cmd_train(args) -> int:
+    """Train and validate the scenario's model only, and store a training run."""
+    from core.scenario import Scenario, run_training
+
+    scenario = Scenario.load(args.scenario)
+    with _store(args) as store:
+        run_id = run_training(
+            scenario,
+            store,
+            progress=_progress(args.quiet or args.json),
+            project=args.project,
+            name=args.name,
+            raise_on_failure=False,
+        )
+        summary = _run_summary(store, run_id)
+        summary["db"] = str(store.path)
+    if args.json:
+        _print_json(summary)
+    else:
+        _print_summary(summary)
+    return 0 if summary["status"] == "succeeded" else 1
+
+
 def cmd_sweep(args) -> int:
     from core.scenario import Scenario
     from core.sweep import parse_vary, run_sweep
@@ -261,11 +285,50 @@ def cmd_sweep(args) -> int:
     return 0 if not result.failed else 1
 
 
+def _streamlit_option(args, name: str) -> str | None:
+    """The value of a Streamlit option passed through (``--server.address 0.0.0.0`` or
+    ``--server.address=0.0.0.0``), else ``None``."""
+    extra = list(args.streamlit_args)
+    for i, item in enumerate(extra):
+        if item == name and i + 1 < len(extra):
+            return extra[i + 1]
+        if item.startswith(name + "="):
+            return item.split("=", 1)[1]
+    return None
+
+
+def _port_in_use(address: str, port: int) -> bool:
+    """True when ``address:port`` cannot be bound (another server listens there)."""
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            sock.bind((address, port))
+        except OSError:
+            return True
+    return False
+
+
+#: [s] how long the app may take to stop after SIGTERM or SIGINT before it is killed.
+STOP_TIMEOUT_S = 15.0
+
+
 def cmd_app(args) -> int:
+    """Serve the web app; SIGTERM and SIGINT are passed on to Streamlit, and the command exits
+    with it (its exit code), so the port and the store file are free when it returns."""
+    import signal
+
     from core.store import default_store_path
 
     if not APP_MAIN.exists():
         raise MPCStudioError(f"the web app is not installed: {APP_MAIN} does not exist")
+    address = _streamlit_option(args, "--server.address") or ""
+    if _port_in_use(address, args.port):
+        raise MPCStudioError(
+            f"port {args.port} is in use (another MPC Studio or another server is listening "
+            f"there): stop it, or start on a free port with --port {args.port + 1}"
+        )
     db = Path(args.db).expanduser().resolve() if args.db else default_store_path().resolve()
     env = dict(os.environ, MPC_STUDIO_DB=str(db))
     command = [
@@ -285,14 +348,39 @@ def cmd_app(args) -> int:
         *args.streamlit_args,
     ]
     url = f"http://localhost:{args.port}"
-    print(f"MPC Studio on {url} (store {db})", file=sys.stderr)
+    print(f"MPC Studio on {url} (store {db}); Ctrl+C stops it", file=sys.stderr)
+    # the child has its own session: a signal reaches it once, from here, never twice
+    proc = subprocess.Popen(command, env=env, start_new_session=True)
+    received: list[int] = []
+
+    def forward(signum, _frame) -> None:
+        received.append(signum)
+        if proc.poll() is None:
+            proc.send_signal(signum)
+
+    previous = {sig: signal.signal(sig, forward) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
-        proc = subprocess.Popen(command, env=env)
         if args.open:
             _open_when_up(url, proc)
-        return proc.wait()
-    except KeyboardInterrupt:
-        return 130
+        deadline = None
+        while True:
+            try:
+                code = proc.wait(timeout=0.5)
+                break
+            except subprocess.TimeoutExpired:
+                if received and deadline is None:
+                    deadline = time.monotonic() + STOP_TIMEOUT_S
+                if deadline is not None and time.monotonic() > deadline:
+                    proc.kill()  # asked to stop and still running after the timeout
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    if received and code in (0, -received[0]):
+        return 128 + received[0]  # stopped on request: the shell's code for that signal
+    return code
 
 
 def _open_when_up(url: str, proc: subprocess.Popen, timeout_s: float = 60.0) -> None:
@@ -338,6 +426,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--name", default=None, help="label of the run (default: the scenario name)")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser(
+        "train", parents=[common], help="train and validate a scenario's model, store the run"
+    )
+    p.add_argument("scenario", help="scenario JSON file")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--project", default=None, help="project to file the run under")
+    p.add_argument("--name", default=None, help="label of the run")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("runs", parents=[common], help="list stored runs")
     p.add_argument("--project", default=None)
