@@ -162,47 +162,39 @@ def span_index(span: tuple[str, str, float]) -> pd.DatetimeIndex:
 
 
 @st.cache_data(show_spinner=False, max_entries=16)
+def loads_used(span: tuple[str, str, float], scenario_json: str) -> pd.DataFrame:
+    """The office internal gains the runs use on ``span`` [W]
+    (:func:`core.scenario.inputs.office_gains`)."""
+    from core.scenario import Scenario
+    from core.scenario import inputs as study
+
+    scenario = Scenario.from_json(scenario_json)
+    return study.office_gains(scenario, span_index(span), scenario.site.tz)
+
+
 def office_loads(span: tuple[str, str, float], loads_json: str, tz: str | None) -> pd.DataFrame:
-    """``core.exodata.office_loads`` for the Scenario's ``loads`` settings (as JSON) [W]."""
+    """The office gains of a Scenario's ``loads`` settings (as JSON) on ``span`` [W]; prefer
+    :func:`loads_used` with the whole Scenario."""
     import json
 
-    from core.exodata import office_loads as _loads
+    from core.scenario import Scenario
 
-    index = span_index(span)
-    spec = json.loads(loads_json)
-    return _loads(index, spec["zone_areas"], spec["peak_w_m2"], tuple(spec["split"]), tz=tz)
+    loads = json.loads(loads_json)
+    zones = list(loads.get("zone_areas") or {})
+    scenario = Scenario.from_json({"name": "loads preview", "site": {"tz": tz},
+                                   "system": {"zones": zones}, "loads": loads})  # fmt: skip
+    return loads_used(span, scenario.to_json())
 
 
 @st.cache_data(show_spinner=False, max_entries=16)
-def tariff(span: tuple[str, str, float], prices_json: str, tz: str | None) -> pd.DataFrame:
-    """``core.exodata.time_of_use`` for the Scenario's ``control.prices`` (as JSON) [$/J]."""
-    import json
+def tariff(span: tuple[str, str, float], scenario_json: str) -> pd.DataFrame:
+    """The tariff of a Scenario's ``control.prices`` on ``span`` [$/J]
+    (:func:`core.scenario.inputs.tariff`)."""
+    from core.scenario import Scenario
+    from core.scenario import inputs as study
 
-    from core.exodata import time_of_use
-    from core.units import convert
-
-    index = span_index(span)
-    spec = json.loads(prices_json)
-    base = float(convert(spec["base"], spec["unit"], "$/J"))
-    windows = [tuple(w) for w in spec["windows"]]
-    return time_of_use(index, base, windows, tz=tz, weekdays_only=spec["weekdays_only"])
-
-
-@st.cache_data(show_spinner=False, max_entries=16)
-def comfort(
-    span: tuple[str, str, float], comfort_json: str, zones: tuple[str, ...], tz: str | None
-) -> pd.DataFrame:
-    """``core.exodata.comfort_band`` for the Scenario's ``control.comfort`` (as JSON) [K]."""
-    import json
-
-    from core.exodata import comfort_band
-    from core.units import convert
-
-    index = span_index(span)
-    spec = json.loads(comfort_json)
-    occupied = tuple(float(convert(v, spec["unit"], "K")) for v in spec["occupied"])
-    unoccupied = tuple(float(convert(v, spec["unit"], "K")) for v in spec["unoccupied"])
-    return comfort_band(index, list(zones), occupied, unoccupied, tuple(spec["schedule"]), tz)
+    scenario = Scenario.from_json(scenario_json)
+    return study.tariff(scenario, span_index(span), scenario.site.tz)
 
 
 # -- results in the store -------------------------------------------------------------------------
@@ -268,7 +260,7 @@ def parameter_table(scenario_json: str, names: tuple[tuple[str, str], ...] = ())
     """The parameter table of a Scenario's model (template, parameter file, overrides), with
     descriptions; ``names`` are the ``(source, sha256)`` of the files it reads."""
     from core.scenario import Scenario
-    from core.scenario.steps import build_model
+    from core.scenario.inputs import build_model
 
     scenario = Scenario.from_json(scenario_json)
     table = build_model(scenario, _inputs(names)).describe()
@@ -298,9 +290,9 @@ def band_used(
     span: tuple[str, str, float], scenario_json: str, names: tuple[tuple[str, str], ...]
 ) -> tuple[pd.DataFrame, list[str]]:
     """The comfort band the runs use on ``span`` (per-zone set points, uploaded bounds) [K]
-    and the notes on the uploaded bounds (:func:`core.scenario.steps.comfort`)."""
+    and the notes on the uploaded bounds (:func:`core.scenario.inputs.comfort`)."""
     from core.scenario import Scenario
-    from core.scenario import steps as study
+    from core.scenario import inputs as study
 
     scenario = Scenario.from_json(scenario_json)
     notes: list[str] = []
@@ -313,17 +305,13 @@ def price_used(
     span: tuple[str, str, float], scenario_json: str, names: tuple[tuple[str, str], ...]
 ) -> tuple[pd.DataFrame, list[str]]:
     """The energy price the runs use on ``span`` [$/J] (the uploaded series where it has
-    values, else the tariff) and the notes on it."""
+    values, else the tariff) and the notes on it (:func:`core.scenario.inputs.prices_used`)."""
     from core.scenario import Scenario
-    from core.scenario import steps as study
+    from core.scenario import inputs as study
 
     scenario = Scenario.from_json(scenario_json)
-    index = span_index(span)
-    price = tariff(span, scenario.control.prices.model_dump_json(), scenario.site.tz)
     notes: list[str] = []
-    uploaded = study.uploaded_prices(scenario, _inputs(names), index, scenario.site.tz, notes)
-    if uploaded is not None:
-        price = price.assign(price=uploaded.fillna(price["price"]))
+    price = study.prices_used(scenario, span_index(span), scenario.site.tz, _inputs(names), notes)
     return price, notes
 
 
@@ -332,8 +320,8 @@ def measured_data(scenario_json: str, names: tuple[tuple[str, str], ...]):
     """:func:`core.scenario.measured.read_measured` of the study's measured system: the data
     on the study's grid with the model's controls derived, and the notes."""
     from core.scenario import Scenario
+    from core.scenario.inputs import build_model
     from core.scenario.measured import read_measured
-    from core.scenario.steps import build_model
 
     scenario = Scenario.from_json(scenario_json)
     inputs = _inputs(names)

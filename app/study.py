@@ -2,8 +2,9 @@
 
 A *study* is a store project; its current Scenario is the one saved last in that project. Every
 change made on a page is saved at once (a new scenario row), so a page reload or a new browser
-session reopens the study as the user left it. Edits go through :meth:`Scenario.with_changes`,
-so the Scenario is validated on every change and a wrong value is a sentence, not a crash.
+session reopens the study as the user left it. The rules of every edit are core's
+(:mod:`core.scenario.edit`, pure functions ``Scenario -> Scenario``); this module only applies
+them to the open study (:func:`apply`) and saves the result.
 """
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ import streamlit as st
 
 from app import cached, state
 from core.errors import ScenarioError
-from core.scenario import SAMPLE_DATA, Scenario
+from core.kinds import OBJECTIVE_UNITS
+from core.scenario import SAMPLE_DATA, Scenario, edit
+from core.scenario import inputs as study_inputs
 
 SAMPLE_PROJECT = "Sample study"
 
@@ -42,18 +45,16 @@ def open_sample() -> None:
 
 
 def start_new(name: str) -> None:
-    """Start a study called ``name`` from the sample's settings (each page then replaces them)."""
-    name = (name or "").strip()
-    if not name:
-        raise ScenarioError("Give the new study a name (e.g. 'Office B, winter 2025').")
-    if name in set(cached.store().projects()["name"]):
+    """Start a blank study called ``name`` (:func:`core.scenario.edit.new_study`): no files,
+    zones or periods; each page fills its part."""
+    scenario = edit.new_study(name)
+    if scenario.name in set(cached.store().projects()["name"]):
         raise ScenarioError(
-            f"A study called '{name}' exists already: reopen it or pick a new name."
+            f"A study called '{scenario.name}' exists already: reopen it or pick a new name."
         )
-    scenario = _sample_template().with_changes({"name": name, "description": ""})
-    cached.store().create_project(name)
-    _open(scenario, name)
-    state.flash(f"Study '{name}' started from the sample's settings; replace them page by page.")
+    cached.store().create_project(scenario.name)
+    _open(scenario, scenario.name)
+    state.flash(f"Study '{scenario.name}' started: give its weather, data and zones page by page.")
 
 
 def saved_studies() -> pd.DataFrame:
@@ -109,15 +110,18 @@ def save() -> int:
     )
 
 
-def change(changes: dict[str, Any]) -> Scenario:
-    """Apply ``{dotted.path: value}`` to the edited Scenario, validate, save; return it."""
-    current: Scenario = state.scenario()
-    if current is None:
-        raise ScenarioError("No study is open: open the sample study or start a new one.")
-    updated = current.with_changes(changes)
+def apply(fn, *args, **kwargs) -> Scenario:
+    """Apply the core edit ``fn(scenario, *args, **kwargs)`` (:mod:`core.scenario.edit`) to the
+    open study, keep and save the result; return it."""
+    updated = fn(scenario(), *args, **kwargs)
     state.update_scenario(updated)
     save()
     return updated
+
+
+def change(changes: dict[str, Any]) -> Scenario:
+    """Apply ``{dotted.path: value}`` to the edited Scenario, validate, save; return it."""
+    return apply(Scenario.with_changes, changes)
 
 
 def scenario() -> Scenario:
@@ -147,7 +151,7 @@ def site() -> dict:
 
 # -- weather ---------------------------------------------------------------------------------
 
-WEATHER_SOURCE = "weather"
+WEATHER_SOURCE = edit.WEATHER
 
 
 def weather_source():
@@ -169,51 +173,19 @@ def weather_label() -> str:
 
 def set_weather_epw(sha: str, name: str, meta: dict) -> None:
     """Make a stored EPW the study's weather; the site comes from its header."""
-    change(
-        {
-            f"sources.{WEATHER_SOURCE}": {"kind": "epw", "sha256": sha, "original_name": name},
-            "weather.source": WEATHER_SOURCE,
-            "site": {
-                "latitude": meta.get("latitude"),
-                "longitude": meta.get("longitude"),
-                "elevation": meta.get("elevation"),
-                "tz": meta.get("tz"),
-            },
-        }
-    )
+    apply(edit.set_weather_epw, sha, name, meta)
 
 
 def set_weather_csv(sha: str, name: str, chosen, latitude: float, longitude: float) -> None:
     """Make a stored, mapped weather CSV the study's weather, at the given site."""
-    from core.exodata.epw import iana_zone
-
-    tz = iana_zone(latitude, longitude) or (chosen.tz if chosen.tz != "from_geography" else None)
-    change(
-        {
-            f"sources.{WEATHER_SOURCE}": _csv_source(sha, name, chosen),
-            "weather.source": WEATHER_SOURCE,
-            "site": {"latitude": latitude, "longitude": longitude, "elevation": None, "tz": tz},
-        }
-    )
+    apply(edit.set_weather_csv, _csv_source(sha, name, chosen), latitude, longitude)
 
 
-def _csv_source(sha: str, name: str, chosen) -> dict:
-    """A Scenario CSV source; "from the site's coordinates" is kept as the zone it resolves to
-    (the run reads the file without the page's coordinates)."""
-    tz = chosen.tz
-    if tz == "from_geography" and chosen.latitude is not None:
-        from core.exodata.epw import iana_zone
-
-        tz = iana_zone(chosen.latitude, chosen.longitude) or tz
-    return {
-        "kind": "csv",
-        "sha256": sha,
-        "original_name": name,
-        "column_map": {c: {"variable": v, "unit": u} for c, v, u in chosen.column_map},
-        "time_column": chosen.time_column,
-        "time_format": chosen.time_format,
-        "tz": tz,
-    }
+def _csv_source(sha: str, name: str, chosen):
+    """The Scenario source of a mapped CSV (``chosen``: the mapping page's choice)."""
+    return edit.csv_source(sha, name, list(chosen.column_map), chosen.time_column,
+                           chosen.time_format, chosen.tz, chosen.latitude,
+                           chosen.longitude)  # fmt: skip
 
 
 def weather() -> tuple[pd.DataFrame, dict] | None:
@@ -235,11 +207,9 @@ def source_sha(name: str) -> tuple[str, str]:
     return cached.put_path(str(path), src.kind), path.name
 
 
-def study_year() -> int:
-    """Year the EPW rows are put on: the source's ``year``, else the training start's year."""
-    sc = scenario()
-    src = sc.sources[sc.weather.source]
-    return src.year or pd.Timestamp(sc.estimation.period.start).year
+def study_year() -> int | None:
+    """Year the EPW rows are put on (:func:`core.scenario.inputs.weather_year`)."""
+    return study_inputs.weather_year(scenario())
 
 
 def source_frame(name: str) -> tuple[pd.DataFrame, dict]:
@@ -283,9 +253,20 @@ def preview_window(index: pd.DatetimeIndex, days: int, key: str) -> tuple[pd.Tim
 
 
 def preview_span(days: int = 7) -> tuple[str, str, float]:
-    """``(start, end, step)`` of the first ``days`` days of the control period (UTC ISO, [s])."""
+    """``(start, end, step)`` of the first ``days`` days of the control period (UTC ISO, [s]);
+    a study without one yet previews the first days of its weather."""
     sc = scenario()
-    start, end = sc.control.period.bounds(site_tz())
+    if sc.control.period is None:
+        loaded = weather()
+        if loaded is None:
+            raise ScenarioError(
+                "Control > Problem > Control period: not set yet, and the study has no weather "
+                "to preview; give the weather (Site and weather) or the measured data first."
+            )
+        index = loaded[0].index
+        start, end = index[0], index[-1]
+    else:
+        start, end = sc.control.period.bounds(site_tz())
     end = min(end, start + pd.Timedelta(days=days))
     return start.isoformat(), end.isoformat(), float(sc.control.step)
 
@@ -294,34 +275,30 @@ def preview_span(days: int = 7) -> tuple[str, str, float]:
 
 
 def set_office_loads(areas: dict[str, float], peak: float, split: tuple[float, ...]) -> None:
-    change(
-        {
-            "loads": {
-                "kind": "office",
-                "zone_areas": {str(z): float(a) for z, a in areas.items()},
-                "peak_w_m2": float(peak),
-                "split": [float(s) for s in split],
-            }
-        }
-    )
+    sc = edit.set_floor_area(scenario(), areas={str(z): float(a) for z, a in areas.items()})
+    apply(lambda _: edit.set_office_loads(sc, peak, split))
+
+
+def set_floor_area(total_m2: float | None = None, areas: dict | None = None) -> None:
+    """The building's floor area once (split over the zones) or one per zone [m2]."""
+    apply(edit.set_floor_area, total_m2, areas)
 
 
 def set_source_loads(sha: str, name: str, chosen) -> None:
-    areas = scenario().loads.zone_areas
-    change(
-        {
-            "sources.loads": _csv_source(sha, name, chosen),
-            "loads": {"kind": "source", "source": "loads", "zone_areas": areas},
-        }
-    )
+    apply(edit.set_source_loads, _csv_source(sha, name, chosen))
 
 
-MEASURED_SOURCE = "measured"
+MEASURED_SOURCE = edit.MEASURED
 
 
-def set_measured(sha: str, name: str, chosen) -> None:
-    """Keep a mapped measurements CSV with the study (source ``measured``)."""
-    change({f"sources.{MEASURED_SOURCE}": _csv_source(sha, name, chosen)})
+def set_measured(sha: str, name: str, chosen, span=None, frame=None) -> None:
+    """Keep a mapped measurements CSV with the study (source ``measured``): the zones come
+    from its columns when the study has none, the periods from its ``span`` (first, last UTC
+    stamps) when it has none, heater capacities from ``frame`` (the data read, base units)."""
+    sc = edit.keep_measured(scenario(), _csv_source(sha, name, chosen), span)
+    if frame is not None:
+        sc = edit.defaults_from_measured(sc, frame, name)
+    apply(lambda _: sc)
 
 
 def measured_label() -> str | None:
@@ -333,55 +310,20 @@ def measured_label() -> str | None:
 
 
 def set_prices(base, unit, weekdays_only, windows: pd.DataFrame, demand: pd.DataFrame) -> None:
-    change(
-        {
-            "control.prices": {
-                "base": float(base),
-                "unit": unit,
-                "weekdays_only": bool(weekdays_only),
-                "windows": [[float(v) for v in row] for row in windows.itertuples(index=False)],
-                "demand_charges": [
-                    {
-                        "price": float(p),
-                        "unit": "$/kW",
-                        "start_hour": float(a),
-                        "end_hour": float(b),
-                        "name": f"demand {i + 1}",
-                    }
-                    for i, (p, a, b) in enumerate(demand.itertuples(index=False))
-                ],
-            }
-        }
-    )
+    apply(edit.set_prices, base, unit, weekdays_only,
+          [tuple(row) for row in windows.itertuples(index=False)],
+          [tuple(row) for row in demand.itertuples(index=False)])  # fmt: skip
 
 
 def set_comfort(unit, occupied, unoccupied, schedule, soft_weight, zones=None) -> None:
     """The study's band, its schedule [h], the soft weight (None: hard bounds) and per-zone set
     points ``{zone: {"occupied": (lo, hi) | None, "unoccupied": ...}}`` (the uploaded bounds,
     if any, stay)."""
-    current = scenario().control.comfort
-    own = {
-        z: {k: None if v is None else [float(x) for x in v] for k, v in band.items()}
-        for z, band in (zones or {}).items()
-        if any(v is not None for v in band.values())
-    }
-    change(
-        {
-            "control.comfort": {
-                "unit": unit,
-                "occupied": [float(v) for v in occupied],
-                "unoccupied": [float(v) for v in unoccupied],
-                "schedule": [float(v) for v in schedule],
-                "soft_weight": soft_weight,
-                "zones": own,
-                "source": current.source,
-            }
-        }
-    )
+    apply(edit.set_comfort, unit, occupied, unoccupied, schedule, soft_weight, zones)
 
 
-#: The objective's unit of the comfort weight, per problem kind (core.scenario.steps).
-WEIGHT_UNITS = {"energy": "kWh", "cost": "$", "cost_demand": "$", "peak": "kW"}
+#: The objective's unit of the comfort weight, per problem kind (core.kinds).
+WEIGHT_UNITS = OBJECTIVE_UNITS
 
 
 def weight_unit() -> str:
@@ -391,42 +333,30 @@ def weight_unit() -> str:
 
 # -- model ---------------------------------------------------------------------------------------
 
-_SINGLE_ZONE = ("1R1C", "2R2C", "envelope")
-
-
 def model_zones() -> list[str]:
-    """Zones the model covers (from its template options)."""
-    spec = scenario().model
-    if spec.template == "lbnl71t":
-        return ["wes", "hal", "eas"]
-    if spec.template == "multizone":
-        return list(spec.options.get("zones") or zones())
-    return [spec.options.get("zone") or zones()[0]]
+    """Zones the model covers (:func:`core.scenario.inputs.model_zones`)."""
+    return study_inputs.model_zones(scenario())
 
 
-def set_template(name: str, model_zones_: list[str]) -> None:
-    """Use template ``name`` on ``model_zones_``; the fitted outputs follow the zones."""
-    if not model_zones_:
-        raise ScenarioError("Pick at least one zone for the model.")
-    heater = scenario().model.options.get("heater", "signal")
-    if name in _SINGLE_ZONE:
-        options = {"zone": model_zones_[0], "heater": heater}
-    elif name == "multizone":
-        options = {"zones": list(model_zones_), "heater": heater}
-    else:
-        options = {"heater": heater}
-        model_zones_ = ["wes", "hal", "eas"]
-    model = scenario().model
-    same = name == model.template and options == model.options
-    change(
-        {
-            # a new template or zone starts from its own guesses; the same one keeps the user's
-            "model": model.model_dump(mode="json")
-            if same
-            else {"template": name, "options": options, "parameters": []},
-            "estimation.outputs": [f"TZon_{z}" for z in model_zones_],
-        }
-    )
+def set_template(name: str, model_zones_: list[str] | None = None) -> None:
+    """Use template ``name`` (a one-zone template on the first of ``model_zones_``)."""
+    zone = model_zones_[0] if model_zones_ and name in ("1R1C", "2R2C", "envelope") else None
+    apply(edit.set_template, name, zone)
+
+
+def set_zones(zones: list[str]) -> None:
+    """The study's zones (1 to 50 names): :func:`core.scenario.edit.set_zones`."""
+    apply(edit.set_zones, zones)
+
+
+def set_zone(zone: str, **properties) -> None:
+    """One zone's facades, neighbours, heater capacity: :func:`core.scenario.edit.set_zone`."""
+    apply(edit.set_zone, zone, **properties)
+
+
+def provenance() -> dict[str, str]:
+    """Where each default of the study came from (field path -> sentence)."""
+    return edit.provenance(scenario())
 
 
 def parameter_table() -> pd.DataFrame:
@@ -437,42 +367,28 @@ def parameter_table() -> pd.DataFrame:
 
 def set_parameters(edited: pd.DataFrame, original: pd.DataFrame) -> None:
     """Keep the rows the user changed as parameter overrides (base units)."""
-    cols = ["Value", "Minimum", "Maximum", "Free"]
-    rows = []
-    for name in edited.index:
-        new, old = edited.loc[name, cols], original.loc[name, cols]
-        if not new.equals(old):
-            rows.append(
-                {"name": str(name), "value": float(new["Value"]), "minimum": float(new["Minimum"]),
-                 "maximum": float(new["Maximum"]), "free": bool(new["Free"])}
-            )  # fmt: skip
+    rows = edit.parameter_changes(edited, original)
     if rows:
-        kept = {p.name: p.model_dump() for p in scenario().model.parameters}
-        kept.update({r["name"]: r for r in rows})
-        change({"model.parameters": list(kept.values())})
+        apply(edit.set_parameters, rows)
 
 
 def period_days(which: str) -> tuple:
-    """Local first day and length [days] of the ``estimation``/``validation``/``control`` period."""
+    """Local first day and length [days] of the ``estimation``/``validation``/``control``
+    period; ``(None, 1)`` when it is not set yet."""
     sc = scenario()
     period = sc.control.period if which == "control" else getattr(sc, which).period
+    if period is None:
+        return None, 1
     start, end = period.bounds(site_tz())
     tz = site_tz() or "UTC"
     days = max(1, round((end - start).total_seconds() / 86400))
     return start.tz_convert(tz).date(), days
 
 
-def _period(first_day, days) -> dict:
-    if first_day is None or not days or days < 1:
-        raise ScenarioError("Pick a first day and at least one day for each period.")
-    start = pd.Timestamp(first_day)
-    end = start + pd.Timedelta(days=int(days))
-    return {"start": start.strftime("%Y-%m-%dT%H:%M"), "end": end.strftime("%Y-%m-%dT%H:%M")}
-
-
 def set_periods(train: tuple, val: tuple) -> None:
     """Training and validation periods from ``(local first day, days)`` pairs."""
-    change({"estimation.period": _period(*train), "validation.period": _period(*val)})
+    sc = edit.set_period_days(scenario(), "training", *train)
+    apply(lambda _: edit.set_period_days(sc, "validation", *val))
 
 
 # -- control -------------------------------------------------------------------------------------
@@ -480,33 +396,13 @@ def set_periods(train: tuple, val: tuple) -> None:
 
 def heater_limit() -> float:
     """The highest heater signal allowed by an ``LTE`` constraint on ``conHea_*`` [1]."""
-    limits = [
-        c.value for c in scenario().control.constraints
-        if c.kind == "LTE" and c.variable.startswith("conHea_") and c.value is not None
-    ]  # fmt: skip
-    return float(min(limits)) if limits else 1.0
+    return edit.heater_limit(scenario())
 
 
 def set_control(problem, horizon_s, step_s, u_max, baseline, period) -> None:
     """Problem kind, horizon [s], step [s], heater limit [1], baseline and closed-loop period."""
-    others = [
-        c.model_dump() for c in scenario().control.constraints
-        if not (c.kind == "LTE" and c.variable.startswith("conHea_"))
-    ]  # fmt: skip
-    if u_max < 1.0:
-        others += [
-            {"variable": f"conHea_{z}", "kind": "LTE", "value": float(u_max)} for z in zones()
-        ]
-    change(
-        {
-            "control.problem": problem,
-            "control.horizon": float(horizon_s),
-            "control.step": float(step_s),
-            "control.constraints": others,
-            "control.baseline.kind": baseline,
-            "control.period": _period(*period),
-        }
-    )
+    sc = edit.set_control(scenario(), problem, horizon_s, step_s, u_max, baseline)
+    apply(lambda _: edit.set_period_days(sc, "control", *period))
 
 
 def site_tz_or_none() -> str | None:
@@ -515,26 +411,23 @@ def site_tz_or_none() -> str | None:
     return found.site.tz if found is not None else None
 
 
-PRICE_SOURCE = "prices"
+PRICE_SOURCE = edit.PRICES
 
 
 def set_price_source(sha: str, name: str, chosen) -> None:
     """Keep a mapped price CSV with the study (source ``prices``) and price energy with it."""
-    change(
-        {
-            f"sources.{PRICE_SOURCE}": _csv_source(sha, name, chosen),
-            "control.prices.source": PRICE_SOURCE,
-        }
-    )
+    sc = edit.attach_source(scenario(), PRICE_SOURCE, _csv_source(sha, name, chosen))
+    apply(lambda _: edit.use_source(sc, "prices", PRICE_SOURCE))
 
 
 def uses_price_source() -> bool:
-    return scenario().control.prices.source is not None
+    prices = scenario().control.prices
+    return prices is not None and prices.source is not None
 
 
 def use_price_source(use: bool) -> None:
     """Price energy with the kept price series (``True``) or with the tariff (``False``)."""
-    change({"control.prices.source": PRICE_SOURCE if use else None})
+    apply(edit.use_source, "prices", PRICE_SOURCE if use else None)
 
 
 def price_label() -> str | None:
@@ -542,17 +435,13 @@ def price_label() -> str | None:
     return None if src is None else str(src.original_name)
 
 
-CONSTRAINTS_SOURCE = "constraints"
+CONSTRAINTS_SOURCE = edit.COMFORT
 
 
 def set_constraints_source(sha: str, name: str, chosen) -> None:
     """Keep a mapped CSV of comfort bounds with the study (source ``constraints``) and use it."""
-    change(
-        {
-            f"sources.{CONSTRAINTS_SOURCE}": _csv_source(sha, name, chosen),
-            "control.comfort.source": CONSTRAINTS_SOURCE,
-        }
-    )
+    sc = edit.attach_source(scenario(), CONSTRAINTS_SOURCE, _csv_source(sha, name, chosen))
+    apply(lambda _: edit.use_source(sc, "comfort", CONSTRAINTS_SOURCE))
 
 
 def uses_constraints_source() -> bool:
@@ -561,7 +450,7 @@ def uses_constraints_source() -> bool:
 
 def use_constraints_source(use: bool) -> None:
     """Bound comfort with the kept bounds where they have values (``True``) or not."""
-    change({"control.comfort.source": CONSTRAINTS_SOURCE if use else None})
+    apply(edit.use_source, "comfort", CONSTRAINTS_SOURCE if use else None)
 
 
 def source_keys(*names: str | None) -> tuple[tuple[str, str], ...]:

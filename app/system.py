@@ -1,7 +1,7 @@
 """The study's system: the FMU emulator (sample or uploaded), its wiring, or measured data.
 
-Edits go through :func:`app.study.change` like every other page's, so they are validated and
-saved at once.
+The rules ("a new FMU resets the wiring", measured data need a kept source) are core's
+(:mod:`core.scenario.edit`); :func:`app.study.apply` applies them to the open study and saves it.
 """
 
 from __future__ import annotations
@@ -9,8 +9,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from app import cached
-from app.study import MEASURED_SOURCE, change, scenario, zones
+from app.study import apply, scenario, zones
 from core.errors import ScenarioError
+from core.scenario import edit
 
 
 def _fmu_source():
@@ -50,15 +51,7 @@ def fmu_path() -> Path:
 
 def set_fmu(sha: str, name: str) -> None:
     """Make a stored FMU the study's emulator (its wiring starts over)."""
-    change(
-        {
-            "sources.emulator": {"kind": "fmu", "sha256": sha, "original_name": name},
-            "system.kind": "fmu",
-            "system.source": "emulator",
-            "system.inputs_map": None,
-            "system.outputs": None,
-        }
-    )
+    apply(edit.set_fmu, sha, name)
 
 
 def is_measured_system() -> bool:
@@ -68,34 +61,16 @@ def is_measured_system() -> bool:
 def set_measured_system() -> None:
     """Make the measured data kept with the study (source ``measured``) the study's system:
     the model is fitted on them and the closed loops run on the fitted model."""
-    if MEASURED_SOURCE not in scenario().sources:
-        raise ScenarioError(
-            "No measured data are kept with the study: upload and map them on **Building "
-            "data** (tab Measured data), then press 'Keep as the study's measured data'."
-        )
-    change(
-        {
-            "system.kind": "measured",
-            "system.source": MEASURED_SOURCE,
-            "system.inputs_map": None,
-            "system.outputs": None,
-            "system.parameters": {},
-        }
-    )
+    apply(edit.use_measured_system)
 
 
 def set_fmu_sample() -> None:
-    from core.scenario import BUILTIN_SAMPLE_FMU
+    apply(edit.set_sample_fmu)
 
-    change(
-        {
-            "sources.emulator": {"kind": "fmu", "path": BUILTIN_SAMPLE_FMU},
-            "system.kind": "fmu",
-            "system.source": "emulator",
-            "system.inputs_map": None,
-            "system.outputs": None,
-        }
-    )
+
+def zones_of_fmu(variable_names) -> list[str]:
+    """The zones an FMU's variables name (``TZon_<z>``...): to offer as the study's zones."""
+    return edit.zones_from_fmu(variable_names)
 
 
 def data_columns() -> list[str]:
@@ -115,13 +90,5 @@ def set_wiring(wiring: dict[str, str], outputs: list[str], step: float, unset: s
     """Store FMU input -> data column where the names differ, the outputs and the sample step."""
     # an input the user left at "(start value)" is stored as None: leaving it out would let the
     # run feed it from a same-named column again
-    inputs_map = {k: (None if v == unset else v) for k, v in wiring.items() if v != k}
-    if not outputs:
-        raise ScenarioError("Pick at least one measured output of the FMU.")
-    change(
-        {
-            "system.inputs_map": inputs_map or None,
-            "system.outputs": list(outputs),
-            "system.step": float(step),
-        }
-    )
+    apply(edit.set_wiring, {k: (None if v == unset else v) for k, v in wiring.items()},
+          outputs, step)  # fmt: skip

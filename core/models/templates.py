@@ -14,11 +14,32 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from core.errors import ModelError
+from core.models import sample
 from core.models.network import Gain, Link, Network, Node, PowerOutput
 from core.models.rcmodel import RCModel, parameter_table
+from core.models.sample import SAMPLE_AREAS, SAMPLE_QHEAMAX, lbnl71t
 
 ORIENTATIONS = ("Wes", "Eas", "Sou", "Nor")
 _SPAN = 20.0  # bounds: default / 20 .. default * 20
+STOREY_HEIGHT = 3.0
+"""[m] height of a facade, for its area from the floor area (side of a square floor times this)."""
+WINDOW_G = 0.5
+"""[1] share of the sun on a window that enters (glass transmittance times frame share)."""
+
+__all__ = [
+    "ORIENTATIONS",
+    "SAMPLE_AREAS",
+    "SAMPLE_QHEAMAX",
+    "TEMPLATES",
+    "Template",
+    "ZoneProperties",
+    "envelope",
+    "from_zones",
+    "lbnl71t",
+    "multizone",
+    "one_r_one_c",
+    "two_r_two_c",
+]
 
 
 class _Builder:
@@ -122,16 +143,28 @@ def _zone_air_mass(b: _Builder, zone: str, area: float, rad_to_mass: bool = True
     b.gains.append(Gain(mas if rad_to_mass else air, f"intRadGai_{zone}"))
 
 
-def _solar(b: _Builder, zone: str, facade: str, area: float) -> None:
+def _solar(b: _Builder, zone: str, facade: str, area: float, aperture: float | None = None,
+           name: str | None = None) -> None:  # fmt: skip
+    """Solar gains through windows on ``facade`` into the mass: an aperture [m2] (window area
+    times the share of sun that enters), by default 0.15 m2 per m2 of floor."""
+    default = 0.15 * area if aperture is None else aperture
+    lo, hi = (0.002 * area, 1.0 * area) if aperture is None else (default / _SPAN, 2.0 * default)
     a = b.param(
-        f"aSol_{zone}",
-        0.15 * area,
+        name or f"aSol_{zone}",
+        default,
         "m2",
         f"solar aperture of zone {zone}'s {facade} windows (area times transmittance)",
-        lo=0.002 * area,
-        hi=1.0 * area,
+        lo=lo,
+        hi=max(hi, lo * 2),
     )
     b.gains.append(Gain(f"TMas_{zone}", f"weaHGlo{facade}", (a,)))
+
+
+def window_aperture(area: float, window_share: float) -> float:
+    """[m2] default solar aperture of a facade: its glazed area (``window_share`` of a facade
+    :data:`STOREY_HEIGHT` high and as long as the side of a square floor of ``area`` [m2])
+    times :data:`WINDOW_G`."""
+    return WINDOW_G * window_share * STOREY_HEIGHT * area**0.5
 
 
 def two_r_two_c(
@@ -192,15 +225,16 @@ def envelope(
 
 
 def multizone(
-    zones: Sequence[str] = ("wes", "eas"),
-    exterior: Mapping[str, str | None] | Sequence[str] = (("wes", "Wes"), ("eas", "Eas")),
+    zones: Sequence[str] = ("zone1", "zone2"),
+    exterior: Mapping[str, str | None] | Sequence[str] | None = None,
     windows: Mapping[str, str] | None = None,
-    adjacency: Sequence[tuple[str, str]] = (("wes", "eas"),),
+    adjacency: Sequence[tuple[str, str]] = (),
     area: float | Mapping[str, float] = 40.0,
     heater: str = "signal",
     q_max: float | Mapping[str, float] | None = None,
     name: str = "multizone",
     wall_node: bool | Sequence[str] = False,
+    apertures: Mapping[str, Mapping[str, float]] | None = None,
 ) -> RCModel:
     """Several zones, each with air and interior mass, joined by partitions ``RPar_<a>_<b>``.
 
@@ -210,18 +244,27 @@ def multizone(
     the orientations in ``exterior``); adjacency: pairs of zones sharing a partition; area:
     floor area per zone [m2] (scales the default guesses); q_max: heater capacity per zone [W]
     (default 100 W/m2); wall_node: give exterior zones (True, or the listed zones) a separate
-    wall node instead of linking their mass to outdoor air.
+    wall node instead of linking their mass to outdoor air; apertures: zone -> {facade
+    orientation: default solar aperture [m2]} (each windowed facade its own gain, named
+    ``aSol_<z>`` when the zone has one, ``aSol<orientation>_<z>`` when it has several; used
+    instead of ``windows``). ``exterior=None``: every zone touches outdoor air. A zone with
+    neither outdoor air nor a neighbour exchanges no heat and is refused.
     """
     zones = tuple(zones)
     if not zones or len(set(zones)) != len(zones):
         raise ModelError(f"zones must be distinct names, found {list(zones)}")
+    if exterior is None:
+        exterior = dict.fromkeys(zones)
     if isinstance(exterior, Mapping):
         ext = dict(exterior)
     else:
         ext = {e[0]: e[1] for e in exterior if not isinstance(e, str)}
         ext.update(dict.fromkeys([e for e in exterior if isinstance(e, str)]))
-    win = dict(windows) if windows is not None else {z: o for z, o in ext.items() if o}
-    for z in list(ext) + list(win) + [z for pair in adjacency for z in pair]:
+    if apertures is not None:
+        win = {}
+    else:
+        win = dict(windows) if windows is not None else {z: o for z, o in ext.items() if o}
+    for z in list(ext) + list(win) + list(apertures or {}) + [z for p in adjacency for z in p]:
         if z not in zones:
             raise ModelError(f"'{z}' is not one of the zones {list(zones)}")
     areas = area if isinstance(area, Mapping) else dict.fromkeys(zones, float(area))
@@ -234,6 +277,25 @@ def multizone(
             _exterior(b, z, areas[z], z in walls)
         if z in win:
             _solar(b, z, _orientation(win[z], f"windows of {z}"), areas[z])
+        own = (apertures or {}).get(z, {})
+        for facade, aperture in own.items():
+            _orientation(facade, f"windows of {z}")
+            label = f"aSol_{z}" if len(own) == 1 else f"aSol{facade}_{z}"
+            _solar(b, z, facade, areas[z], float(aperture), label)
+    pairs: list[tuple[str, str]] = []
+    for a, c in adjacency:
+        if a == c:
+            raise ModelError(f"zone '{a}' cannot be its own neighbour")
+        pair = tuple(sorted((a, c), key=zones.index))
+        if pair not in pairs:
+            pairs.append(pair)
+    lonely = [z for z in zones if z not in ext and not any(z in p for p in pairs)]
+    if lonely and len(zones) > 1:
+        raise ModelError(
+            f"zone '{lonely[0]}' has no exterior facade and no neighbour, so it exchanges no "
+            "heat: give it a facade or a neighbouring zone"
+        )
+    adjacency = pairs
     for a, c in adjacency:
         pa = min(areas[a], areas[c])
         b.link(f"TZon_{a}", f"TZon_{c}", f"RPar_{a}_{c}", 1.0 / (1.0 * pa), f"partition {a}-{c}")
@@ -244,35 +306,75 @@ def multizone(
     return b.model(name)
 
 
-SAMPLE_AREAS = {"wes": 25.0, "hal": 20.0, "eas": 25.0}  # [m2] floor areas of the sample building
-SAMPLE_QHEAMAX = {"wes": 1850.0, "hal": 1070.0, "eas": 1850.0}  # [W] its heater capacities
+@dataclass(frozen=True)
+class ZoneProperties:
+    """What a user knows of a zone, for the model builder (:func:`from_zones`).
 
-
-def lbnl71t(
-    heater: str = "signal",
-    q_max: float | Mapping[str, float] | None = None,
-    area: float | Mapping[str, float] | None = None,
-    wall_node: bool | Sequence[str] = ("wes", "eas"),
-) -> RCModel:
-    """The three-zone LBNL71T-like configuration: west ``wes``, core hall ``hal``, east ``eas``.
-
-    Every zone has air and interior mass and loses heat to outdoor air through windows and
-    infiltration (``RInf``); west and east have a separate exterior wall node (``TWal``, between
-    ``RExt`` and ``RWal``), the hall's envelope links its mass to outdoor air; west and east
-    have windows on their facades (solar ``weaHGloWes`` / ``weaHGloEas``); the hall shares a
-    partition with each. Defaults (floor areas, heater capacities) are the sample emulator's.
+    area: floor area [m2]; facades: exterior facades as ``(orientation, window share [1])``
+    pairs, ``()`` for an interior zone, None when not described (exterior walls without
+    windows); neighbours: zones sharing a partition; q_max: heater capacity [W] (None: 100 W
+    per m2 of floor).
     """
-    return multizone(
-        ("wes", "hal", "eas"),
-        exterior={"wes": "Wes", "hal": None, "eas": "Eas"},
-        windows={"wes": "Wes", "eas": "Eas"},
-        adjacency=(("wes", "hal"), ("hal", "eas")),
-        area=SAMPLE_AREAS if area is None else area,
-        heater=heater,
-        q_max=SAMPLE_QHEAMAX if q_max is None else q_max,
-        name="lbnl71t",
-        wall_node=wall_node,
-    )
+
+    area: float
+    facades: tuple[tuple[str, float], ...] | None = None
+    neighbours: tuple[str, ...] = ()
+    q_max: float | None = None
+
+
+def from_zones(
+    template: str, zones: Mapping[str, ZoneProperties], heater: str = "signal", **options
+) -> RCModel:
+    """Build ``template`` for the user's ``zones`` (in order): the zone properties become the
+    template's arguments (area, heater capacity, exterior facades and their windows, partitions
+    between neighbours); ``options`` are more keyword arguments and win over them.
+
+    ``multizone`` takes every zone; the one-zone templates (``1R1C``, ``2R2C``, ``envelope``)
+    take the first (``options["zone"]`` picks another): ``2R2C`` gets solar gains through its
+    most glazed facade, ``envelope`` that facade (south when the zone has none described).
+    """
+    if template not in TEMPLATES:
+        raise ModelError(
+            f"unknown template '{template}' (expected one of {', '.join(TEMPLATES)})"
+        )
+    if not zones:
+        raise ModelError("the model needs at least one zone")
+    for z, p in zones.items():
+        if not p.area > 0:
+            raise ModelError(f"zone '{z}': the floor area must be positive, found {p.area} m2")
+        for o, share in p.facades or ():
+            _orientation(o, f"facade of zone {z}")
+            if not 0 <= share <= 1:
+                raise ModelError(f"zone '{z}': window share must be 0..1, found {share}")
+    build = TEMPLATES[template].build
+    if template == "multizone":
+        kw = {
+            "zones": list(zones),
+            "exterior": {z: None for z, p in zones.items() if p.facades is None or p.facades},
+            "adjacency": [(z, n) for z, p in zones.items() for n in p.neighbours],
+            "area": {z: p.area for z, p in zones.items()},
+            "heater": heater,
+            "q_max": {z: p.q_max for z, p in zones.items()},
+            "apertures": {
+                z: {o: window_aperture(p.area, share) for o, share in p.facades if share > 0}
+                for z, p in zones.items()
+                if p.facades
+            },
+        }
+        return build(**{**kw, **options})
+    if template in ("1R1C", "2R2C", "envelope"):
+        zone = options.pop("zone", None) or next(iter(zones))
+        if zone not in zones:
+            raise ModelError(f"'{zone}' is not one of the zones {list(zones)}")
+        p = zones[zone]
+        kw = {"zone": zone, "area": p.area, "heater": heater, "q_max": p.q_max}
+        glazed = sorted(p.facades or (), key=lambda f: -f[1])
+        if template == "2R2C" and glazed and glazed[0][1] > 0:
+            kw["solar"] = glazed[0][0]
+        if template == "envelope" and glazed:
+            kw["facade"] = glazed[0][0]
+        return build(**{**kw, **options})
+    return build(heater=heater, **options)
 
 
 @dataclass(frozen=True)
@@ -337,10 +439,9 @@ TEMPLATES: dict[str, Template] = {
         ),
         Template(
             "lbnl71t",
-            "Three zones west / hall / east (LBNL71T-like)",
-            "wes (air, mass, exterior wall, west windows) --RPar-- hal (air, mass) --RPar-- eas "
-            "(air, mass, exterior wall, east windows); every zone also loses heat to outdoor air",
-            "The sample three-zone building, or any row of three rooms with two exterior ends.",
+            sample.TITLE,
+            sample.DIAGRAM,
+            sample.WHEN_TO_USE,
             lbnl71t,
             "heater, q_max [W]",
         ),

@@ -1,17 +1,18 @@
-"""The steps of a study as plain functions (the runner and the app's wizard both call them).
+"""The inputs of a study: from the Scenario's settings and files to frames and objects.
 
-Each takes the Scenario (and what earlier steps returned) and gives frames in base units on UTC
-indexes: the weather and site, the study's time grid, the exogenous inputs (weather, internal
-gains, prices), the comfort band and constraints, the RC model and the system. The steps of a
-study on measured data (read the CSV, derive the controls, the fitted model as the plant) are in
-:mod:`core.scenario.measured`.
+Each function takes the Scenario (and what an earlier one returned) and gives frames in base
+units on UTC indexes: the weather and site, the study's time grid, the exogenous inputs (weather,
+internal gains, prices), the comfort band and constraints, the RC model and the system. The
+wizard's previews (tariff, loads, comfort band, prices used) call the same functions as the runs.
+The inputs of a study on measured data (read the CSV, derive the controls, the fitted model as
+the plant) are in :mod:`core.scenario.measured`. Nothing here runs a stage
+(:mod:`core.scenario.stages`) or stores a record (:mod:`core.scenario.runner`).
 """
 
 from __future__ import annotations
 
 import io
 import logging
-from collections.abc import Callable
 from math import gcd
 from pathlib import Path
 
@@ -19,27 +20,35 @@ import numpy as np
 import pandas as pd
 
 from core.errors import MPCStudioError, ScenarioError
+from core.kinds import OBJECTIVE_UNITS
+from core.scenario.fields import where
 from core.scenario.schema import Scenario
 
 log = logging.getLogger(__name__)
 
-Progress = Callable[[float, str], None]
 
-
-def noop(fraction: float, message: str) -> None:
-    """A progress callback that ignores its reports."""
-    return None
-
-
-def scaled(progress: Progress, lo: float, hi: float) -> Progress:
-    """``progress`` seen through a sub-range: a step's 0..1 becomes ``lo..hi`` [1]."""
-    return lambda f, m: progress(lo + (hi - lo) * min(max(float(f), 0.0), 1.0), m)
+def periods_of(scenario: Scenario, which=("estimation", "validation", "control")) -> dict:
+    """``{field: Period}`` of the named periods; a missing one is a :class:`ScenarioError`
+    naming the page and field that set it."""
+    out = {}
+    for name in which:
+        field = f"{name}.period"
+        period = getattr(scenario, name).period
+        if period is None:
+            raise ScenarioError(
+                f"{where(field)}: not set; pick its first and last day (periods default from "
+                "the measured data once they are kept)"
+            )
+        out[field] = period
+    return out
 
 
 def study_span(scenario: Scenario, tz: str | None) -> tuple[pd.Timestamp, pd.Timestamp]:
-    """UTC ``(start, end)`` covering every period of the study plus one horizon."""
-    periods = [scenario.estimation.period, scenario.validation.period, scenario.control.period]
-    bounds = [p.bounds(tz) for p in periods]
+    """UTC ``(start, end)`` covering every period the study has set plus one horizon."""
+    which = [n for n in ("estimation", "validation", "control") if getattr(scenario, n).period]
+    if not which:
+        periods_of(scenario)  # raises, naming the training period
+    bounds = [p.bounds(tz) for p in periods_of(scenario, which).values()]
     start = min(b[0] for b in bounds)
     end = max(b[1] for b in bounds) + pd.Timedelta(seconds=scenario.control.horizon)
     return start, end
@@ -79,15 +88,29 @@ def read_weather(scenario: Scenario, inputs: dict[str, bytes]):
     from core.exodata import read_epw
 
     name = scenario.weather.source
+    if name is None:
+        raise ScenarioError(f"{where('weather.source')}: the study has no weather yet; upload "
+                            "an EPW or a weather CSV")  # fmt: skip
     source = scenario.sources[name]
     if source.kind == "csv":
         return read_csv_source(scenario, inputs, name)
-    year = source.year
-    if year is None:
-        year = pd.Timestamp(scenario.estimation.period.start).year
+    year = weather_year(scenario)
     buffer = io.BytesIO(inputs[name])
     buffer.name = source.original_name or Path(source.path or name).name
     return read_epw(buffer, year=year)
+
+
+def weather_year(scenario: Scenario) -> int | None:
+    """The year the EPW rows are put on: the source's ``year``, else the year of the first
+    period the study has set, else None (the reader's default)."""
+    source = scenario.sources.get(scenario.weather.source or "")
+    if source is not None and source.year is not None:
+        return source.year
+    for name in ("estimation", "validation", "control"):
+        period = getattr(scenario, name).period
+        if period is not None:
+            return pd.Timestamp(period.start).year
+    return None
 
 
 def site_of(scenario: Scenario, meta: dict) -> dict:
@@ -97,7 +120,10 @@ def site_of(scenario: Scenario, meta: dict) -> dict:
     lat = site.latitude if site.latitude is not None else meta.get("latitude")
     lon = site.longitude if site.longitude is not None else meta.get("longitude")
     if lat is None or lon is None:
-        raise ScenarioError("site: latitude and longitude are unknown (not in the weather file)")
+        raise ScenarioError(
+            f"{where('site')}: latitude and longitude are unknown (not in the weather file); "
+            "type them"
+        )
     tz = site.tz or meta.get("tz")
     if tz is None:
         from core.exodata import iana_zone
@@ -154,7 +180,7 @@ def _local(ts: pd.Timestamp, tz: str | None) -> str:
 def _coverage(scenario: Scenario, held: pd.DataFrame, label: str, field: str, tz, rest: str):
     """Check that the uploaded series ``held`` (NaN where it has no value) overlaps the
     closed-loop period; return the note saying where it applies and where ``rest`` does."""
-    c0, c1 = scenario.control.period.bounds(tz)
+    c0, c1 = periods_of(scenario, ["control"])["control.period"].bounds(tz)
     end = c1 + pd.Timedelta(seconds=scenario.control.horizon)
     need = held.index[(held.index >= c0) & (held.index < end)]
     has = held.notna().any(axis=1)
@@ -186,7 +212,7 @@ def uploaded_prices(scenario: Scenario, inputs, grid, tz, notes: list | None = N
     value), or None without a source; a note on where it applies is appended to ``notes``."""
     from core.exodata import read_prices
 
-    name = scenario.control.prices.source
+    name = scenario.control.prices.source if scenario.control.prices else None
     if name is None:
         return None
     field = "control.prices.source"
@@ -253,29 +279,69 @@ def exogenous(
     on ``grid`` [base units]; ``inputs`` (the source bytes) are needed for CSV loads and an
     uploaded price series (``control.prices.source``, which replaces the tariff where it has
     values); sentences on what uploaded series replaced are appended to ``notes``."""
-    from core.exodata import derive_weather, office_loads, time_of_use
-    from core.units import convert
+    from core.exodata import derive_weather
 
     wea = derive_weather(weather, site["latitude"], site["longitude"], site["elevation"])
     exo = on_grid(wea, grid, "the weather")
     loads = scenario.loads
     if loads.kind == "office":
-        gains = office_loads(grid, loads.zone_areas, loads.peak_w_m2, tuple(loads.split),
-                             tz=site["tz"])  # fmt: skip
-        exo = exo.join(gains)
+        exo = exo.join(office_gains(scenario, grid, site["tz"]))
     elif loads.kind == "source":
         if inputs is None:
             raise ScenarioError("loads.source: CSV loads need the input files (inputs=...)")
         gains, _ = read_csv_source(scenario, inputs, loads.source)
         exo = exo.join(on_grid(gains, grid, f"the loads ({loads.source})"))
+    if scenario.control.prices is None:
+        return exo
+    return exo.join(prices_used(scenario, grid, site["tz"], inputs, notes))
+
+
+def floor_areas(scenario: Scenario) -> dict[str, float]:
+    """``{zone: m2}`` of every zone of the study (``loads.zone_areas``); a zone without one is
+    a :class:`ScenarioError` naming the page and field."""
+    areas = scenario.loads.zone_areas
+    missing = [z for z in scenario.zones() if z not in areas]
+    if missing or not scenario.zones():
+        raise ScenarioError(
+            f"{where('loads.zone_areas')}: no floor area for zone(s) "
+            f"{', '.join(missing) or '(the study has no zones yet)'}; give the floor area of "
+            "the building once (it is split over the zones) or of each zone [m2]"
+        )
+    return {z: float(areas[z]) for z in scenario.zones()}
+
+
+def office_gains(scenario: Scenario, index: pd.DatetimeIndex, tz: str | None) -> pd.DataFrame:
+    """The office internal-gain profile of ``loads`` on ``index`` [W] (``intConGai_<z>``
+    ``intRadGai_<z>`` ``intLatGai_<z>`` per zone): what the runs use and the loads preview
+    shows."""
+    from core.exodata import office_loads
+
+    loads = scenario.loads
+    return office_loads(index, floor_areas(scenario), loads.peak_w_m2, tuple(loads.split), tz=tz)
+
+
+def tariff(scenario: Scenario, index: pd.DatetimeIndex, tz: str | None) -> pd.DataFrame:
+    """The time-of-use tariff of ``control.prices`` on ``index``: ``price`` [$/J]."""
+    from core.exodata import time_of_use
+    from core.units import convert
+
     prices = scenario.control.prices
+    if prices is None:
+        raise ScenarioError(f"{where('control.prices')}: no tariff is set; give a base price")
     base = float(convert(prices.base, prices.unit, "$/J"))
     windows = [tuple(w) for w in prices.windows]
-    tariff = time_of_use(grid, base, windows, tz=site["tz"], weekdays_only=prices.weekdays_only)
-    uploaded = uploaded_prices(scenario, inputs, grid, site["tz"], notes)
+    return time_of_use(index, base, windows, tz=tz, weekdays_only=prices.weekdays_only)
+
+
+def prices_used(scenario: Scenario, index, tz, inputs=None, notes: list | None = None):
+    """The energy price the runs use on ``index``: ``price`` [$/J], the uploaded series
+    (``control.prices.source``) where it has values, else the tariff; notes on where the
+    upload applies are appended to ``notes``."""
+    out = tariff(scenario, index, tz)
+    uploaded = uploaded_prices(scenario, inputs, index, tz, notes)
     if uploaded is not None:
-        tariff["price"] = uploaded.fillna(tariff["price"])
-    return exo.join(tariff)
+        out["price"] = uploaded.fillna(out["price"])
+    return out
 
 
 def comfort(scenario: Scenario, grid, tz, inputs: dict | None = None, notes: list | None = None):
@@ -311,10 +377,6 @@ def comfort(scenario: Scenario, grid, tz, inputs: dict | None = None, notes: lis
     return band
 
 
-#: The display unit of the objective in ``Comfort.soft_weight``, per problem kind.
-_OBJECTIVE_UNIT = {"energy": "kWh", "cost": "$", "cost_demand": "$", "peak": "kW"}
-
-
 def comfort_weight(scenario: Scenario) -> float | None:
     """The comfort soft-bound weight in the optimiser's base units [objective base unit/(K.s)].
 
@@ -326,7 +388,7 @@ def comfort_weight(scenario: Scenario) -> float | None:
     weight = scenario.control.comfort.soft_weight
     if weight is None:
         return None
-    unit = _OBJECTIVE_UNIT[scenario.control.problem]
+    unit = OBJECTIVE_UNITS[scenario.control.problem]
     return float(convert(weight, f"{unit}/(K*h)", f"{base_unit(unit)}/(K*s)"))
 
 
@@ -362,21 +424,73 @@ def demand_charges(scenario: Scenario, tz) -> list:
     ]
 
 
-def build_model(scenario: Scenario, inputs: dict[str, bytes]):
-    """The RC model: the template with its options, then the parameter overrides."""
+def zone_properties(scenario: Scenario) -> dict:
+    """``{zone: core.models.ZoneProperties}`` of the study's zones: floor area
+    (``loads.zone_areas``), facades, neighbours (either side naming the other) and heater
+    capacity (``model.zones``)."""
+    from core.models.templates import ZoneProperties
+
+    areas = floor_areas(scenario)
+    out = {}
+    for zone in scenario.zones():
+        spec = scenario.model.zones.get(zone)
+        facades = None
+        if spec is not None and spec.facades is not None:
+            facades = tuple((f.orientation, float(f.window_share)) for f in spec.facades)
+        neighbours = tuple(
+            n for n in scenario.zones()
+            if n != zone and (
+                (spec is not None and n in spec.neighbours)
+                or zone in getattr(scenario.model.zones.get(n), "neighbours", ())
+            )
+        )  # fmt: skip
+        q_max = spec.heater_capacity if spec is not None else None
+        out[zone] = ZoneProperties(areas[zone], facades, neighbours, q_max)
+    return out
+
+
+#: Templates built from the study's zones (the others, like the sample's, fix their own).
+ZONED_TEMPLATES = ("1R1C", "2R2C", "envelope", "multizone")
+
+
+def template_model(scenario: Scenario):
+    """The RC model of the template, before the parameter overrides: built for the study's
+    zones and their properties (:func:`core.models.templates.from_zones`), or, for a template
+    that fixes its own zones, from its options alone."""
+    from core.errors import ModelError
     from core.models import TEMPLATES
-    from core.units import convert
+    from core.models.templates import from_zones
 
     spec = scenario.model
     if spec.template not in TEMPLATES:
         raise ScenarioError(
-            f"model.template: unknown template {spec.template!r} "
+            f"{where('model.template')}: unknown template {spec.template!r} "
             f"(expected one of {', '.join(TEMPLATES)})"
         )
+    options = dict(spec.options)
     try:
-        model = TEMPLATES[spec.template].build(**spec.options)
+        if spec.template in ZONED_TEMPLATES:
+            if not scenario.zones():
+                raise ScenarioError(
+                    f"{where('system.zones')}: the study has no zones yet; they come from the "
+                    "mapped measured columns, the FMU's variables, or are typed"
+                )
+            heater = options.pop("heater", "signal")
+            return from_zones(spec.template, zone_properties(scenario), heater, **options)
+        return TEMPLATES[spec.template].build(**options)
     except TypeError as err:
         raise ScenarioError(f"model.options: {err}") from None
+    except ModelError as err:
+        raise ScenarioError(f"{where('model.zones')}: {err}") from None
+
+
+def build_model(scenario: Scenario, inputs: dict[str, bytes]):
+    """The RC model: the template for the study's zones (:func:`template_model`), then the
+    parameter table of ``model.parameters_source`` and the overrides ``model.parameters``."""
+    from core.units import convert
+
+    spec = scenario.model
+    model = template_model(scenario)
     table = model.parameters.copy()
     if spec.parameters_source:
         from core.exodata import read_parameters
@@ -412,6 +526,14 @@ def build_model(scenario: Scenario, inputs: dict[str, bytes]):
     return model.with_table(table)
 
 
+def fitted_outputs(scenario: Scenario, model) -> list[str]:
+    """The outputs the fit uses: ``estimation.outputs``, else the model's zone air
+    temperatures ``TZon_<z>``."""
+    if scenario.estimation.outputs:
+        return list(scenario.estimation.outputs)
+    return [o for o in model.outputs if o.startswith("TZon_")]
+
+
 def build_system(scenario: Scenario, inputs: dict[str, bytes], scratch: Path, site: dict):
     """The emulator as an :class:`core.systems.FMUSystem` (its file written in ``scratch``)."""
     from core.systems import FMUSystem
@@ -444,17 +566,9 @@ def initial_state(scenario: Scenario) -> dict[str, float]:
     return {f"TZon_{z}": kelvin for z in scenario.zones()}
 
 
-def validation_frame(check) -> pd.DataFrame:
-    """Measured outputs as is and the model's predictions as ``pred:<output>``."""
-    series = getattr(check, "series", None) or {}
-    parts = []
-    if "measured" in series:
-        parts.append(series["measured"])
-    if "predicted" in series:
-        parts.append(series["predicted"].add_prefix("pred:"))
-    return numeric(pd.concat(parts, axis=1)) if parts else pd.DataFrame()
+def model_zones(scenario: Scenario) -> list[str]:
+    """The zones the model covers (its ``TZon_<z>`` states), without reading any file."""
+    from core.variables import split_zone
 
-
-def numeric(frame: pd.DataFrame) -> pd.DataFrame:
-    """The numeric columns of ``frame`` as float (what the store keeps)."""
-    return frame.select_dtypes(include=["number", "bool"]).astype(float)
+    model = template_model(scenario)
+    return [split_zone(s)[1] for s in model.states if s.startswith("TZon_")]

@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from core.errors import ScenarioError
-from core.scenario import steps
+from core.errors import MPCStudioError, ScenarioError
+from core.scenario import inputs as ins
 from core.scenario.schema import Scenario
 
 PLANT_NOTE = (
@@ -86,26 +86,29 @@ def read_measured(scenario: Scenario, inputs: dict[str, bytes], model, tz: str |
 
     name = scenario.system.source
     step = float(scenario.system.step)
-    frame, meta = steps.read_csv_source(scenario, inputs, name)
-    label = f"sources.{name} ({meta.get('file') or name})"
+    frame, meta = ins.read_csv_source(scenario, inputs, name)
+    label = f"the measured data ({meta.get('file') or name})"
     notes: list[str] = []
     if len(frame) < 2:
-        raise ScenarioError(f"{label}: the measured data hold {len(frame)} row(s); need a series")
+        raise ScenarioError(
+            f"{ins.where('sources.measured')}: {label} hold {len(frame)} row(s); the fit needs "
+            "a series"
+        )
     if not _on_step(frame.index, step):
         file_step = float(meta.get("step_s") or np.nan)
-        frame, meta = steps.read_csv_source(scenario, inputs, name, resample=f"{step:g}s")
+        frame, meta = ins.read_csv_source(scenario, inputs, name, resample=f"{step:g}s")
         notes.append(
-            f"{label}: sampled every {file_step:g} s (median), resampled to system.step = "
-            f"{step:g} s"
+            f"{label}: sampled every {file_step:g} s (median), resampled to the study's "
+            f"sample interval of {step:g} s"
         )
     meta = dict(meta, label=label)
-    mapped = ", ".join(sorted(frame.columns))
-    outputs = list(scenario.estimation.outputs)
+    outputs = ins.fitted_outputs(scenario, model)
     missing = [o for o in outputs if o not in frame.columns]
     if missing:
         raise ScenarioError(
-            f"{label}: no column is mapped to {missing[0]}, an estimation output; map the zone "
-            f"temperature column to it in column_map (mapped: {mapped})"
+            f"{ins.where('sources.measured')}: no column of {label} is the "
+            f"{_plain(missing[0])}, which the model is fitted to; pick that column's variable "
+            f"in the mapping table (mapped now: {_plain_list(frame.columns)})"
         )
     controls, more = model_controls(model, frame, label)
     notes += more
@@ -113,6 +116,22 @@ def read_measured(scenario: Scenario, inputs: dict[str, bytes], model, tz: str |
     _check_periods(scenario, data, controls, outputs, label, tz)
     exo_cols = [c for c in frame.columns if lookup(c).kind in _EXOGENOUS_KINDS]
     return MeasuredData(data, controls, tuple(exo_cols), meta, notes)
+
+
+def _plain(name: str) -> str:
+    """``zone air temperature of zone z1 (TZon_z1)``: a variable in words, with its code."""
+    from core.variables import lookup
+
+    try:
+        entry = lookup(name)
+    except MPCStudioError:  # a name outside the glossary is shown as it is
+        return name
+    words = entry.label
+    return f"{words[:1].lower()}{words[1:]} ({name})"
+
+
+def _plain_list(names) -> str:
+    return ", ".join(_plain(n) for n in sorted(names)) or "nothing"
 
 
 def _on_step(index: pd.DatetimeIndex, step: float) -> bool:
@@ -150,11 +169,11 @@ def model_controls(model, frame: pd.DataFrame, label: str = "the measured data")
                 break
         if source is None:
             powers = [o for i, o in enumerate(model.outputs) if abs(D[i, j]) > 0 and o != "PTot"]
-            also = f" or its heater power ({', '.join(powers)})" if powers else ""
+            also = f", or its {_plain(powers[0])} column [kW]" if powers else ""
             raise ScenarioError(
-                f"{label}: no column gives the model's control {control}; map the heater "
-                f"signal column to {control}{also} in column_map (mapped: "
-                f"{', '.join(sorted(frame.columns))})"
+                f"Building data > Measured data: no column of {label} gives the "
+                f"{_plain(control)}, which the model needs; map the heater command column "
+                f"[% or 0..1] to it{also} (mapped now: {_plain_list(frame.columns)})"
             )
         out[control] = frame[source] / factor
         notes.append(f"{control} = {source} / {factor:g} (the model's heater factor)")
@@ -170,24 +189,30 @@ def model_controls(model, frame: pd.DataFrame, label: str = "the measured data")
 def _check_periods(scenario, data, controls, outputs, label, tz) -> None:
     first, last = data.index[0], data.index[-1]
     span = f"{_local(first, tz)} to {_local(last, tz)}"
-    for where, period in (
+    for path, period in (
         ("estimation.period", scenario.estimation.period),
         ("validation.period", scenario.validation.period),
     ):
+        if period is None:  # not set yet (a preview); a run asks for it first
+            continue
         p0, p1 = period.bounds(tz)
-        what = f"{where} ({_local(p0, tz)} to {_local(p1, tz)}, local time)"
+        what = f"{ins.where(path)} ({_local(p0, tz)} to {_local(p1, tz)}, local time)"
         inside = data.loc[(data.index >= p0) & (data.index <= p1)]
         counts = inside[outputs].notna().sum() if len(inside) else pd.Series(0, index=outputs)
         if counts.max() == 0:
             raise ScenarioError(
-                f"{what}: {label} have no measurements of {', '.join(outputs)} in it "
-                f"(they cover {span})"
+                f"{what}: {label} have no measurements of {_plain_list(outputs)} in it "
+                f"(they cover {span}); move the period inside that span"
             )
         if first > p0 or last < p1:
-            raise ScenarioError(f"{what}: {label} cover only part of it (they cover {span})")
+            raise ScenarioError(
+                f"{what}: {label} cover only part of it (they cover {span}); move the period "
+                "inside that span"
+            )
         if counts.min() < 3:
             raise ScenarioError(
-                f"{what}: {label} hold only {int(counts.min())} values of {counts.idxmin()} "
+                f"{what}: {label} hold only {int(counts.min())} values of "
+                f"{_plain(counts.idxmin())} "
                 "in it (the fit needs at least 3)"
             )
         gaps = controls.loc[inside.index].isna()
@@ -195,8 +220,9 @@ def _check_periods(scenario, data, controls, outputs, label, tz) -> None:
             col = gaps.any().idxmax()
             at = gaps.index[gaps[col]][0]
             raise ScenarioError(
-                f"{what}: {label} miss {col} from {_local(at, tz)} (a gap longer than the "
-                f"reader fills); the fit needs every control, so move the period or fill the file"
+                f"{what}: {label} miss the {_plain(col)} from {_local(at, tz)} (a gap longer than the "
+                f"reader fills); the fit needs every heater signal, so move the period or fill "
+                "the file"
             )
 
 
@@ -247,5 +273,5 @@ def model_plant(model, scenario: Scenario, exo: pd.DataFrame, start: pd.Timestam
     # the envelope on the steady profile between the zone air and the outdoor (and sky)
     # temperatures, without sun or internal gains (as the emulator starts its walls)
     d0 = np.where([lookup(n).quantity == "temperature" for n in model.disturbances], d0, 0.0)
-    x_init = plant_state(model, steps.initial_state(scenario), d0)
+    x_init = plant_state(model, ins.initial_state(scenario), d0)
     return ModelSystem(model, x0=x_init, output_step=step), x_init

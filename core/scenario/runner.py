@@ -1,5 +1,10 @@
-"""Run a Scenario end to end: data -> emulator experiment -> estimation -> validation -> MPC and
-baseline closed loops -> KPIs -> one run record in the store.
+"""Run a Scenario end to end: inputs -> stages -> one run record in the store.
+
+The direction is one way: :mod:`core.scenario.inputs` turns settings and files into frames,
+:mod:`core.scenario.stages` runs the experiment, the fit, validation and closed loops on them,
+:mod:`core.scenario.records` turns what the stages return into a run record, and this module
+ties them together: :func:`execute` (no store), :func:`train` (training and validation only),
+:func:`run` and :func:`run_training` (into the store).
 
 A study on measured data (``system.kind = "measured"``) takes the same path with two
 differences (:mod:`core.scenario.measured`): the recorded CSV, replayed by
@@ -17,20 +22,20 @@ import datetime as dt
 import logging
 import tempfile
 import time
-from collections.abc import Callable
 from contextlib import ExitStack
 from pathlib import Path
 
-import numpy as np
-
 from core.errors import MPCStudioError, ScenarioError
-from core.scenario import stages, steps
+from core.scenario import records, stages
+from core.scenario.progress import Progress, noop, scaled
 from core.scenario.schema import BUILTIN_SAMPLE_FMU, Scenario
-from core.store.records import RunRecord, code_version, kpi_frame, metric_frame
+from core.store.records import CLOSED_LOOP, TRAINING, RunRecord
 
 log = logging.getLogger(__name__)
 
-Progress = Callable[[float, str], None]
+# re-exported for callers written against the runner
+failed_record = records.failed_record
+estimation_stats = records.estimation_stats
 
 
 # -- inputs -------------------------------------------------------------------------------------
@@ -78,7 +83,7 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
     :class:`MPCStudioError` subclass when a step fails (bad data, estimation or solver failure,
     emulator crash).
     """
-    report = progress or steps.noop
+    report = progress or noop
     started = dt.datetime.now(dt.UTC)
     t_start = time.perf_counter()
     timings: dict[str, float] = {}
@@ -88,112 +93,68 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
         timings[name] = now - since
         return now
 
+    stages.check_runnable(scenario, closed_loop=True)
     report(0.0, "reading the weather")
     prep = stages.prepare(scenario, inputs)
-    area = sum(scenario.loads.zone_areas.values())
-    if not area > 0:
-        raise ScenarioError("loads.zone_areas: the KPIs need the floor area of each zone [m2]")
+    area = stages.floor_area(scenario)
     t = lap("inputs", t_start)
-    c0, c1 = scenario.control.period.bounds(prep.tz)
     with tempfile.TemporaryDirectory(prefix="mpc_studio_run_") as scratch, ExitStack() as stack:
         system = None
         if scenario.system.kind == "fmu":
             system = stack.enter_context(stages.build_system(scenario, prep, Path(scratch)))
-        experiment = stages.emulate(scenario, prep, steps.scaled(report, 0.05, 0.25),
-                                    system=system)  # fmt: skip
+        experiment = stages.emulate(scenario, prep, scaled(report, 0.05, 0.25), system=system)
         t = lap("experiment", t)
-        training = stages.train(scenario, prep, experiment, steps.scaled(report, 0.25, 0.5))
-        fit, check = training.fit, training.check
+        training = stages.train(scenario, prep, experiment, scaled(report, 0.25, 0.5))
         t = lap("estimation", t)
         loops = stages.closed_loop(scenario, prep, training, experiment,
-                                   steps.scaled(report, 0.5, 0.97), system=system)  # fmt: skip
+                                   scaled(report, 0.5, 0.97), system=system)  # fmt: skip
         t = lap("closed_loops", t)
-    results = loops.results
-    system_stats = {**experiment.system, **loops.plant}
 
     report(0.97, "computing the KPIs")
-    band, exo, measured, u_exp = (
-        prep.band,
-        experiment.exogenous,
-        experiment.measured,
-        experiment.controls,
-    )
-    prices = exo[["price"]]
-    kpis = {name: r.kpis(band, prices, area) for name, r in results.items()}
+    prices = experiment.exogenous[["price"]] if "price" in experiment.exogenous else None
+    kpis = {name: r.kpis(prep.band, prices, area) for name, r in loops.results.items()}
     kpis = {c: {k: v for k, v in values.items() if v is not None} for c, values in kpis.items()}
-    timeseries = {
-        # measured: the recorded data with the controls derived from them, as they are
-        "experiment": steps.numeric(
-            measured
-            if experiment.is_measured
-            else measured.join(u_exp, how="left", suffixes=("", "_applied"))
-        ),
-        "validation": steps.validation_frame(check),
-        "exogenous": steps.numeric(exo.join(band).loc[c0:c1]),
-    }
-    for name, r in results.items():
-        timeseries[name] = steps.numeric(r.to_frame())
-    timeseries = {k: v for k, v in timeseries.items() if v.shape[1]}
-    stats = {
-        "system": system_stats,
-        "inputs": {"notes": list(prep.notes)},
-        "estimation": estimation_stats(fit),
-        "validation": {"notes": [str(n) for n in getattr(check, "notes", [])]},
-        "problem_build_s": loops.build_s,
-        "timings_s": timings,
-        "total_s": time.perf_counter() - t_start,
-    }
-    for name, r in results.items():
-        table = r.steps
-        stats[name] = {
-            "steps": len(table),
-            "statuses": {str(k): int(v) for k, v in table["status"].value_counts().items()}
-            if "status" in table
-            else {},
-            "iterations": int(np.nansum(table["iterations"])) if "iterations" in table else 0,
-            "t_solver_s": float(np.nansum(table["t_solver"])) if "t_solver" in table else 0.0,
-            "warnings": [str(w) for w in r.warnings],
-        }
+    record = records.study_record(scenario, prep, experiment, training, loops, kpis,
+                                  started=started, timings=timings,
+                                  total_s=time.perf_counter() - t_start)  # fmt: skip
     report(1.0, "done")
-    return RunRecord(
-        name=scenario.name,
-        scenario_json=scenario.to_json(),
-        status="succeeded",
-        started_at=started,
-        finished_at=dt.datetime.now(dt.UTC),
-        code_version=code_version(),
-        solver_stats=stats,
-        parameters=fit.parameters,
-        metrics=metric_frame(check.metrics),
-        kpis=kpi_frame(kpis),
-        timeseries=timeseries,
-    )
+    return record
 
 
-def estimation_stats(fit) -> dict:
-    """The run record's ``solver_stats["estimation"]`` of an estimation result."""
-    return {
-        "status": str(fit.status),
-        "iterations": int(fit.iterations),
-        "objective": float(fit.objective),
-        "time_s": float(fit.time_s),
-        "warnings": [str(w) for w in fit.warnings],
-    }
+def train(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | None = None):
+    """Train and validate only (the emulator experiment or the measured data, the fit, the
+    validation): a :class:`~core.store.RunRecord` of kind ``training`` (nothing is stored)."""
+    report = progress or noop
+    started = dt.datetime.now(dt.UTC)
+    stages.check_runnable(scenario, closed_loop=False)
+    report(0.0, "preparing the weather, loads and tariff")
+    prep = stages.prepare(scenario, inputs)
+    experiment = stages.emulate(scenario, prep, scaled(report, 0.05, 0.3))
+    training = stages.train(scenario, prep, experiment, scaled(report, 0.3, 0.95))
+    report(0.97, "saving the trained model")
+    return records.training_record(scenario, prep, experiment, training, started=started)
 
 
-def failed_record(scenario, error: str, started: dt.datetime | None) -> RunRecord:
-    """The record of a study that failed with ``error`` (``scenario``: a Scenario or its JSON)."""
-    text = scenario if isinstance(scenario, str) else scenario.to_json()
-    name = scenario.name if isinstance(scenario, Scenario) else "scenario"
-    return RunRecord(
-        name=name,
-        scenario_json=text,
-        status="failed",
-        started_at=started,
-        finished_at=dt.datetime.now(dt.UTC),
-        code_version=code_version(),
-        error=error,
-    )
+def _stored(scenario, store, work, kind, progress, project, name, raise_on_failure) -> int:
+    report = progress or noop
+    started = dt.datetime.now(dt.UTC)
+    project = project or scenario.name
+    scenario_id = store.save_scenario(scenario, project=project)
+    try:
+        inputs = resolve_inputs(scenario, store)
+        record = work(scenario, inputs, progress=report)
+    except MPCStudioError as err:
+        record = failed_record(scenario, str(err), started, kind=kind)
+        record.project, record.scenario_id = project, scenario_id
+        record.name = name or scenario.name
+        run_id = store.save_run(record)
+        log.warning("run %d failed: %s", run_id, err)
+        if raise_on_failure:
+            raise
+        return run_id
+    record.project, record.scenario_id = project, scenario_id
+    record.name = name or record.name
+    return store.save_run(record)
 
 
 def run(
@@ -205,36 +166,29 @@ def run(
     name: str | None = None,
     raise_on_failure: bool = True,
 ) -> int:
-    """Run ``scenario`` end to end and store one run record; return its run id.
+    """Run ``scenario`` end to end and store one run record (kind ``closed loop``); return its
+    run id.
 
     The run is filed under ``project`` (default: the scenario's name). A failing study is stored
     as a failed run with its error sentence, then the error is raised again (unless
     ``raise_on_failure`` is False: then the failed run's id is returned).
     """
-    report = progress or steps.noop
-    started = dt.datetime.now(dt.UTC)
-    project = project or scenario.name
-    scenario_id = store.save_scenario(scenario, project=project)
-    try:
-        inputs = resolve_inputs(scenario, store)
-        record = execute(scenario, inputs, progress=report)
-    except MPCStudioError as err:
-        record = failed_record(scenario, str(err), started)
-        record.project, record.scenario_id = project, scenario_id
-        record.name = name or scenario.name
-        run_id = store.save_run(record)
-        log.warning("run %d failed: %s", run_id, err)
-        if raise_on_failure:
-            raise
-        return run_id
-    record.project, record.scenario_id = project, scenario_id
-    record.name = name or scenario.name
-    return store.save_run(record)
+    return _stored(scenario, store, execute, CLOSED_LOOP, progress, project, name,
+                   raise_on_failure)  # fmt: skip
 
 
-# Early names of the step functions (app code was written against them); use core.scenario.steps.
-_weather, _site, _grid = steps.read_weather, steps.site_of, steps.study_grid
-_exogenous, _comfort, _constraints = steps.exogenous, steps.comfort, steps.constraints
-_demand_charges, _model, _system = steps.demand_charges, steps.build_model, steps.build_system
-_numeric, _scaled = steps.numeric, steps.scaled
-_with_options = stages.with_options
+def run_training(
+    scenario: Scenario,
+    store,
+    progress: Progress | None = None,
+    *,
+    project: str | None = None,
+    name: str | None = None,
+    raise_on_failure: bool = True,
+) -> int:
+    """Train and validate ``scenario`` (:func:`train`) and store the training run; return its
+    id. Failures are stored and raised as in :func:`run`."""
+    return _stored(scenario, store, train, TRAINING, progress, project, name, raise_on_failure)
+
+
+__all__ = ["RunRecord", "execute", "resolve_inputs", "run", "run_training", "train"]

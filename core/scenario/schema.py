@@ -8,12 +8,19 @@ to them (``unit`` fields); :func:`core.scenario.run` converts them to base units
 Data sources are named in ``sources``; each is a stored file (``sha256``, kept in the store) or
 a ``path`` relative to the scenario file (or, for a scenario without a file, to
 ``sample_data/``). ``"builtin:sample_fmu"`` as an FMU source means the project's sample
-three-zone emulator (:func:`core.systems.sample_fmu_path`).
+emulator (:func:`core.systems.sample_fmu_path`).
+
+A Scenario is frozen: every change makes a new one, through the editing functions of
+:mod:`core.scenario.edit` (or :meth:`Scenario.with_changes`). A study being set up may still
+lack parts (no weather, no zones, no periods): it validates, and
+:func:`core.scenario.stages.check_runnable` names the wizard page and field of what a run
+still needs.
 """
 
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -36,6 +43,18 @@ SCHEMA_VERSION = 1
 
 SAMPLE_DATA = Path(__file__).resolve().parents[2] / "sample_data"
 BUILTIN_SAMPLE_FMU = "builtin:sample_fmu"
+
+MAX_ZONES = 50
+"""The most zones a study may have."""
+ZONE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,31}$")
+"""A zone name: 1 to 32 letters, digits, ``_`` or ``-``, starting with a letter or digit (it
+becomes the suffix of variable names such as ``TZon_<zone>``)."""
+ORIENTATIONS = ("Nor", "Eas", "Sou", "Wes")
+"""Facade orientations (the suffix of the facade irradiance ``weaHGlo<orientation>``)."""
+_ORIENTATION_WORDS = {
+    "n": "Nor", "north": "Nor", "nor": "Nor", "e": "Eas", "east": "Eas", "eas": "Eas",
+    "s": "Sou", "south": "Sou", "sou": "Sou", "w": "Wes", "west": "Wes", "wes": "Wes",
+}  # fmt: skip
 
 
 def _seconds(value: Any) -> float:
@@ -76,7 +95,7 @@ Time = Annotated[str, BeforeValidator(_timestamp)]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 class Period(_Model):
@@ -195,6 +214,21 @@ class Loads(_Model):
         return self
 
 
+def _zone_names(zones: list[str], where: str = "zones") -> list[str]:
+    bad = [z for z in zones if not isinstance(z, str) or not ZONE_NAME.match(z)]
+    if bad:
+        raise ValueError(
+            f"zone name {bad[0]!r} is not valid: use 1 to 32 letters, digits, '_' or '-', "
+            "starting with a letter or digit"
+        )
+    seen = set()
+    for z in zones:
+        if z in seen:
+            raise ValueError(f"zone {z!r} is named twice in {where}")
+        seen.add(z)
+    return zones
+
+
 class System(_Model):
     """What is controlled: an FMU emulator, or recorded measurements.
 
@@ -205,10 +239,12 @@ class System(_Model):
     """
 
     kind: Literal["fmu", "measured"] = "fmu"
-    source: str
-    """Name of the FMU source (``kind='fmu'``) or the measurements CSV (``'measured'``)."""
-    zones: list[str] = Field(min_length=1)
-    """Zone names, e.g. ``["wes", "hal", "eas"]``."""
+    source: str | None = None
+    """Name of the FMU source (``kind='fmu'``) or the measurements CSV (``'measured'``); None
+    while the study has neither."""
+    zones: list[str] = Field(default_factory=list, max_length=MAX_ZONES)
+    """The building's zone names (1 to :data:`MAX_ZONES`; from the mapped columns, the FMU's
+    variables, or typed), e.g. ``["north", "south"]``."""
     step: Duration = 600.0
     """[s] measurement sample interval (a measured CSV sampled otherwise is resampled to it)."""
     inputs_map: dict[str, str | None] | None = None
@@ -218,6 +254,11 @@ class System(_Model):
     """FMU only: FMU outputs to record (default: all the FMU declares)."""
     parameters: dict[str, float] = Field(default_factory=dict)
     """FMU only: FMU parameter overrides (base units)."""
+
+    @field_validator("zones")
+    @classmethod
+    def _valid_zones(cls, value: list[str]) -> list[str]:
+        return _zone_names(value, "system.zones")
 
 
 class ParameterSpec(_Model):
@@ -232,14 +273,48 @@ class ParameterSpec(_Model):
     """Unit of value/minimum/maximum (default: the parameter's base unit)."""
 
 
-class ModelSpec(_Model):
-    """The RC model: a template, its options and parameter overrides."""
+def _orientation(value: Any) -> Any:
+    if isinstance(value, str):
+        return _ORIENTATION_WORDS.get(value.strip().lower(), value)
+    return value
 
-    template: str
+
+class FacadeSpec(_Model):
+    """An exterior facade of a zone."""
+
+    orientation: Annotated[Literal["Nor", "Eas", "Sou", "Wes"], BeforeValidator(_orientation)]
+    """Which way it faces (``Nor Eas Sou Wes``; ``north``, ``N``... are read as those)."""
+    window_share: float = Field(0.3, ge=0, le=1)
+    """[1] glazed share of the facade (0: no windows, no solar gains through it)."""
+
+
+class ZoneSpec(_Model):
+    """What the model builder knows of one zone (its floor area is ``loads.zone_areas``)."""
+
+    facades: list[FacadeSpec] | None = None
+    """Exterior facades; ``[]``: an interior zone (no outdoor air); None: not described, taken
+    as exterior walls without windows."""
+    neighbours: list[str] = Field(default_factory=list)
+    """Zones it shares a partition with (either side may name the other)."""
+    heater_capacity: float | None = Field(None, gt=0)
+    """[W] heater capacity (``QHeaMax_<zone>``); None: the template's guess from the area."""
+
+
+class ModelSpec(_Model):
+    """The RC model: a template, the zones as the builder sees them, options and overrides."""
+
+    template: str = "multizone"
     """Name in :data:`core.models.TEMPLATES` (``1R1C``, ``2R2C``, ``envelope``, ``multizone``,
-    ``lbnl71t``)."""
+    or the sample building's ``lbnl71t``)."""
+    zones: dict[str, ZoneSpec] = Field(default_factory=dict)
+    """Per-zone properties (facades, neighbours, heater capacity) of the study's zones; a zone
+    left out is not described (see :class:`ZoneSpec`)."""
     options: dict[str, Any] = Field(default_factory=dict)
-    """Keyword arguments of the template's builder."""
+    """Keyword arguments of the template's builder (they win over what ``zones`` and
+    ``loads.zone_areas`` imply)."""
+    provenance: dict[str, str] = Field(default_factory=dict)
+    """Where defaults came from: ``{Scenario field path: sentence}``, e.g.
+    ``{"model.zones.z1.heater_capacity": "highest measured PHea_z1 in bms.csv: 3.2 kW"}``."""
     parameters: list[ParameterSpec] = Field(default_factory=list)
     """Overrides of the template's parameter table."""
     parameters_source: str | None = None
@@ -258,9 +333,11 @@ class Excitation(_Model):
 class Estimation(_Model):
     """Training: the period, measured outputs and the excitation."""
 
-    period: Period
-    outputs: list[str] = Field(min_length=1)
-    """Measured outputs fitted, e.g. ``["TZon_wes", "TZon_hal", "TZon_eas"]``."""
+    period: Period | None = None
+    """The training period; None until set (or defaulted from the measured data)."""
+    outputs: list[str] = Field(default_factory=list)
+    """Measured outputs fitted, e.g. ``["TZon_north", "TZon_south"]``; empty: the air
+    temperature of every zone of the model."""
     excitation: Excitation = Field(default_factory=Excitation)
     """Emulator studies only (measured data were recorded under their own signals)."""
     options: dict[str, Any] = Field(default_factory=dict)
@@ -270,7 +347,8 @@ class Estimation(_Model):
 class Validation(_Model):
     """Validation on held-out data."""
 
-    period: Period
+    period: Period | None = None
+    """The held-out period; None until set (or defaulted from the measured data)."""
     seed: int = 1
     """Seed of the validation excitation (differs from training; emulator studies only)."""
 
@@ -379,10 +457,11 @@ class Control(_Model):
     """[s] prediction horizon."""
     step: Duration = 900.0
     """[s] control step."""
-    period: Period
-    """The closed-loop period."""
+    period: Period | None = None
+    """The closed-loop period; None until set (or defaulted from the measured data)."""
     comfort: Comfort = Field(default_factory=Comfort)
-    prices: Prices
+    prices: Prices | None = None
+    """The tariff; None until set (a ``cost`` problem needs one)."""
     constraints: list[ConstraintSpec] = Field(default_factory=list)
     baseline: Baseline = Field(default_factory=Baseline)
     forecast_noise: float = Field(0.0, ge=0)
@@ -408,8 +487,8 @@ class Control(_Model):
 class Weather(_Model):
     """The weather source."""
 
-    source: str
-    """Name of an ``epw`` (or weather ``csv``) source."""
+    source: str | None = None
+    """Name of an ``epw`` (or weather ``csv``) source; None until one is given."""
 
 
 class Scenario(_Model):
@@ -420,15 +499,15 @@ class Scenario(_Model):
     name: str = Field(min_length=1)
     description: str = ""
     site: Site = Field(default_factory=Site)
-    sources: dict[str, DataSource]
+    sources: dict[str, DataSource] = Field(default_factory=dict)
     """Input files by name."""
-    weather: Weather
+    weather: Weather = Field(default_factory=Weather)
     loads: Loads = Field(default_factory=Loads)
-    system: System
-    model: ModelSpec
-    estimation: Estimation
-    validation: Validation
-    control: Control
+    system: System = Field(default_factory=System)
+    model: ModelSpec = Field(default_factory=ModelSpec)
+    estimation: Estimation = Field(default_factory=Estimation)
+    validation: Validation = Field(default_factory=Validation)
+    control: Control = Field(default_factory=Control)
 
     _base_dir: Path | None = PrivateAttr(default=None)
 
@@ -464,14 +543,28 @@ class Scenario(_Model):
         need(self.loads.source, ("csv",), "loads")
         need(self.system.source, ("fmu",) if self.system.kind == "fmu" else ("csv",), "system")
         need(self.model.parameters_source, ("parameters",), "model")
-        need(self.control.prices.source, ("csv",), "control.prices")
+        if self.control.prices is not None:
+            need(self.control.prices.source, ("csv",), "control.prices")
         need(self.control.comfort.source, ("csv",), "control.comfort")
-        unknown = sorted(set(self.control.comfort.zones) - set(self.system.zones))
-        if unknown:
-            raise ValueError(
-                f"control.comfort.zones names zone(s) {', '.join(unknown)} that the system does "
-                f"not have ({', '.join(self.system.zones)})"
-            )
+        zones = set(self.system.zones)
+        for where, named in (
+            ("control.comfort.zones", self.control.comfort.zones),
+            ("model.zones", self.model.zones),
+            ("loads.zone_areas", self.loads.zone_areas),
+        ):
+            unknown = sorted(set(named) - zones)
+            if unknown:
+                raise ValueError(
+                    f"{where} names zone(s) {', '.join(unknown)} that the study does not have "
+                    f"({', '.join(self.system.zones) or 'no zones yet'})"
+                )
+        for zone, spec in self.model.zones.items():
+            unknown = sorted(set(spec.neighbours) - zones)
+            if unknown or zone in spec.neighbours:
+                raise ValueError(
+                    f"model.zones.{zone}.neighbours: {', '.join(unknown) or zone} is not another "
+                    f"zone of the study ({', '.join(self.system.zones)})"
+                )
         return self
 
     # -- JSON ---------------------------------------------------------------------------------
@@ -521,7 +614,8 @@ class Scenario(_Model):
         return self._base_dir or SAMPLE_DATA
 
     def with_base_dir(self, base_dir: str | Path | None) -> Scenario:
-        """This Scenario with relative paths taken from ``base_dir``."""
+        """This Scenario with relative paths taken from ``base_dir`` (the folder is not a
+        setting: it says where the files of ``path`` sources are)."""
         self._base_dir = None if base_dir is None else Path(base_dir)
         return self
 

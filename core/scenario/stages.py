@@ -30,7 +30,8 @@ from pathlib import Path
 import pandas as pd
 
 from core.errors import ScenarioError
-from core.scenario import steps
+from core.scenario import inputs as ins
+from core.scenario.progress import noop, scaled
 from core.scenario.schema import Scenario
 
 
@@ -100,15 +101,53 @@ def with_options(fn, where: str):
     return call
 
 
+def check_runnable(scenario: Scenario, closed_loop: bool = True) -> None:
+    """Raise a :class:`ScenarioError` naming the wizard page and field of the first thing the
+    study still lacks to train (``closed_loop=False``) or to run its closed loops: weather,
+    zones, a system, the periods, a tariff for a cost problem."""
+    if scenario.weather.source is None:
+        ins.read_weather(scenario, {})  # raises, naming the weather page
+    if not scenario.zones():
+        raise ScenarioError(
+            f"{ins.where('system.zones')}: the study has no zones yet; map the measured zone "
+            "temperatures, pick an FMU, or type the zones"
+        )
+    if scenario.system.source is None:
+        raise ScenarioError(
+            f"{ins.where('system.source')}: the study has neither an emulator (FMU) nor "
+            "measured data to train on; pick an FMU or keep the measured data"
+        )
+    which = ["estimation", "validation"] + (["control"] if closed_loop else [])
+    ins.periods_of(scenario, which)
+    if closed_loop and scenario.control.prices is None and scenario.control.problem in (
+        "cost",
+        "cost_demand",
+    ):
+        raise ScenarioError(
+            f"{ins.where('control.prices')}: a {scenario.control.problem} problem needs a "
+            "tariff; give a base price (or pick the energy problem on Control > Problem)"
+        )
+
+
+def floor_area(scenario: Scenario) -> float:
+    """[m2] the study's floor area (the sum over its zones; the KPIs are per m2)."""
+    return float(sum(ins.floor_areas(scenario).values()))
+
+
+def _bounds(scenario: Scenario, field: str, tz) -> tuple[pd.Timestamp, pd.Timestamp]:
+    name = field.split(".")[0]
+    return ins.periods_of(scenario, [name])[field].bounds(tz)
+
+
 def prepare(scenario: Scenario, inputs: dict[str, bytes]) -> Prepared:
     """Weather, site, grid, exogenous inputs, comfort band and the (unfitted) model."""
-    weather, meta = steps.read_weather(scenario, inputs)
-    site = steps.site_of(scenario, meta)
-    grid = steps.study_grid(scenario, site["tz"])
+    weather, meta = ins.read_weather(scenario, inputs)
+    site = ins.site_of(scenario, meta)
+    grid = ins.study_grid(scenario, site["tz"])
     notes: list[str] = []
-    exo = steps.exogenous(scenario, weather, site, grid, inputs, notes)
-    band = steps.comfort(scenario, grid, site["tz"], inputs, notes)
-    model = steps.build_model(scenario, inputs)  # a bad template fails before the emulator
+    exo = ins.exogenous(scenario, weather, site, grid, inputs, notes)
+    band = ins.comfort(scenario, grid, site["tz"], inputs, notes)
+    model = ins.build_model(scenario, inputs)  # a bad template fails before the emulator
     return Prepared(inputs, site, grid, exo, band, model, notes)
 
 
@@ -123,8 +162,8 @@ def experiment_controls(scenario: Scenario, prepared: Prepared) -> pd.DataFrame:
     from core.systems import excitation
 
     tz, grid, controls = prepared.tz, prepared.grid, prepared.controls()
-    e0, e1 = scenario.estimation.period.bounds(tz)
-    v0, v1 = scenario.validation.period.bounds(tz)
+    e0, e1 = _bounds(scenario, "estimation.period", tz)
+    v0, v1 = _bounds(scenario, "validation.period", tz)
     x = scenario.estimation.excitation
     excite = with_options(excitation, "estimation.excitation.options")
     parts = [excite(grid[(grid >= e0) & (grid <= e1)], controls, kind=x.kind, seed=x.seed,
@@ -141,7 +180,7 @@ def experiment_controls(scenario: Scenario, prepared: Prepared) -> pd.DataFrame:
 
 def build_system(scenario: Scenario, prepared: Prepared, scratch: Path):
     """The emulator (:class:`core.systems.FMUSystem`; its file written in ``scratch``)."""
-    return steps.build_system(scenario, prepared.inputs, scratch, prepared.site)
+    return ins.build_system(scenario, prepared.inputs, scratch, prepared.site)
 
 
 def simulate(scenario, prepared, start, end, controls, system=None) -> pd.DataFrame:
@@ -158,10 +197,10 @@ def emulate(scenario: Scenario, prepared: Prepared, progress=None, *, system=Non
     """The data the model is fitted on: the emulator run through the training and validation
     experiments, or, for a ``measured`` system, the recorded data with the controls derived
     from them (:func:`core.scenario.measured.read_measured`)."""
-    report = progress or steps.noop
+    report = progress or noop
     tz = prepared.tz
-    e0, e1 = scenario.estimation.period.bounds(tz)
-    v0, v1 = scenario.validation.period.bounds(tz)
+    e0, e1 = _bounds(scenario, "estimation.period", tz)
+    v0, v1 = _bounds(scenario, "validation.period", tz)
     start, end = min(e0, v0), max(e1, v1)
     if scenario.system.kind == "measured":
         from core.scenario import measured as recorded
@@ -195,16 +234,16 @@ def train(scenario: Scenario, prepared: Prepared, experiment: Experiment, progre
     :func:`core.models.validate` to start."""
     from core.models import estimate, validate
 
-    report = progress or steps.noop
+    report = progress or noop
     tz = prepared.tz
-    e0, e1 = scenario.estimation.period.bounds(tz)
-    v0, v1 = scenario.validation.period.bounds(tz)
-    outputs = list(scenario.estimation.outputs)
+    e0, e1 = _bounds(scenario, "estimation.period", tz)
+    v0, v1 = _bounds(scenario, "validation.period", tz)
+    outputs = ins.fitted_outputs(scenario, prepared.model)
     exo, u = experiment.exogenous, experiment.controls
     report(0.0, "estimating the model parameters")
     fit = with_options(estimate, "estimation.options")(
         prepared.model, experiment.measured, exo, (e0, e1), outputs, controls=u,
-        progress=steps.scaled(report, 0.0, 0.9), **scenario.estimation.options,
+        progress=scaled(report, 0.0, 0.9), **scenario.estimation.options,
     )  # fmt: skip
     report(0.9, "validating on the held-out period")
     x_end = getattr(fit, "x_end", None)
@@ -231,7 +270,7 @@ def problem(scenario: Scenario, prepared: Prepared, model):
     n_horizon = round(scenario.control.horizon / scenario.control.step)
     return with_options(Problem, "control.options")(
         model, scenario.control.problem, n_horizon, scenario.control.step,
-        steps.constraints(scenario, prepared.band), steps.demand_charges(scenario, prepared.tz),
+        ins.constraints(scenario, prepared.band), ins.demand_charges(scenario, prepared.tz),
         **scenario.control.options,
     )  # fmt: skip
 
@@ -261,9 +300,9 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
     is the emulator (``system``, or a new one) or, for a measured study, the fitted model."""
     from core.control import Thermostat, run_baseline, run_closed_loop
 
-    report = progress or steps.noop
+    report = progress or noop
     tz, exo = prepared.tz, experiment.exogenous
-    c0, c1 = scenario.control.period.bounds(tz)
+    c0, c1 = _bounds(scenario, "control.period", tz)
     ctl_step = scenario.control.step
     model = training.model
     report(0.0, "building the MPC problem")
@@ -287,7 +326,7 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
             if system is None:
                 scratch = stack.enter_context(tempfile.TemporaryDirectory(prefix="mpc_studio_cl_"))
                 system = stack.enter_context(build_system(scenario, prepared, Path(scratch)))
-            plant, x_init = system, steps.initial_state(scenario)
+            plant, x_init = system, ins.initial_state(scenario)
         has_baseline = scenario.control.baseline.kind == "thermostat"
         split = 0.75 if has_baseline else 1.0
         report(0.02, "running the MPC closed loop")
@@ -302,7 +341,7 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
                 ctl_step,
                 estimator,
                 forecast_noise=scenario.control.forecast_noise,
-                progress=steps.scaled(report, 0.02, split),
+                progress=scaled(report, 0.02, split),
                 x_init=x_init,
             )
         }
@@ -311,7 +350,7 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
             make = with_options(Thermostat, "control.baseline.options")
             thermostat = make(prepared.band, **scenario.control.baseline.options)
             results["baseline"] = run_baseline(plant, thermostat, exo, c0, c1, ctl_step,
-                                               progress=steps.scaled(report, split, 1.0),
+                                               progress=scaled(report, split, 1.0),
                                                x_init=x_init)  # fmt: skip
     report(1.0, "closed loops done")
     return ClosedLoops(results, stats, float(getattr(ocp, "build_time", float("nan"))))
@@ -327,6 +366,6 @@ def open_loop(scenario: Scenario, prepared: Prepared, model, start, end=None, x0
     end = start + pd.Timedelta(seconds=scenario.control.horizon) if end is None else end
     x0 = model_start(scenario, prepared, model, start) if x0 is None else x0
     return solve(model, start, pd.Timestamp(end), scenario.control.step, prepared.exogenous,
-                 steps.constraints(scenario, prepared.band), kind=scenario.control.problem,
-                 x0=x0, demand_charges=steps.demand_charges(scenario, prepared.tz),
+                 ins.constraints(scenario, prepared.band), kind=scenario.control.problem,
+                 x0=x0, demand_charges=ins.demand_charges(scenario, prepared.tz),
                  on_infeasible="soften")  # fmt: skip

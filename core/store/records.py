@@ -14,6 +14,31 @@ import pandas as pd
 
 RUN_STATUSES = ("succeeded", "failed")
 
+TRAINING = "training"
+"""Run kind: a model fitted and validated (``mpc-studio train``, the wizard's Model page)."""
+OPEN_LOOP = "open loop"
+"""Run kind: one optimal plan with a trained model."""
+CLOSED_LOOP = "closed loop"
+"""Run kind: a whole study, MPC and baseline closed loops (``mpc-studio run``)."""
+SWEEP = "sweep"
+"""Run kind: one variant of a sweep (a closed-loop study with its ``sweep_id``)."""
+RUN_KINDS = (TRAINING, OPEN_LOOP, CLOSED_LOOP, SWEEP)
+"""What a run is; the ``kind`` column of the store's ``runs`` table."""
+
+
+def infer_kind(name: str, sweep_id: int | None = None) -> str:
+    """The kind of a run stored before runs had one: a sweep variant when it has a
+    ``sweep_id``, training or open loop from the name prefixes the wizard wrote
+    (``training: ...``, ``Open loop: ...``), else a closed-loop study."""
+    if sweep_id is not None:
+        return SWEEP
+    lower = (name or "").lower()
+    if lower.startswith("training:"):
+        return TRAINING
+    if lower.startswith("open loop"):
+        return OPEN_LOOP
+    return CLOSED_LOOP
+
 PARAMETER_COLUMNS = ("Free", "Value", "Minimum", "Maximum", "Covariance", "Unit")
 METRIC_COLUMNS = ("output", "metric", "value")
 KPI_COLUMNS = ("controller", "kpi", "value", "unit")
@@ -74,14 +99,27 @@ class RunRecord:
     """The sweep this run belongs to, if any."""
     variant: dict[str, Any] | None = None
     """For a sweep variant: ``{field path: value}`` of the settings varied."""
+    kind: str | None = None
+    """What the run is, one of :data:`RUN_KINDS`; None: :func:`infer_kind` on save (a sweep
+    variant is always ``sweep``)."""
 
     def __post_init__(self) -> None:
-        if self.status not in RUN_STATUSES:
-            from core.errors import StoreError
+        from core.errors import StoreError
 
+        if self.status not in RUN_STATUSES:
             raise StoreError(
                 f"run status must be one of {', '.join(RUN_STATUSES)}, found {self.status!r}"
             )
+        if self.kind is not None and self.kind not in RUN_KINDS:
+            raise StoreError(
+                f"run kind must be one of {', '.join(RUN_KINDS)}, found {self.kind!r}"
+            )
+
+    def stored_kind(self) -> str:
+        """The kind written to the store (a run with a ``sweep_id`` is a sweep variant)."""
+        if self.sweep_id is not None:
+            return SWEEP
+        return self.kind or infer_kind(self.name)
 
 
 def kpi_frame(kpis_by_controller: dict[str, dict[str, float]]) -> pd.DataFrame:

@@ -21,7 +21,7 @@ from core.store.timeseries import read_series, series_names, write_series
 
 RUN_COLUMNS = (
     "run_id, project_id, scenario_id, name, status, started_at, finished_at, scenario_json, "
-    "code_version, solver_stats, error, created_at, sweep_id, variant"
+    "code_version, solver_stats, error, created_at, sweep_id, variant, kind"
 )
 
 
@@ -62,7 +62,7 @@ def insert_run(cur, record: RunRecord, project_id: int) -> int:
     """Write a whole run inside the caller's transaction; return the new run id."""
     run_id = cur.execute("SELECT nextval('run_seq')").fetchone()[0]
     cur.execute(
-        f"INSERT INTO runs ({RUN_COLUMNS}) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        f"INSERT INTO runs ({RUN_COLUMNS}) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
         [
             run_id,
             project_id,
@@ -78,6 +78,7 @@ def insert_run(cur, record: RunRecord, project_id: int) -> int:
             utcnow(),
             record.sweep_id,
             _json(record.variant),
+            record.stored_kind(),
         ],
     )
     if record.parameters is not None and not record.parameters.empty:
@@ -145,10 +146,14 @@ def run_info(cur, run_id: int) -> dict:
     return info
 
 
-def list_runs(cur, project: str | None = None, sweep_id: int | None = None) -> pd.DataFrame:
-    """One row per run: id, project, name, status, times, sweep, variant, code version."""
+def list_runs(
+    cur, project: str | None = None, sweep_id: int | None = None, kind: str | None = None
+) -> pd.DataFrame:
+    """One row per run: id, project, name, kind (:data:`core.store.records.RUN_KINDS`),
+    status, times, sweep, variant, code version; ``kind`` keeps runs of that kind."""
     sql = (
-        "SELECT r.run_id, p.name AS project, r.name, r.status, r.started_at, r.finished_at, "
+        "SELECT r.run_id, p.name AS project, r.name, r.kind, r.status, r.started_at, "
+        "r.finished_at, "
         "r.sweep_id, r.variant, r.code_version, r.error FROM runs r "
         "JOIN projects p USING (project_id) WHERE 1 = 1"
     )
@@ -159,6 +164,9 @@ def list_runs(cur, project: str | None = None, sweep_id: int | None = None) -> p
     if sweep_id is not None:
         sql += " AND r.sweep_id = ?"
         params.append(sweep_id)
+    if kind is not None:
+        sql += " AND r.kind = ?"
+        params.append(kind)
     frame = cur.execute(sql + " ORDER BY r.run_id", params).df()
     for col in ("started_at", "finished_at"):
         frame[col] = pd.to_datetime(frame[col]).dt.tz_localize("UTC")
@@ -212,4 +220,5 @@ def load_record(cur, run_id: int) -> RunRecord:
         scenario_id=info["scenario_id"],
         sweep_id=info["sweep_id"],
         variant=info["variant"],
+        kind=info["kind"],
     )

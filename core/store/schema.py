@@ -141,6 +141,19 @@ CREATE VIEW timeseries_long AS
 """
 
 
+# Version 3: a run says what it is (training, open loop, closed loop, sweep) in ``kind``, which
+# earlier stores told by a name prefix ("training: ...") or a sweep id; existing runs get the
+# kind those imply (core.store.records.infer_kind, written out in SQL).
+_V3 = """
+ALTER TABLE runs ADD COLUMN kind VARCHAR;
+UPDATE runs SET kind = CASE
+    WHEN sweep_id IS NOT NULL THEN 'sweep'
+    WHEN lower(name) LIKE 'training:%' THEN 'training'
+    WHEN lower(name) LIKE 'open loop%' THEN 'open loop'
+    ELSE 'closed loop' END;
+"""
+
+
 def _run_script(con: duckdb.DuckDBPyConnection, script: str) -> None:
     for statement in script.split(";"):
         if statement.strip():
@@ -156,8 +169,16 @@ def _to_v2(con: duckdb.DuckDBPyConnection) -> None:
     _run_script(con, _V2)
 
 
+def _to_v3(con: duckdb.DuckDBPyConnection) -> None:
+    _run_script(con, _V3)
+
+
 #: ``MIGRATIONS[i]`` brings a store from version ``i`` to version ``i + 1``.
-MIGRATIONS: tuple[Callable[[duckdb.DuckDBPyConnection], None], ...] = (_to_v1, _to_v2)
+MIGRATIONS: tuple[Callable[[duckdb.DuckDBPyConnection], None], ...] = (
+    _to_v1,
+    _to_v2,
+    _to_v3,
+)
 
 #: The schema version this code writes.
 SCHEMA_VERSION = len(MIGRATIONS)

@@ -8,15 +8,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from core.scenario import Scenario, resolve_inputs, steps
+from core.scenario import Scenario, resolve_inputs
+from core.scenario import inputs as ins
 
 
 def test_csv_loads_match_the_office_profile(tiny_scenario):
     inputs = resolve_inputs(tiny_scenario)
-    weather, meta = steps.read_weather(tiny_scenario, inputs)
-    site = steps.site_of(tiny_scenario, meta)
-    grid = steps.study_grid(tiny_scenario, site["tz"])
-    office = steps.exogenous(tiny_scenario, weather, site, grid)
+    weather, meta = ins.read_weather(tiny_scenario, inputs)
+    site = ins.site_of(tiny_scenario, meta)
+    grid = ins.study_grid(tiny_scenario, site["tz"])
+    office = ins.exogenous(tiny_scenario, weather, site, grid)
     gains = office.filter(regex="^int")
     # write the same gains as a CSV a user might bring: local wall-clock times, kW
     local = gains.tz_convert(site["tz"]).tz_localize(None) / 1000.0
@@ -31,7 +32,7 @@ def test_csv_loads_match_the_office_profile(tiny_scenario):
         }
     )
     csv_inputs = dict(inputs, loads=text.getvalue().encode())
-    from_csv = steps.exogenous(csv_scenario, weather, site, grid, csv_inputs)
+    from_csv = ins.exogenous(csv_scenario, weather, site, grid, csv_inputs)
     # same instants after the local -> UTC conversion, same watts after kW -> W (12 digits kept)
     pd.testing.assert_index_equal(from_csv.index, office.index)
     np.testing.assert_allclose(
@@ -50,13 +51,13 @@ def test_comfort_weight_is_per_kelvin_hour_in_the_objectives_unit(tiny_scenario)
     }
     for kind, want in expected.items():
         s = tiny_scenario.with_changes({"control.comfort": comfort, "control.problem": kind})
-        assert steps.comfort_weight(s) == pytest.approx(want, rel=1e-12), kind
+        assert ins.comfort_weight(s) == pytest.approx(want, rel=1e-12), kind
         grid = pd.date_range("2026-01-05", periods=4, freq="1h", tz="UTC")
-        soft = steps.constraints(s, steps.comfort(s, grid, "UTC"))
+        soft = ins.constraints(s, ins.comfort(s, grid, "UTC"))
         assert soft and all(c.kind in ("sGTE", "sLTE") for c in soft)
         assert all(c.weight == pytest.approx(want, rel=1e-12) for c in soft)
     hard = tiny_scenario.with_changes({"control.comfort": dict(comfort, soft_weight=None)})
-    assert steps.comfort_weight(hard) is None
+    assert ins.comfort_weight(hard) is None
 
 
 def test_a_missing_parameter_file_is_a_sentence_not_a_key_error(tiny_scenario):
@@ -69,7 +70,7 @@ def test_a_missing_parameter_file_is_a_sentence_not_a_key_error(tiny_scenario):
         }
     )
     with pytest.raises(ScenarioError, match=r"model\.parameters_source: the parameter table"):
-        steps.build_model(s, {})
+        ins.build_model(s, {})
 
 
 def test_an_fmu_input_can_be_left_at_its_start_value(tiny_scenario, tmp_path):
@@ -77,6 +78,6 @@ def test_an_fmu_input_can_be_left_at_its_start_value(tiny_scenario, tmp_path):
     s = tiny_scenario.with_changes({"system.inputs_map": {"weaTBlaSky": None}})
     assert Scenario.from_json(s.to_json()).system.inputs_map == {"weaTBlaSky": None}
     inputs = resolve_inputs(s)
-    site = steps.site_of(s, steps.read_weather(s, inputs)[1])
-    with steps.build_system(s, inputs, tmp_path, site) as system:
+    site = ins.site_of(s, ins.read_weather(s, inputs)[1])
+    with ins.build_system(s, inputs, tmp_path, site) as system:
         assert system.inputs_map == {"weaTBlaSky": None}

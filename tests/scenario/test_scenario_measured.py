@@ -11,7 +11,8 @@ import pandas as pd
 import pytest
 
 from core.errors import DataError, ScenarioError
-from core.scenario import SAMPLE_DATA, Scenario, execute, resolve_inputs, run, steps
+from core.scenario import SAMPLE_DATA, Scenario, execute, resolve_inputs, run
+from core.scenario import inputs as ins
 from core.scenario.measured import PLANT_NOTE, plant_state, read_measured, with_measured_exogenous
 from core.store import Store
 
@@ -73,7 +74,7 @@ def test_measured_study_runs_and_is_stored(measured_scenario, tmp_path):
         from core.models import simulate
 
         inputs = resolve_inputs(measured_scenario)
-        fitted = steps.build_model(measured_scenario, inputs).with_table(store.parameters(run_id))
+        fitted = ins.build_model(measured_scenario, inputs).with_table(store.parameters(run_id))
         mpc = store.timeseries(run_id, "mpc")
         exo = store.timeseries(run_id, "exogenous")
         c0, c1 = measured_scenario.control.period.bounds("America/Chicago")
@@ -88,7 +89,7 @@ def test_measured_study_runs_and_is_stored(measured_scenario, tmp_path):
 
 def test_measured_csv_is_read_in_base_units_and_utc(measured_scenario):
     inputs = resolve_inputs(measured_scenario)
-    model = steps.build_model(measured_scenario, inputs)
+    model = ins.build_model(measured_scenario, inputs)
     data = read_measured(measured_scenario, inputs, model, "America/Chicago")
     frame = data.frame
     # first row: 01/05/2026 00:00 in Chicago (CST, UTC-6) is 06:00 UTC
@@ -113,10 +114,10 @@ def test_measured_csv_is_read_in_base_units_and_utc(measured_scenario):
     # the measured outdoor temperature is the sample weather the emulator saw, rounded to
     # 0.1 degF in the export: at most 0.05 degF = 0.0278 K apart from the EPW on the same UTC
     # instants. Read in the wrong zone, one hour off, it would be more than 0.1 K apart.
-    weather, meta = steps.read_weather(measured_scenario, inputs)
-    site = steps.site_of(measured_scenario, meta)
-    grid = steps.study_grid(measured_scenario, site["tz"])
-    exo = steps.exogenous(measured_scenario, weather, site, grid)
+    weather, meta = ins.read_weather(measured_scenario, inputs)
+    site = ins.site_of(measured_scenario, meta)
+    grid = ins.study_grid(measured_scenario, site["tz"])
+    exo = ins.exogenous(measured_scenario, weather, site, grid)
     oat = frame["weaTDryBul"]
     epw = exo["weaTDryBul"].reindex(oat.index)
     assert np.abs(oat - epw).max() <= 0.05 / 1.8 + 1e-9
@@ -138,12 +139,12 @@ def test_a_csv_sampled_otherwise_is_resampled_to_the_system_step(measured_scenar
     # the west heater off for the second 10 minutes of the first 20 (else the staircase holds
     # each level for 6 h and every 20-minute mean equals its first sample)
     inputs["bms"] = _edit_csv(inputs["bms"].decode(), [1], "West heater kW", "0.000").encode()
-    model = steps.build_model(scenario, inputs)
+    model = ins.build_model(scenario, inputs)
     data = read_measured(scenario, inputs, model, "America/Chicago")
     assert data.frame["PHea_wes"].iloc[0] == pytest.approx(0.5 * 1387.0, abs=1e-9)
     assert data.notes[0] == (
-        "sources.bms (bms_tiny.csv): sampled every 600 s (median), resampled to system.step = "
-        "1200 s"
+        "the measured data (bms_tiny.csv): sampled every 600 s (median), resampled to the "
+        "study's sample interval of 1200 s"
     )
     every10 = read_measured(measured_scenario, inputs, model, "America/Chicago").frame
     frame = data.frame
@@ -164,7 +165,7 @@ def test_a_csv_with_a_skipped_row_is_put_back_on_its_grid(measured_scenario):
     # the 05:50 row goes missing, just before the west heater steps from 1.387 kW to 0 at 06:00
     assert lines[36].startswith("01/05/2026 05:50,") and ",0.000," in lines[37]
     inputs["bms"] = "".join(lines[:36] + lines[37:]).encode()
-    model = steps.build_model(measured_scenario, inputs)
+    model = ins.build_model(measured_scenario, inputs)
     frame = read_measured(measured_scenario, inputs, model, "America/Chicago").frame
     assert (np.diff(frame.index.asi8) == 600 * 10**9).all()
     t = pd.Timestamp("2026-01-05 11:50", tz=UTC)  # 05:50 CST
@@ -242,33 +243,38 @@ def _bad(kind: str, base: dict):
         (
             "no output column",
             ScenarioError,
-            r"^sources\.bms \(bms_tiny\.csv\): no column is mapped to TZon_eas, an estimation "
-            r"output; map the zone temperature column to it in column_map \(mapped: PHea_eas, ",
+            r"^Building data > Measured data: no column of the measured "
+            r"data \(bms_tiny\.csv\) is the zone air temperature of zone eas \(TZon_eas\), "
+            r"which the model is fitted to; pick that column's variable in the mapping table",
         ),
         (
             "no heater column",
             ScenarioError,
-            r"^sources\.bms \(bms_tiny\.csv\): no column gives the model's control conHea_wes; "
-            r"map the heater signal column to conHea_wes or its heater power \(PHea_wes\)",
+            r"^Building data > Measured data: no column of the measured data \(bms_tiny\.csv\) "
+            r"gives the heater control signal of zone wes \(0 off, 1 full\) \(conHea_wes\), "
+            r"which the model needs; map the heater command column \[% or 0\.\.1\] to it, or "
+            r"its heater electric power of zone wes \(PHea_wes\) column \[kW\]",
         ),
         (
             "no training data",
             ScenarioError,
-            r"^estimation\.period \(2026-02-02 00:00 to 2026-02-04 00:00, local time\): "
-            r"sources\.bms \(bms_tiny\.csv\) have no measurements of TZon_wes, TZon_hal, "
-            r"TZon_eas in it \(they cover 2026-01-05 00:00 to 2026-01-07 06:00\)",
+            r"^Model > Periods > Training period \(estimation\.period\) \(2026-02-02 00:00 to "
+            r"2026-02-04 00:00, local time\): the measured data \(bms_tiny\.csv\) have no "
+            r"measurements of zone air temperature of zone eas \(TZon_eas\), .* in it \(they "
+            r"cover 2026-01-05 00:00 to 2026-01-07 06:00\); move the period inside that span",
         ),
         (
             "partly covered",
             ScenarioError,
-            r"^validation\.period \(2026-01-07 00:00 to 2026-01-07 12:00, local time\): "
-            r"sources\.bms \(bms_tiny\.csv\) cover only part of it",
+            r"^Model > Periods > Validation period \(validation\.period\) \(2026-01-07 00:00 to "
+            r"2026-01-07 12:00, local time\): the measured data \(bms_tiny\.csv\) cover only "
+            r"part of it",
         ),
         (
             "heater gap",
             ScenarioError,
-            r"^estimation\.period .*: sources\.bms \(bms_tiny\.csv\) miss conHea_wes from "
-            r"2026-01-05 12:00",
+            r"^Model > Periods > Training period .*: the measured data \(bms_tiny\.csv\) miss "
+            r"the heater control signal of zone wes .*\(conHea_wes\) from 2026-01-05 12:00",
         ),
         (
             "unit in a cell",
@@ -285,8 +291,12 @@ def test_bad_measured_inputs_say_what_is_wrong(
     inputs = resolve_inputs(scenario)
     if edit is not None:
         inputs["bms"] = _edit_csv(inputs["bms"].decode(), *edit).encode()
-    with pytest.raises(error, match=message):
+    with pytest.raises(error, match=message) as caught:
         execute(scenario, inputs)
+    # the route speaks the user's language: no internal field names, the page named instead
+    if error is ScenarioError:
+        assert "column_map" not in str(caught.value)
+        assert "sources.bms" not in str(caught.value)
 
 
 def test_measured_system_needs_a_csv_source(measured_dict):

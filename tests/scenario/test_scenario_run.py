@@ -63,7 +63,7 @@ def test_tiny_study_runs_and_is_stored(tiny_scenario, tmp_path):
 def test_failed_study_is_recorded_with_its_error(tiny_scenario, tmp_path):
     bad = tiny_scenario.with_changes({"model.template": "9R9C"})
     with Store(tmp_path / "s.duckdb", preload_sample=False) as store:
-        with pytest.raises(ScenarioError, match=r"model\.template: unknown template '9R9C'"):
+        with pytest.raises(ScenarioError, match=r"Model > Template \(model\.template\): unknown template '9R9C'"):
             run(bad, store)
         runs = store.runs()
         assert runs["status"].tolist() == ["failed"]

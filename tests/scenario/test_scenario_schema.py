@@ -75,8 +75,8 @@ def test_errors_name_the_field_and_why(sample_dict, path, value, field, why):
 
 
 def test_missing_fields_and_bad_json(sample_dict):
-    del sample_dict["system"]
-    with pytest.raises(ScenarioError, match="system: Field required"):
+    del sample_dict["name"]
+    with pytest.raises(ScenarioError, match="name: Field required"):
         Scenario.from_json(sample_dict)
     with pytest.raises(ScenarioError, match=r"line 2, column 1: invalid JSON"):
         Scenario.from_json('{"name": "x",\n}', source="x.json")

@@ -8,7 +8,8 @@ import pandas as pd
 import pytest
 
 from core.errors import ScenarioError
-from core.scenario import Scenario, execute, resolve_inputs, stages, steps
+from core.scenario import Scenario, execute, resolve_inputs, stages
+from core.scenario import inputs as ins
 from core.systems import excitation
 
 TZ = "America/Chicago"
@@ -175,4 +176,4 @@ def test_training_and_validation_need_not_be_back_to_back(tiny_scenario):
     rmse = trained.check.metrics["RMSE"]
     # the same 1 K bar as the back-to-back tiny study (test_scenario_run)
     assert (rmse < 1.0).all(), rmse
-    assert steps.comfort_weight(scenario) is not None  # the sample's soft band is untouched
+    assert ins.comfort_weight(scenario) is not None  # the sample's soft band is untouched

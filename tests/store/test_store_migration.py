@@ -160,9 +160,10 @@ def test_v1_store_is_migrated_and_keeps_its_runs(tmp_path, record_factory):
     old = tmp_path / "v1.duckdb"
     _write_v1_store(old)
     with Store(old, preload_sample=False) as st:
-        assert not st.created and st.schema_version == SCHEMA_VERSION == 2
+        assert not st.created and st.schema_version == SCHEMA_VERSION == 3
         runs = st.runs()
         assert runs["name"].tolist() == ["old run"] and runs["sweep_id"].isna().all()
+        assert runs["kind"].tolist() == ["closed loop"]
         assert st.kpis(1)["value"].tolist() == [1.25]
         series = st.timeseries(1, "mpc")
         assert series["PTot"].tolist() == [10.0, 20.0, 30.0]
@@ -171,6 +172,7 @@ def test_v1_store_is_migrated_and_keeps_its_runs(tmp_path, record_factory):
         sweep = st.create_sweep("s", "{}", {"control.horizon": [1, 2]})
         new = st.save_run(record_factory(0, sweep_id=sweep, variant={"control.horizon": 1}))
         assert new == 2 and st.run_info(new)["variant"] == {"control.horizon": 1}
+        assert st.run_info(new)["kind"] == "sweep"
         assert st.query("SELECT count(*) AS n FROM timeseries_long WHERE run_id = 1")["n"][0] == 3
     fresh = tmp_path / "fresh.duckdb"
     Store(fresh, preload_sample=False).close()
@@ -193,3 +195,20 @@ def test_read_only_open_of_an_old_store_says_it_needs_migrating(tmp_path):
     _write_v1_store(old)
     with pytest.raises(StoreError, match="needs migrating"):
         Store(old, read_only=True)
+
+
+def test_migration_gives_old_runs_the_kind_their_names_and_sweeps_imply(tmp_path):
+    old = tmp_path / "v1.duckdb"
+    _write_v1_store(old)
+    con = duckdb.connect(str(old))
+    for run_id, name in ((2, "training: lbnl71t"), (3, "Open loop: Monday"), (4, "my study")):
+        con.execute(
+            f"INSERT INTO runs VALUES ({run_id}, 1, NULL, '{name}', 'succeeded', NULL, NULL, "
+            "'{}', '0.0.1', '{}', NULL, '2025-06-01 00:05:00')"
+        )
+    con.close()
+    with Store(old, preload_sample=False) as st:
+        runs = st.runs().set_index("run_id")
+        assert runs["kind"].to_dict() == {
+            1: "closed loop", 2: "training", 3: "open loop", 4: "closed loop"
+        }
