@@ -15,10 +15,13 @@ st.set_page_config(page_title="MPC Studio", page_icon=":material/thermostat:", l
 state.init()
 
 if not state.booted():
-    # A new browser session (or a reload) reopens the study saved last.
+    # A reload continues with the study named in this browser's address; a new session at the
+    # bare address starts on Start with the list of studies.
     state.mark_booted()
-    with ui.guard("reopening the last saved study"):
-        studies.reopen_last()
+    remembered = state.remembered_study()
+    if remembered:
+        with ui.guard(f"reopening the study '{remembered}'"):
+            studies.reopen(remembered)
 
 PAGES = [
     st.Page("views/start.py", title="Start", icon=":material/home:", default=True),
@@ -30,6 +33,8 @@ PAGES = [
     st.Page("views/compare.py", title="Compare", icon=":material/compare_arrows:"),
 ]
 page = st.navigation(PAGES)
+
+state.remember_study(state.study_name())  # (also after a page change, which clears the address)
 
 with st.sidebar:
     name = state.study_name()

@@ -2,8 +2,10 @@
 
 Pages never write ``st.session_state[...]`` with a literal key: they call the accessors here, so
 the state of a study is in one place. What the user edits is a :class:`core.scenario.Scenario`
-(the *study*); it is saved to the store under a name, and a new browser session (or a page
-reload) reopens the study saved last.
+(the *study*); it is saved to the store under a name. The open study's name is also in the
+page's address (``?study=...``): a reload of that page, or its bookmark, continues with it,
+while a new browser session at the bare address starts on Start with the list of studies
+(never with whatever someone else saved last).
 """
 
 from __future__ import annotations
@@ -20,7 +22,8 @@ TEMP_UNIT = "display_temperature_unit"  # "degC" | "degF"
 POWER_UNIT = "display_power_unit"  # "kW" | "kBtuh"
 JOB_IDS = "job_ids"  # {kind: job id} started from this session
 FLASH = "flash"  # one message shown once on the next run (e.g. after a save)
-BOOTED = "booted"  # the session has tried to reopen the last study
+BOOTED = "booted"  # the session has looked for the study named in its address
+URL_STUDY = "study"  # query parameter of the page's address: the study this browser has open
 
 TEMP_UNITS = ("degC", "degF")
 POWER_UNITS = ("kW", "kBtuh")
@@ -72,6 +75,20 @@ def booted() -> bool:
 
 def mark_booted() -> None:
     st.session_state[BOOTED] = True
+
+
+def remembered_study() -> str | None:
+    """The study named in this browser's address (``?study=...``), if any."""
+    value = st.query_params.get(URL_STUDY)
+    return str(value) if value else None
+
+
+def remember_study(name: str | None) -> None:
+    """Put the open study's name in the address, so a reload continues with it."""
+    if name and st.query_params.get(URL_STUDY) != name:
+        st.query_params[URL_STUDY] = name
+    elif not name and URL_STUDY in st.query_params:
+        del st.query_params[URL_STUDY]
 
 
 def temp_unit() -> str:

@@ -22,11 +22,14 @@ def store_path(tmp_path, monkeypatch) -> Path:
     return path
 
 
-def new_session():
-    """A new browser session of the app (what a page reload is), run once."""
+def new_session(reload_of=None):
+    """A new browser session of the app, run once: a fresh one, or (``reload_of``, an AppTest)
+    the reload of that session's page (same address, hence the same query parameters)."""
     from streamlit.testing.v1 import AppTest
 
     at = AppTest.from_file(str(APP), default_timeout=60)
+    if reload_of is not None:
+        at.query_params.update(reload_of.query_params)
     at.run()
     return at
 

@@ -58,7 +58,7 @@ def test_a_run_snapshot_does_not_replace_the_edited_study(app, h, store_path):
         # what core.scenario.run stores as a job starts, here the snapshot of an older run
         snapshot = at.session_state[state.SCENARIO].with_changes({"control.horizon": "6h"})
         store.save_scenario(snapshot, project="Sample study")
-    again = h.new_session()
+    again = h.new_session(reload_of=at)
     assert again.session_state[state.STUDY] == "Sample study"
     assert again.session_state[state.SCENARIO].control.horizon == 12 * 3600.0
 

@@ -38,10 +38,18 @@ def test_start_explains_and_opens_studies(app, h):
     at.button(key="start.reopen").click().run()
     assert at.session_state[state.STUDY] == "Office B"
 
-    # A reload (a new session on the same store) reopens the study opened last.
-    again = h.new_session()
+    # A reload of this browser's page continues with the study it had open ...
+    assert at.query_params[state.URL_STUDY] == ["Office B"]
+    again = h.new_session(reload_of=at)
     assert again.session_state[state.STUDY] == "Office B"
     assert again.session_state[state.SCENARIO].name == "Office B"
+    # ... and a new browser session starts on Start with the list, whatever was saved last
+    other = h.new_session()
+    assert other.session_state[state.STUDY] is None and other.session_state[state.SCENARIO] is None
+    assert other.query_params.get(state.URL_STUDY) in (None, [])
+    listed = next(d.value for d in other.dataframe if "study" in d.value.columns)
+    assert set(listed["study"]) >= {"Office B", "Sample study"}
+    assert "No study is open" not in h.texts(other)  # Start is the page, not a complaint
 
 
 def test_sample_study_fills_every_page(app, h):

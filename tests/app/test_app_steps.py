@@ -183,7 +183,7 @@ def test_model_control_compare(study, h, store_path):
     assert any("cancelled" in w.value for w in at.warning)
 
     # A reload (new session) reopens the study and shows the stored training results.
-    again = h.new_session()
+    again = h.new_session(reload_of=at)
     assert again.session_state[state.STUDY] == "Test study"
     again.switch_page("views/model.py").run()
     assert any("RMSE [K]" in d.value.columns for d in again.dataframe)
