@@ -119,9 +119,14 @@ with measured_tab:
         if st.button(
             "Keep as the study's measured data", key=state.widget_key(PAGE, "use_measured")
         ):
-            studies.set_measured(got.sha, got.name, got.mapping)
-            st.toast("Measured data kept with the study.")
-            st.rerun()
+            with ui.guard("keeping the measured data"):
+                # the zones, the periods and the heater capacities default from these data
+                studies.set_measured(
+                    got.sha, got.name, got.mapping,
+                    span=(got.frame.index[0], got.frame.index[-1]), frame=got.frame,
+                )  # fmt: skip
+                st.toast("Measured data kept with the study.")
+                st.rerun()
     kept = studies.measured_label()
     if kept:
         st.caption(f"Kept with the study: {kept}")

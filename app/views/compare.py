@@ -162,7 +162,7 @@ with ui.guard("comparing the runs"):
     if st.button("Re-run this scenario", key=state.widget_key(PAGE, "rerun")):
         from core.scenario import Scenario
 
-        if info["name"].startswith(f"{steps.TRAINING}:"):
+        if info.get("kind") == steps.TRAINING:
             raise ScenarioError("A training run is re-run from the **Model** page.")
         scenario = Scenario.from_json(info["scenario_json"], source=f"run {one}")
         ui.start_job(

@@ -6,7 +6,11 @@ import streamlit as st
 
 from app import cached, charts, results, state, steps, ui
 from app import study as studies
+from app.zones import zones_ui
 from core.models import TEMPLATES
+from core.variables import plain_label, zone_label
+
+ONE_ZONE = ("1R1C", "2R2C", "envelope")
 
 PAGE = "model"
 
@@ -14,8 +18,11 @@ st.title("Model")
 if not ui.need_study():
     st.stop()
 
-sc = studies.scenario()
 tz = studies.site_tz()
+
+zones_ui(PAGE)
+sc = studies.scenario()
+zones = list(studies.zones())
 
 st.subheader("Template")
 names = list(TEMPLATES)
@@ -31,29 +38,31 @@ st.markdown(f"**When to use it.** {template.when_to_use}")
 st.code(template.diagram, language=None)
 st.caption(f"Options: {template.options}")
 
-zones = studies.zones()
-if pick == "lbnl71t":
-    model_zones = ["wes", "hal", "eas"]
-    st.caption("Zones: wes, hal, eas (fixed by this template).")
-elif pick == "multizone":
-    # the widgets start from the study's own choice: Streamlit forgets a page's widgets when the
+if not zones:
+    st.stop()  # the sentence above says where the zones come from
+if pick in ONE_ZONE:
+    # the widget starts from the study's own choice: Streamlit forgets a page's widgets when the
     # user leaves it, and a default here would rewrite the study on the next visit
-    chosen = [z for z in studies.model_zones() if z in zones] or list(zones)
-    model_zones = st.multiselect(
-        "Zones", zones, default=chosen, key=state.widget_key(PAGE, "zones")
-    )
-else:
-    current = studies.model_zones()[0] if pick == sc.model.template else zones[0]
+    current = sc.model.options.get("zone") if pick == sc.model.template else zones[0]
     model_zones = [
         st.selectbox(
             "Zone",
             zones,
             index=zones.index(current) if current in zones else 0,
+            format_func=zone_label,
             key=state.widget_key(PAGE, "zone"),
         )
     ]
+else:
+    model_zones = zones
+    with ui.guard("listing the model's zones"):
+        if pick == sc.model.template:
+            model_zones = studies.model_zones()
+        st.caption("Zones: " + ", ".join(zone_label(z) for z in model_zones) + ".")
 
-if pick != sc.model.template or studies.model_zones() != list(model_zones):
+if pick != sc.model.template or (
+    pick in ONE_ZONE and [sc.model.options.get("zone")] != model_zones
+):
     with ui.guard("switching the template"):
         studies.set_template(pick, model_zones)
         st.rerun()
@@ -125,7 +134,7 @@ if run_id is not None:
             st.plotly_chart(
                 charts.measured_vs_predicted(
                     measured[out].rename(out), predicted[out].rename(out), tz=tz,
-                    temp_unit=t_unit, power_unit=p_unit, title=f"Validation: {out}",
+                    temp_unit=t_unit, power_unit=p_unit, title=f"Validation: {plain_label(out)}",
                 ),
                 width="stretch", key=state.widget_key(PAGE, f"mvp.{out}"),
             )  # fmt: skip

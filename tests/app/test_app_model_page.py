@@ -5,20 +5,68 @@ from __future__ import annotations
 from app import state
 
 
-def test_visiting_the_model_page_does_not_rewrite_the_model(study):
+def _button(at, label):
+    return next(b for b in at.button if b.label == label)
+
+
+def test_visiting_the_model_page_does_not_rewrite_the_model(study, h):
     at = study
     at.switch_page("views/model.py").run()
+    # a new study has no zones: the page says where they come from and takes them typed
+    assert "The study has no zones yet" in h.texts(at)
+    at.text_input(key="model.zone_names").input("north-office, south-lab")
+    _button(at, "Set the zones").click().run()
+    assert at.session_state[state.SCENARIO].zones() == ["north-office", "south-lab"]
     at.selectbox(key="model.template").set_value("1R1C").run()
-    at.selectbox(key="model.zone").set_value("hal").run()
+    at.selectbox(key="model.zone").set_value("south-lab").run()
     model = at.session_state[state.SCENARIO].model
-    assert model.template == "1R1C" and model.options["zone"] == "hal"
+    assert model.template == "1R1C" and model.options["zone"] == "south-lab"
     # leaving the page drops its widgets; coming back must not fall back to the first zone
     at.switch_page("views/start.py").run()
     at.switch_page("views/model.py").run()
     again = at.session_state[state.SCENARIO]
-    assert again.model.options["zone"] == "hal"
-    assert again.estimation.outputs == ["TZon_hal"]
-    assert at.selectbox(key="model.zone").value == "hal"
+    assert again.model.options["zone"] == "south-lab"
+    assert again.estimation.outputs == ["TZon_south-lab"]
+    assert at.selectbox(key="model.zone").value == "south-lab"
+
+
+def test_zone_properties_go_through_core_and_say_where_they_came_from(study, h):
+    at = study
+    at.switch_page("views/model.py").run()
+    at.text_input(key="model.zone_names").input("north-office, south-lab")
+    _button(at, "Set the zones").click().run()
+    # the building's floor area once, split evenly over the zones
+    at.number_input(key="model.total_area").set_value(300.0)
+    at.button(key="model.split_area").click().run()
+    sc = at.session_state[state.SCENARIO]
+    assert sc.loads.zone_areas == {"north-office": 150.0, "south-lab": 150.0}
+    assert "building floor area 300 m2 split evenly over the zones" in h.texts(at)
+    # one zone's facades, windows, neighbour and heater; the other keeps what it had
+    at.number_input(key="model.south-lab.area").set_value(120.0)
+    at.selectbox(key="model.south-lab.walls").set_value("the facades picked here")
+    at.multiselect(key="model.south-lab.faces").set_value(["Sou", "Wes"])
+    at.number_input(key="model.south-lab.share").set_value(40.0)
+    at.multiselect(key="model.south-lab.nbrs").set_value(["north-office"])
+    at.number_input(key="model.south-lab.cap").set_value(3.5)
+    _button(at, "Apply the zone properties").click().run()
+    assert not h.errors(at), h.errors(at)
+    sc = at.session_state[state.SCENARIO]
+    lab, office = sc.model.zones["south-lab"], sc.model.zones["north-office"]
+    assert [(f.orientation, f.window_share) for f in lab.facades] == [("Sou", 0.4), ("Wes", 0.4)]
+    assert lab.heater_capacity == 3500.0 and lab.neighbours == ["north-office"]
+    assert office.neighbours == ["south-lab"]  # the other side follows (core's rule)
+    assert office.facades is None and office.heater_capacity is None
+    assert sc.loads.zone_areas == {"north-office": 150.0, "south-lab": 120.0}
+    assert sc.model.provenance["model.zones.south-lab.heater_capacity"] == "typed by the user"
+    # a facade kind without a facade is a sentence naming the page and the zone
+    at.selectbox(key="model.north-office.walls").set_value("the facades picked here")
+    _button(at, "Apply the zone properties").click().run()
+    assert any("Model > Zones and model properties > north-office" in e for e in h.errors(at))
+    # the zone list: renaming drops the old zone's properties (core's rule), and says so
+    at.text_input(key="model.zone_names").input("north-office, lab-2")
+    _button(at, "Set the zones").click().run()
+    assert at.session_state[state.SCENARIO].zones() == ["north-office", "lab-2"]
+    assert "south-lab" not in at.session_state[state.SCENARIO].model.zones
 
 
 def test_pages_show_any_valid_scenario_values(app, h):
