@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from core.errors import MPCStudioError, ScenarioError
+from core.errors import ScenarioError
 from core.scenario import inputs as ins
 from core.scenario.schema import Scenario
 
@@ -119,15 +119,12 @@ def read_measured(scenario: Scenario, inputs: dict[str, bytes], model, tz: str |
 
 
 def _plain(name: str) -> str:
-    """``zone air temperature of zone z1 (TZon_z1)``: a variable in words, with its code."""
-    from core.variables import lookup
+    """A variable as the wizard shows it, with its code: ``'Zone air temperature (z1)'
+    (TZon_z1)`` (:func:`core.variables.plain_label`)."""
+    from core.variables import plain_label
 
-    try:
-        entry = lookup(name)
-    except MPCStudioError:  # a name outside the glossary is shown as it is
-        return name
-    words = entry.label
-    return f"{words[:1].lower()}{words[1:]} ({name})"
+    plain = plain_label(name)
+    return name if plain == name else f"'{plain}' ({name})"
 
 
 def _plain_list(names) -> str:

@@ -244,23 +244,22 @@ def _bad(kind: str, base: dict):
             "no output column",
             ScenarioError,
             r"^Building data > Measured data: no column of the measured "
-            r"data \(bms_tiny\.csv\) is the zone air temperature of zone eas \(TZon_eas\), "
-            r"which the model is fitted to; pick that column's variable in the mapping table",
+            r"data \(bms_tiny\.csv\) is the '[^']+' \(TZon_eas\), which the model is fitted "
+            r"to; pick that column's variable in the mapping table",
         ),
         (
             "no heater column",
             ScenarioError,
             r"^Building data > Measured data: no column of the measured data \(bms_tiny\.csv\) "
-            r"gives the heater control signal of zone wes \(0 off, 1 full\) \(conHea_wes\), "
-            r"which the model needs; map the heater command column \[% or 0\.\.1\] to it, or "
-            r"its heater electric power of zone wes \(PHea_wes\) column \[kW\]",
+            r"gives the '[^']+' \(conHea_wes\), which the model needs; map the heater command "
+            r"column \[% or 0\.\.1\] to it, or its '[^']+' \(PHea_wes\) column \[kW\]",
         ),
         (
             "no training data",
             ScenarioError,
             r"^Model > Periods > Training period \(estimation\.period\) \(2026-02-02 00:00 to "
             r"2026-02-04 00:00, local time\): the measured data \(bms_tiny\.csv\) have no "
-            r"measurements of zone air temperature of zone eas \(TZon_eas\), .* in it \(they "
+            r"measurements of '[^']+' \(TZon_eas\), .* in it \(they "
             r"cover 2026-01-05 00:00 to 2026-01-07 06:00\); move the period inside that span",
         ),
         (
@@ -274,7 +273,7 @@ def _bad(kind: str, base: dict):
             "heater gap",
             ScenarioError,
             r"^Model > Periods > Training period .*: the measured data \(bms_tiny\.csv\) miss "
-            r"the heater control signal of zone wes .*\(conHea_wes\) from 2026-01-05 12:00",
+            r"the '[^']+' \(conHea_wes\) from 2026-01-05 12:00",
         ),
         (
             "unit in a cell",
