@@ -404,7 +404,7 @@ def run_closed_loop(
     at 24 h lead, or ``{variable: std}``, drawn from ``seed``; adaptive: re-estimation settings;
     progress: ``progress(fraction, message)``; prices: ``{'price': Series [$/J]}`` (default:
     the ``price`` column of ``exogenous``); x_init: start values for the system (e.g.
-    ``{'TZon_wes': K}``, passed to ``system.reset``); x0: the controller's initial state
+    ``{'TZon_z1': K}``, passed to ``system.reset``); x0: the controller's initial state
     estimate ``{state: K}`` (default: ``x_init`` if it names every model state, else the
     measured zone temperatures for their zone's nodes).
     """

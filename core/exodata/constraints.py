@@ -22,7 +22,7 @@ class Constraint:
     """One constraint on a glossary variable, in base units."""
 
     variable: str
-    """Glossary name, e.g. ``TZon_wes``."""
+    """Glossary name, e.g. ``TZon_z1``."""
     kind: str
     """One of :data:`KINDS`."""
     value: float | pd.Series | None = None
@@ -117,7 +117,7 @@ def comfort_band(
     index : DatetimeIndex
         UTC instants.
     zones : list of str
-        Zone names (``wes``...).
+        Zone names (``z1``...).
     occupied, unoccupied : (float, float)
         [K] lower and upper bound when occupied and when not (defaults 21-24 degC, 15-30 degC).
     schedule : (start_h, end_h), Series or callable

@@ -69,7 +69,7 @@ class Network:
     """An RC network: nodes, links, heat gains, controls and electric power outputs.
 
     controls: names of the signals the controller sets, with their bounds ``(lo, hi)``
-    (e.g. ``{"conHea_wes": (0.0, 1.0)}``). Every other signal or link end that is neither a node
+    (e.g. ``{"conHea_z1": (0.0, 1.0)}``). Every other signal or link end that is neither a node
     nor a parameter is a disturbance.
     """
 

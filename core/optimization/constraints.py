@@ -59,7 +59,7 @@ class RowGroup:
 
     @property
     def description(self) -> str:
-        """Plain words for messages, e.g. ``TZon_wes >= lower bound``."""
+        """Plain words for messages, e.g. ``TZon_z1 >= lower bound``."""
         if self.kind in ("GTE", "sGTE"):
             return f"{self.variable} >= its lower bound"
         if self.kind in ("LTE", "sLTE"):

@@ -52,9 +52,10 @@ becomes the suffix of variable names such as ``TZon_<zone>``)."""
 ORIENTATIONS = ("Nor", "Eas", "Sou", "Wes")
 """Facade orientations (the suffix of the facade irradiance ``weaHGlo<orientation>``)."""
 _ORIENTATION_WORDS = {
-    "n": "Nor", "north": "Nor", "nor": "Nor", "e": "Eas", "east": "Eas", "eas": "Eas",
-    "s": "Sou", "south": "Sou", "sou": "Sou", "w": "Wes", "west": "Wes", "wes": "Wes",
-}  # fmt: skip
+    spelling: code
+    for code, word in zip(ORIENTATIONS, ("north", "east", "south", "west"), strict=True)
+    for spelling in (code.lower(), word, word[0])
+}
 
 
 def _seconds(value: Any) -> float:

@@ -49,7 +49,7 @@ def excitation(
     Parameters
     ----------
     index: UTC ``DatetimeIndex`` of the result.
-    controls: names of the control signals (e.g. ``["conHea_wes", "conHea_hal", "conHea_eas"]``).
+    controls: names of the control signals (e.g. ``["conHea_z1", "conHea_z2"]``).
     kind: ``"prbs"``: a maximum-length pseudo-random binary sequence between ``low`` and
         ``high``, clocked every ``hold`` [s] (so each level lasts at least ``hold``); channel
         *k* is the sequence shifted by ``k * period / n_controls`` (plus a shift from ``seed``),
@@ -70,7 +70,7 @@ def excitation(
         )
     names = [controls] if isinstance(controls, str) else list(controls)
     if not names:
-        raise DataError("no control names given", expected="e.g. ['conHea_wes']", found="[]")
+        raise DataError("no control names given", expected="e.g. ['conHea_z1']", found="[]")
     if len(index) == 0:
         return pd.DataFrame(columns=names, index=index, dtype=float)
     elapsed = (index - index[0]).total_seconds().to_numpy()

@@ -306,7 +306,7 @@ class FMUSystem:
 
         ``x_init``: ``{name: value}`` of start values (an FMU variable settable before
         initialization, or a glossary output ``X`` for which the FMU has a parameter
-        ``X_start``, like the sample emulator's ``TZon_wes_start``) [FMU unit].
+        ``X_start``, like the sample emulator's ``TZon_<zone>_start``) [FMU unit].
         """
         start = utc_timestamp(start, "start")
         init = {}
