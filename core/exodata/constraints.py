@@ -10,11 +10,12 @@ import pandas as pd
 
 from core.errors import DataError
 from core.exodata._time import check_utc_index, in_window, local_clock
+from core.kinds import CONSTRAINT_KINDS
 
 #: ``GTE``/``LTE`` hard bounds, ``sGTE``/``sLTE`` soft bounds (penalised with ``weight``),
 #: ``dGTE``/``dLTE`` bounds on the time derivative [unit/s], ``initial``/``final`` values, and
 #: ``cyclic`` (final value equals initial value; ``value`` is ignored).
-KINDS = ("GTE", "LTE", "sGTE", "sLTE", "dGTE", "dLTE", "initial", "final", "cyclic")
+KINDS = CONSTRAINT_KINDS  # defined once, in core.kinds
 
 
 @dataclass(frozen=True, eq=False)

@@ -28,10 +28,11 @@ import numpy as np
 import pandas as pd
 
 from core.errors import OptimizationError
+from core.kinds import CONSTRAINT_KINDS
 from core.optimization.series import hold
 from core.optimization.terms import BoundFn, Horizon, SolveContext
 
-KINDS = ("GTE", "LTE", "sGTE", "sLTE", "dGTE", "dLTE", "initial", "final", "cyclic")
+KINDS = CONSTRAINT_KINDS  # defined once, in core.kinds
 _SYMBOL = {"GTE": ">=", "LTE": "<=", "sGTE": ">=", "sLTE": "<=", "dGTE": ">=", "dLTE": "<="}
 
 

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from core.errors import OptimizationError
+from core.kinds import PROBLEM_KINDS
 from core.optimization.series import hold
 
 J_PER_KWH = 3.6e6
@@ -198,7 +199,7 @@ def peak_power(tie_break: float = 1e-3) -> ObjectiveTerm:
     return ObjectiveTerm("peak", build, W_PER_KW, "W")
 
 
-KINDS = ("energy", "cost", "cost_demand", "peak")
+KINDS = PROBLEM_KINDS  # defined once, in core.kinds
 
 
 def objective_terms(kind: str, demand_charges=()) -> list[ObjectiveTerm]:

@@ -37,6 +37,7 @@ from pydantic import (
 )
 
 from core.errors import ScenarioError
+from core.kinds import CONSTRAINT_KINDS, PROBLEM_KINDS
 
 SCHEMA_VERSION = 1
 """The Scenario schema version this code writes."""
@@ -435,7 +436,7 @@ class ConstraintSpec(_Model):
     """An extra constraint (beyond the comfort band) on a glossary variable."""
 
     variable: str
-    kind: Literal["GTE", "LTE", "sGTE", "sLTE", "dGTE", "dLTE", "initial", "final", "cyclic"]
+    kind: Literal[CONSTRAINT_KINDS]  # type: ignore[valid-type]
     value: float | None = None
     unit: str | None = None
     """Unit of ``value`` (default: the variable's base unit; per second for rate bounds)."""
@@ -453,7 +454,7 @@ class Baseline(_Model):
 class Control(_Model):
     """The control problem and the closed loop."""
 
-    problem: Literal["energy", "cost", "cost_demand", "peak"] = "cost"
+    problem: Literal[PROBLEM_KINDS] = "cost"  # type: ignore[valid-type]
     horizon: Duration = 86400.0
     """[s] prediction horizon."""
     step: Duration = 900.0
