@@ -159,6 +159,36 @@ def on_grid(frame: pd.DataFrame, grid: pd.DatetimeIndex, what: str) -> pd.DataFr
     return out.drop(columns=gaps)
 
 
+def _weather_label(scenario: Scenario) -> str:
+    source = scenario.sources.get(scenario.weather.source or "")
+    if source is None:
+        return "none"
+    return source.original_name or Path(source.path or "weather").name
+
+
+def check_cover(scenario: Scenario, index: pd.DatetimeIndex, tz, what: str) -> None:
+    """Raise a :class:`ScenarioError` naming the first period (and its page and field) that
+    ``index`` (the stamps of a file, UTC) does not cover; the control period needs one
+    horizon more. Times are the site's local clock."""
+    if not len(index):
+        raise ScenarioError(f"{what}: no rows")
+    first, last = index.min(), index.max()
+    horizon = pd.Timedelta(seconds=scenario.control.horizon)
+    for name in ("estimation", "validation", "control"):
+        period = getattr(scenario, name).period
+        if period is None:
+            continue
+        p0, p1 = period.bounds(tz)
+        need = p1 + horizon if name == "control" else p1
+        if p0 < first or need > last:
+            more = " and one horizon after it" if name == "control" else ""
+            raise ScenarioError(
+                f"{where(name + '.period')} ({_local(p0, tz)} to {_local(p1, tz)}, local "
+                f"time{more}): {what} covers only {_local(first, tz)} to {_local(last, tz)}; "
+                "move the period inside that span, or give data that cover it"
+            )
+
+
 def held_on_grid(series: pd.Series, grid: pd.DatetimeIndex) -> pd.Series:
     """``series`` on ``grid`` with each value held until the next stamp (the last one for one
     median spacing), NaN outside that span: the readers' rule for prices and bounds."""
@@ -282,6 +312,7 @@ def exogenous(
     from core.exodata import derive_weather
 
     wea = derive_weather(weather, site["latitude"], site["longitude"], site["elevation"])
+    check_cover(scenario, wea.index, site["tz"], f"the weather ({_weather_label(scenario)})")
     exo = on_grid(wea, grid, "the weather")
     loads = scenario.loads
     if loads.kind == "office":
@@ -289,8 +320,10 @@ def exogenous(
     elif loads.kind == "source":
         if inputs is None:
             raise ScenarioError("loads.source: CSV loads need the input files (inputs=...)")
-        gains, _ = read_csv_source(scenario, inputs, loads.source)
-        exo = exo.join(on_grid(gains, grid, f"the loads ({loads.source})"))
+        gains, meta = read_csv_source(scenario, inputs, loads.source)
+        what = f"the internal loads ({meta.get('file') or loads.source})"
+        check_cover(scenario, gains.index, site["tz"], what)
+        exo = exo.join(on_grid(gains, grid, what))
     if scenario.control.prices is None:
         return exo
     return exo.join(prices_used(scenario, grid, site["tz"], inputs, notes))
