@@ -39,6 +39,11 @@ def fmu_key() -> str:
 def fmu_path() -> Path:
     """The FMU of the study on disk (the sample is built on first use)."""
     src = _fmu_source()
+    if src is None and scenario().system.source is None:
+        raise ScenarioError(
+            "Emulator > System: the study has no system yet; pick an FMU (or the sample "
+            "emulator) above, or keep measured data on Building data."
+        )
     if src is None:
         raise ScenarioError("The study's system is measured data, not an FMU: pick an FMU above.")
     if fmu_is_sample():
