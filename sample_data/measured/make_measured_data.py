@@ -56,15 +56,16 @@ CAPACITY_W = {"wes": 1850.0, "hal": 1070.0, "eas": 1850.0}  # the emulator's QHe
 def record(start: str, split: str, end: str) -> tuple[pd.DataFrame, pd.DataFrame, str]:
     """Emulate the experiment: ``(outputs, exogenous, tz)`` on a UTC 10-minute grid from
     ``start`` to ``end`` (local times of the study; the excitation changes seed at ``split``)."""
-    from core.scenario import Scenario, steps
+    from core.scenario import Scenario
+    from core.scenario import inputs as study_inputs
     from core.systems import FMUSystem, excitation, sample_fmu_path
 
     scenario = Scenario.load(STUDY)
     source = scenario.sources["weather"]
-    weather, meta = steps.read_weather(
+    weather, meta = study_inputs.read_weather(
         scenario, {"weather": (scenario.base_dir / source.path).read_bytes()}
     )
-    site = steps.site_of(scenario, meta)
+    site = study_inputs.site_of(scenario, meta)
     tz = site["tz"]
     step = scenario.system.step
     t0 = pd.Timestamp(start, tz=tz).tz_convert("UTC")
@@ -73,7 +74,7 @@ def record(start: str, split: str, end: str) -> tuple[pd.DataFrame, pd.DataFrame
     warm = t0 - pd.Timedelta(days=WARMUP_DAYS)
     # one step past the end: the power stamped at the last row is reported one step later
     grid = pd.date_range(warm, t1 + pd.Timedelta(hours=1), freq=f"{step:g}s", unit="us")
-    exo = steps.exogenous(scenario, weather, site, grid)
+    exo = study_inputs.exogenous(scenario, weather, site, grid)
     controls = [f"conHea_{z}" for z in scenario.zones()]
     before, after = grid[grid < t_split], grid[grid >= t_split]
     u = pd.concat(
