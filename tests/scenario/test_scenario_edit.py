@@ -259,6 +259,10 @@ def test_period_errors_name_the_page_and_field(sample):
     assert (days.validation.period.start, days.validation.period.end) == (
         "2026-01-09T00:00", "2026-01-11T00:00"
     )  # fmt: skip
+    no_tariff = sample.with_changes({"control.prices": None})
+    with pytest.raises(ScenarioError, match=r"^Building data > Prices .*a cost problem needs"):
+        check_runnable(no_tariff)
+    check_runnable(edit.set_control(no_tariff, problem="energy"))
     no_control = sample.with_changes({"control.period": None})
     with pytest.raises(ScenarioError, match=r"^Control > Problem > Control period .*not set"):
         check_runnable(no_control)
