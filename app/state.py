@@ -116,6 +116,17 @@ def flash(message: str | None = None) -> str | None:
     return st.session_state.pop(FLASH, None)
 
 
+def refresh_widgets(page: str, names: list[str], signature: str) -> None:
+    """Forget the values of widgets ``names`` of ``page`` when what they show (``signature``)
+    changed since the last run, so they start again from the study (a widget keeps what it
+    was given first, even when the study changed under it)."""
+    seen = widget_key(page, "_shown")
+    if st.session_state.get(seen) != signature:
+        for name in names:
+            st.session_state.pop(widget_key(page, name), None)
+        st.session_state[seen] = signature
+
+
 def widget_key(page: str, name: str) -> str:
     """Key of a widget: ``<page>.<name>``, so keys of different pages never clash."""
     return f"{page}.{name}"

@@ -4,6 +4,8 @@ where it came from. Every change goes through ``core.scenario.edit`` (via :mod:`
 
 from __future__ import annotations
 
+import json
+
 import streamlit as st
 
 from app import state, ui
@@ -72,6 +74,11 @@ def zone_properties_ui(page: str) -> None:
     sc = studies.scenario()
     zones = list(studies.zones())
     prov = studies.provenance()
+    shown = json.dumps(
+        [sc.model.model_dump(mode="json")["zones"], sc.loads.zone_areas, prov], sort_keys=True
+    )
+    parts = ("area", "walls", "faces", "share", "nbrs", "cap")
+    state.refresh_widgets(page, [f"{z}.{p}" for z in zones for p in parts], shown)
     with st.form(key=state.widget_key(page, "zone_props"), border=False):
         picked: dict[str, dict] = {}
         for z in zones:

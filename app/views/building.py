@@ -8,6 +8,7 @@ import streamlit as st
 from app import cached, charts, mapping, state, ui
 from app import study as studies
 from app import system as systems
+from app.zones import floor_area_ui
 from core.errors import ScenarioError
 
 PAGE = "building"
@@ -44,9 +45,18 @@ with loads_tab:
         st.caption(f"The runs use the uploaded gains ({label}).")
     elif sc.loads.kind == "none":
         st.caption("The runs use no internal gains; the office schedule below would add them.")
-    if how == "Office schedule":
+    if how == "Office schedule" and not zones:
+        st.info(
+            "The study has no zones yet: they come from the measured data (next tab), the FMU "
+            "(**Emulator**) or **Model** > Zones. The office schedule needs them.",
+            icon=":material/info:",
+        )
+    elif how == "Office schedule" and set(zones) - set(sc.loads.zone_areas):
+        st.caption("The office schedule is per floor area: give the building's first.")
+        floor_area_ui(PAGE)
+    elif how == "Office schedule":
         areas = pd.DataFrame(
-            {"zone": list(zones), "area [m2]": [sc.loads.zone_areas.get(z, 20.0) for z in zones]}
+            {"zone": list(zones), "area [m2]": [sc.loads.zone_areas.get(z) for z in zones]}
         )
         with st.form(key=state.widget_key(PAGE, "loads_form"), border=False):
             edited = st.data_editor(
@@ -185,13 +195,20 @@ with prices_tab:
     )
     with st.form(key=state.widget_key(PAGE, "prices_form"), border=False):
         c1, c2, c3 = st.columns(3)
-        base = c1.number_input("Base price", 0.0, None, float(prices.base), format="%.4f")
+        base = c1.number_input(
+            "Base price", 0.0, None, None if prices is None else float(prices.base),
+            format="%.4f", placeholder="e.g. 0.12",
+        )  # fmt: skip
         unit = c2.selectbox(
-            "Unit", ["$/kWh", "cents/kWh"], index=0 if prices.unit == "$/kWh" else 1
-        )
-        weekdays = c3.checkbox("Windows on weekdays only", prices.weekdays_only)
+            "Unit", ["$/kWh", "cents/kWh"],
+            index=0 if prices is None or prices.unit == "$/kWh" else 1,
+        )  # fmt: skip
+        weekdays = c3.checkbox("Windows on weekdays only", bool(prices and prices.weekdays_only))
         windows = st.data_editor(
-            pd.DataFrame(prices.windows or [], columns=["start [h]", "end [h]", "factor [1]"]),
+            pd.DataFrame(
+                (prices.windows if prices else None) or [],
+                columns=["start [h]", "end [h]", "factor [1]"],
+            ),
             num_rows="dynamic",
             hide_index=True,
             key=state.widget_key(PAGE, "windows"),
@@ -199,7 +216,8 @@ with prices_tab:
         st.markdown("Demand charges")
         demand = st.data_editor(
             pd.DataFrame(
-                [(d.price, d.start_hour, d.end_hour) for d in prices.demand_charges],
+                [(d.price, d.start_hour, d.end_hour) for d in (prices.demand_charges
+                                                                 if prices else [])],
                 columns=["price [$/kW]", "start [h]", "end [h]"],
             ),
             num_rows="dynamic",
@@ -208,33 +226,42 @@ with prices_tab:
         )
         if st.form_submit_button("Apply the tariff"):
             with ui.guard("setting the tariff"):
+                if base is None:
+                    raise ScenarioError("Building data > Prices: type the base price first.")
                 studies.set_prices(base, unit, weekdays, windows.dropna(), demand.dropna())
                 st.rerun()
-    with ui.guard("building the price series"):
-        now = studies.scenario()
-        price, notes = cached.price_used(
-            week, now.to_json(), studies.source_keys(now.control.prices.source)
+    now = studies.scenario()
+    if now.control.prices is None:
+        st.caption(
+            "No energy price yet: the least-energy and least-peak problems need none; the "
+            "cost problems and the cost KPI need a tariff or an uploaded series."
         )
-        used = f"uploaded series {studies.price_label()}" if now.control.prices.source else "tariff"
-        st.plotly_chart(
-            charts.timeseries(
-                price, tz=tz, title=f"Energy price the runs use ({used}), first week",
-                step_columns=["price"],
-            ),
-            width="stretch",
-            key=state.widget_key(PAGE, "price_plot"),
-        )  # fmt: skip
-        for note in notes:
-            st.caption(f"The runs use the {note}.")
-        if studies.scenario().control.prices.demand_charges:
-            st.caption(
-                "Demand charges: "
-                + "; ".join(
-                    f"{d.price:g} {d.unit} on the peak between {d.start_hour:g} h and "
-                    f"{d.end_hour:g} h"
-                    for d in studies.scenario().control.prices.demand_charges
-                )
+    else:
+        with ui.guard("building the price series"):
+            price, notes = cached.price_used(
+                week, now.to_json(), studies.source_keys(now.control.prices.source)
             )
+            used = (f"uploaded series {studies.price_label()}" if now.control.prices.source
+                    else "tariff")  # fmt: skip
+            st.plotly_chart(
+                charts.timeseries(
+                    price, tz=tz, title=f"Energy price the runs use ({used}), first week",
+                    step_columns=["price"],
+                ),
+                width="stretch",
+                key=state.widget_key(PAGE, "price_plot"),
+            )  # fmt: skip
+            for note in notes:
+                st.caption(f"The runs use the {note}.")
+            if now.control.prices.demand_charges:
+                st.caption(
+                    "Demand charges: "
+                    + "; ".join(
+                        f"{d.price:g} {d.unit} on the peak between {d.start_hour:g} h and "
+                        f"{d.end_hour:g} h"
+                        for d in now.control.prices.demand_charges
+                    )
+                )
 
 with comfort_tab:
     comfort = sc.control.comfort
@@ -294,32 +321,35 @@ with comfort_tab:
                     soft or None, zoned,
                 )  # fmt: skip
                 st.rerun()
-    with ui.guard("building the comfort band"):
-        now = studies.scenario()
-        band, notes = cached.band_used(
-            week, now.to_json(), studies.source_keys(now.control.comfort.source)
-        )
-        shown = st.selectbox("Zone shown", zones, key=state.widget_key(PAGE, "band_zone"))
-        st.plotly_chart(
-            charts.timeseries(
-                band,
-                [],
-                band=[(f"TZonMin_{shown}", f"TZonMax_{shown}")],
-                tz=tz,
-                temp_unit=t_unit,
-                title=f"Comfort band of zone {shown}",
-            ),
-            width="stretch",
-            key=state.widget_key(PAGE, "comfort_plot"),
-        )
-        own = sorted(z for z in now.control.comfort.zones)
-        st.caption(
-            "Every zone has the band above."
-            if not own
-            else f"Own set points: {', '.join(own)}; the other zones have the band above."
-        )
-        for note in notes:
-            st.caption(f"The runs use the {note}.")
+    if not zones:
+        st.caption("The band is drawn per zone once the study has zones.")
+    else:
+        with ui.guard("building the comfort band"):
+            now = studies.scenario()
+            band, notes = cached.band_used(
+                week, now.to_json(), studies.source_keys(now.control.comfort.source)
+            )
+            shown = st.selectbox("Zone shown", zones, key=state.widget_key(PAGE, "band_zone"))
+            st.plotly_chart(
+                charts.timeseries(
+                    band,
+                    [],
+                    band=[(f"TZonMin_{shown}", f"TZonMax_{shown}")],
+                    tz=tz,
+                    temp_unit=t_unit,
+                    title=f"Comfort band of zone {shown}",
+                ),
+                width="stretch",
+                key=state.widget_key(PAGE, "comfort_plot"),
+            )
+            own = sorted(z for z in now.control.comfort.zones)
+            st.caption(
+                "Every zone has the band above."
+                if not own
+                else f"Own set points: {', '.join(own)}; the other zones have the band above."
+            )
+            for note in notes:
+                st.caption(f"The runs use the {note}.")
     with st.expander("Upload constraints (CSV)", expanded=studies.constraints_label() is not None):
         got = mapping.mapped_csv_ui(
             PAGE, "constraints_csv", "Upload comfort bounds per zone (CSV)",

@@ -43,11 +43,29 @@ def app(store_path):
 
 
 @pytest.fixture
-def study(app, chicago_epw):
-    """The app with a new study whose weather is the Chicago TMY3 EPW."""
+def blank_study(app, chicago_epw):
+    """The app with a new (blank) study whose weather is the Chicago TMY3 EPW."""
     at = app
     at.text_input(key="start.new_name").input("Test study")
     at.button(key="start.new").click().run()
+    at.switch_page("views/site.py").run()
+    upload(at, "site.epw", chicago_epw)
+    assert not at.error, [e.value for e in at.error]
+    return at
+
+
+@pytest.fixture
+def study(app, chicago_epw):
+    """The app with a new study "Test study" holding the sample's settings (zones, periods,
+    emulator, tariff) and the Chicago TMY3 EPW as its weather."""
+    from app import state
+    from core.scenario import SAMPLE_DATA, Scenario
+
+    at = app
+    at.text_input(key="start.new_name").input("Test study")
+    at.button(key="start.new").click().run()
+    sample = Scenario.load(SAMPLE_DATA / "sample_study.json")
+    at.session_state[state.SCENARIO] = sample.with_changes({"name": "Test study"})
     at.switch_page("views/site.py").run()
     upload(at, "site.epw", chicago_epw)
     assert not at.error, [e.value for e in at.error]

@@ -9,8 +9,8 @@ def _button(at, label):
     return next(b for b in at.button if b.label == label)
 
 
-def test_visiting_the_model_page_does_not_rewrite_the_model(study, h):
-    at = study
+def test_visiting_the_model_page_does_not_rewrite_the_model(blank_study, h):
+    at = blank_study
     at.switch_page("views/model.py").run()
     # a new study has no zones: the page says where they come from and takes them typed
     assert "The study has no zones yet" in h.texts(at)
@@ -30,8 +30,8 @@ def test_visiting_the_model_page_does_not_rewrite_the_model(study, h):
     assert at.selectbox(key="model.zone").value == "south-lab"
 
 
-def test_zone_properties_go_through_core_and_say_where_they_came_from(study, h):
-    at = study
+def test_zone_properties_go_through_core_and_say_where_they_came_from(blank_study, h):
+    at = blank_study
     at.switch_page("views/model.py").run()
     at.text_input(key="model.zone_names").input("north-office, south-lab")
     _button(at, "Set the zones").click().run()
