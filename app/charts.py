@@ -38,7 +38,7 @@ def display_unit(base: str, temp_unit: str = "degC", power_unit: str = "kW") -> 
     return pick(temp_unit, power_unit) if pick else base
 
 
-#: Recorded series named after a glossary variable: ``pred:TZon_wes`` (the MPC's one-step
+#: Recorded series named after a glossary variable: ``pred:TZon_zone-1`` (the MPC's one-step
 #: prediction) has the variable's unit; ``peak:<charge>`` is the running demand-charge peak [W].
 #: (``err:`` series are differences: they stay in base units, an offset unit would shift them.)
 _PREFIXED = {"pred:": None, "peak:": "W"}

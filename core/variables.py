@@ -2,7 +2,7 @@
 
 Readers, models, the optimiser, the store and the UI all speak these names. Weather variables use
 the Modelica Buildings names (``weaTDryBul`` ...). Per-zone variables carry the zone after an
-underscore: ``TZon_wes`` is ``TZon`` (zone air temperature) of zone ``wes``.
+underscore: ``TZon_zone-1`` is ``TZon`` (zone air temperature) of zone ``zone-1``.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ class Variable:
     kind: str
     """``weather``, ``zone``, ``gains``, ``control``, ``system``, ``price``, ``constraint``, ``site``."""
     zoned: bool = False
-    """True when the name takes a zone suffix (``TZon_wes``)."""
+    """True when the name takes a zone suffix (``TZon_zone-1``)."""
     zone: str | None = None
     """The zone of a resolved per-zone variable."""
     minimum: float | None = None
@@ -136,7 +136,7 @@ GLOSSARY: dict[str, Variable] = {v.name: v for v in _ENTRIES}
 
 
 def split_zone(name: str) -> tuple[str, str | None]:
-    """Split ``TZon_wes`` into ``("TZon", "wes")``; a name without a zone gives ``(name, None)``."""
+    """Split ``TZon_zone-1`` into ``("TZon", "zone-1")``; a name without a zone gives ``(name, None)``."""
     if name in GLOSSARY:
         return name, None
     stem, sep, zone = name.partition("_")
@@ -153,14 +153,14 @@ def is_known(name: str) -> bool:
 
 
 def lookup(name: str) -> Variable:
-    """The glossary entry for ``name`` (``TZon_wes`` resolves to ``TZon`` with ``zone="wes"``).
+    """The glossary entry for ``name`` (``TZon_zone-1`` resolves to ``TZon`` with ``zone="zone-1"``).
 
     Raises :class:`~core.errors.DataError` for a name the glossary does not know.
     """
     stem, zone = split_zone(name)
     entry = GLOSSARY.get(stem)
     if entry is None or (entry.zoned and zone is None):
-        hint = " (per-zone variables need a zone, e.g. TZon_wes)" if entry is not None else ""
+        hint = " (per-zone variables need a zone, e.g. TZon_zone-1)" if entry is not None else ""
         raise DataError(
             f"unknown variable '{name}'{hint}",
             expected="a glossary name such as weaTDryBul, weaHGloHor, TZon_<zone>, PHea_<zone>, price",
@@ -182,7 +182,7 @@ def lookup(name: str) -> Variable:
 
 
 def base_unit_of(name: str) -> str:
-    """Base unit of a glossary variable (``TZon_wes`` -> ``K``)."""
+    """Base unit of a glossary variable (``TZon_zone-1`` -> ``K``)."""
     return lookup(name).unit
 
 
