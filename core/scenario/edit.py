@@ -752,7 +752,7 @@ def use_measured_system(scenario: Scenario) -> Scenario:
     if MEASURED not in scenario.sources:
         raise ScenarioError(
             f"{where('sources.measured')}: no measured data are kept with the study; upload "
-            "and map them, then keep them as the study's measured data"
+            "and map them there, then press 'Keep as the study's measured data'"
         )
     return _apply(scenario, _system("measured", MEASURED))
 

@@ -56,9 +56,9 @@ def test_measured_data_become_the_system(app, h):
     assert system.kind == "measured" and system.source == "measured"
     # the sample's training period (5-8 January) is longer than the export: the page says why
     assert h.errors(at) == [
-        "estimation.period (2026-01-05 00:00 to 2026-01-08 00:00, local time): "
-        "sources.measured (bms_tiny.csv) cover only part of it (they cover 2026-01-05 00:00 "
-        "to 2026-01-07 06:00)"
+        "Model > Periods > Training period (estimation.period) (2026-01-05 00:00 to "
+        "2026-01-08 00:00, local time): the measured data (bms_tiny.csv) cover only part of it "
+        "(they cover 2026-01-05 00:00 to 2026-01-07 06:00); move the period inside that span"
     ]
     at.switch_page("views/model.py").run()
     at.number_input(key="model.train.days").set_value(1)
@@ -102,7 +102,7 @@ def test_measured_system_without_data_says_what_to_do(app, h):
     at.switch_page("views/emulator.py").run()
     at.radio(key="emulator.which").set_value("Use measured data instead of an FMU").run()
     assert h.errors(at) == [
-        "No measured data are kept with the study: upload and map them on **Building data** "
-        "(tab Measured data), then press 'Keep as the study's measured data'."
+        "Building data > Measured data: no measured data are kept with the study; upload and "
+        "map them there, then press 'Keep as the study's measured data'"
     ]
     assert at.session_state[state.SCENARIO].system.kind == "fmu"

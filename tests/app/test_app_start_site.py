@@ -17,7 +17,7 @@ def test_start_explains_and_opens_studies(app, h):
     assert not h.errors(at)
 
     at.button(key="start.new").click().run()  # no name
-    assert h.errors(at) == ["Give the new study a name (e.g. 'Office B, winter 2025')."]
+    assert h.errors(at) == ["Start > New study: give the study a name (e.g. 'Office B, 2025')."]
 
     at.text_input(key="start.new_name").input("Office B").run()
     at.button(key="start.new").click().run()
