@@ -100,7 +100,7 @@ def read_constraints(
         The table (time column as for :func:`read_csv`).
     constraint_map : dict
         ``{column: (variable, kind, unit)}`` or ``(variable, kind, unit, weight)`` for soft
-        bounds, e.g. ``{"Tmin_west": ("TZon_z1", "GTE", "degC")}``. Rate bounds (``dGTE``,
+        bounds, e.g. ``{"Tmin_zone1": ("TZon_z1", "GTE", "degC")}``. Rate bounds (``dGTE``,
         ``dLTE``) take a rate unit such as ``K/h``; ``initial`` and ``final`` take the first
         and last value of the column.
 
