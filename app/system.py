@@ -54,9 +54,10 @@ def fmu_path() -> Path:
     return path if path.is_absolute() else scenario().base_dir / path
 
 
-def set_fmu(sha: str, name: str) -> None:
-    """Make a stored FMU the study's emulator (its wiring starts over)."""
-    apply(edit.set_fmu, sha, name)
+def set_fmu(sha: str, name: str, variable_names=None) -> None:
+    """Make a stored FMU the study's emulator (its wiring starts over); a study without zones
+    takes those the FMU's ``variable_names`` name."""
+    apply(edit.set_fmu, sha, name, variable_names)
 
 
 def is_measured_system() -> bool:

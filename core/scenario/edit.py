@@ -726,19 +726,27 @@ def set_source_loads(scenario: Scenario, source: DataSource | dict) -> Scenario:
 # -- the system ---------------------------------------------------------------------------------
 
 
-def set_fmu(scenario: Scenario, sha256: str, original_name: str) -> Scenario:
+def set_fmu(scenario: Scenario, sha256: str, original_name: str,
+            variable_names: Iterable[str] | None = None) -> Scenario:  # fmt: skip
     """A stored FMU as the study's emulator. A new FMU resets the wiring (inputs map, outputs,
-    FMU parameters): the old FMU's names mean nothing to it."""
-    return _apply(scenario, {
+    FMU parameters): the old FMU's names mean nothing to it. A study without zones takes the
+    zones the FMU's ``variable_names`` name (``TZon_<z>``, ``conHea_<z>``...)."""
+    out = _apply(scenario, {
         f"sources.{EMULATOR}": {"kind": "fmu", "sha256": sha256, "original_name": original_name},
         **_system("fmu", EMULATOR),
     })  # fmt: skip
+    found = zones_from_fmu(variable_names or ())
+    return set_zones(out, found) if found and not scenario.zones() else out
 
 
 def set_sample_fmu(scenario: Scenario) -> Scenario:
-    """The project's sample emulator as the study's system (wiring reset)."""
-    return _apply(scenario, {f"sources.{EMULATOR}": {"kind": "fmu", "path": BUILTIN_SAMPLE_FMU},
-                             **_system("fmu", EMULATOR)})  # fmt: skip
+    """The project's sample emulator as the study's system (wiring reset); a study without
+    zones takes the sample building's (:data:`core.models.sample.SAMPLE_ZONES`)."""
+    from core.models.sample import SAMPLE_ZONES
+
+    out = _apply(scenario, {f"sources.{EMULATOR}": {"kind": "fmu", "path": BUILTIN_SAMPLE_FMU},
+                            **_system("fmu", EMULATOR)})  # fmt: skip
+    return out if scenario.zones() else set_zones(out, list(SAMPLE_ZONES))
 
 
 def _system(kind: str, source: str) -> dict:

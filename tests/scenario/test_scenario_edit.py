@@ -327,6 +327,14 @@ def test_a_new_fmu_resets_the_wiring(sample):
     assert back.sources[edit.EMULATOR].path == "builtin:sample_fmu"
     with pytest.raises(ScenarioError, match="at least one measured output"):
         edit.set_wiring(sample, {}, [])
+    # a study without zones takes them from the FMU's variables (or the sample building's)
+    blank = edit.new_study("x")
+    names = ["weaTDryBul", "conHea_a-1", "TZon_a-1", "TZon_b", "PTot"]
+    assert edit.set_fmu(blank, SHA, "mine.fmu", names).zones() == ["a-1", "b"]
+    assert edit.set_fmu(fmu, SHA2, "other.fmu", names).zones() == sample.zones()
+    from core.models.sample import SAMPLE_ZONES
+
+    assert edit.set_sample_fmu(blank).zones() == list(SAMPLE_ZONES)
 
 
 def test_measured_system_needs_kept_measured_data(sample):
