@@ -355,12 +355,14 @@ def from_zones(
             "area": {z: p.area for z, p in zones.items()},
             "heater": heater,
             "q_max": {z: p.q_max for z, p in zones.items()},
-            "apertures": {
-                z: {o: window_aperture(p.area, share) for o, share in p.facades if share > 0}
-                for z, p in zones.items()
-                if p.facades
-            },
         }
+        apertures = {
+            z: {o: window_aperture(p.area, share) for o, share in p.facades if share > 0}
+            for z, p in zones.items()
+            if p.facades and any(share > 0 for _, share in p.facades)
+        }
+        if apertures and "windows" not in options:
+            kw["apertures"] = apertures
         return build(**{**kw, **options})
     if template in ("1R1C", "2R2C", "envelope"):
         zone = options.pop("zone", None) or next(iter(zones))

@@ -489,7 +489,8 @@ ZONED_TEMPLATES = ("1R1C", "2R2C", "envelope", "multizone")
 def template_model(scenario: Scenario):
     """The RC model of the template, before the parameter overrides: built for the study's
     zones and their properties (:func:`core.models.templates.from_zones`), or, for a template
-    that fixes its own zones, from its options alone."""
+    that fixes its own zones (or a ``multizone`` whose options name its ``zones``), from its
+    options alone."""
     from core.errors import ModelError
     from core.models import TEMPLATES
     from core.models.templates import from_zones
@@ -502,6 +503,9 @@ def template_model(scenario: Scenario):
         )
     options = dict(spec.options)
     try:
+        if spec.template == "multizone" and "zones" in options:
+            # the zones and their walls written out as the builder's own arguments
+            return TEMPLATES[spec.template].build(**options)
         if spec.template in ZONED_TEMPLATES:
             if not scenario.zones():
                 raise ScenarioError(

@@ -181,6 +181,17 @@ def test_zone_properties_build_the_model_the_user_described():
         edit.set_zone(sc, "north", neighbours=["north"])
 
 
+def test_a_multizone_written_out_in_options_builds_as_written(sample):
+    from core.models.templates import multizone
+
+    options = {"zones": ["wes", "eas"], "exterior": {"wes": "Wes", "eas": "Eas"},
+               "adjacency": [["wes", "eas"]], "area": 30.0, "heater": "signal"}  # fmt: skip
+    sc = sample.with_changes({"model": {"template": "multizone", "options": options}})
+    built = ins.build_model(sc, {})
+    pd.testing.assert_frame_equal(built.parameters, multizone(**options).parameters)
+    assert "aSol_wes" in built.parameters.index  # windows from the exterior orientations
+
+
 def test_heater_capacity_defaults_from_the_highest_measured_power():
     sc = _two_zone_study()
     index = pd.date_range("2023-03-01", periods=4, freq="h", tz="UTC")
