@@ -295,7 +295,10 @@ def set_measured(sha: str, name: str, chosen, span=None, frame=None) -> None:
     """Keep a mapped measurements CSV with the study (source ``measured``): the zones come
     from its columns when the study has none, the periods from its ``span`` (first, last UTC
     stamps) when it has none, heater capacities from ``frame`` (the data read, base units)."""
-    sc = edit.keep_measured(scenario(), _csv_source(sha, name, chosen), span)
+    step = None
+    if frame is not None and len(frame.index) > 1:
+        step = float(frame.index.to_series().diff().median().total_seconds())
+    sc = edit.keep_measured(scenario(), _csv_source(sha, name, chosen), span, step)
     if frame is not None:
         sc = edit.defaults_from_measured(sc, frame, name)
     apply(lambda _: sc)

@@ -52,6 +52,13 @@ PRICES = "prices"
 COMFORT = "constraints"
 TRAIN_SHARE = 0.7
 """Share of the measured span the training period takes by default (validation the rest)."""
+DEFAULT_SOFT_WEIGHT = 3.6
+"""A new study's price of discomfort, per K.h in the objective's unit (soft comfort bounds, so
+a band the heaters cannot hold is a cost, not an infeasible problem)."""
+SOFT_WEIGHT_NOTE = (
+    "default: an hour one kelvin outside the comfort band weighs as much as 3.6 units of the "
+    "objective ($3.60 for a cost problem)"
+)
 
 _HEATER_LIMIT = ("LTE", "conHea_")
 
@@ -72,7 +79,11 @@ def new_study(name: str, description: str = "") -> Scenario:
     name = (name or "").strip()
     if not name:
         raise ScenarioError("Start > New study: give the study a name (e.g. 'Office B, 2025').")
-    return Scenario.from_json({"name": name, "description": description})
+    return Scenario.from_json({
+        "name": name, "description": description,
+        "control": {"comfort": {"soft_weight": DEFAULT_SOFT_WEIGHT}},
+        "model": {"provenance": {"control.comfort.soft_weight": SOFT_WEIGHT_NOTE}},
+    })  # fmt: skip
 
 
 def rename(scenario: Scenario, name: str, description: str | None = None) -> Scenario:
@@ -428,17 +439,23 @@ def defaults_from_measured(scenario: Scenario, frame: pd.DataFrame, file: str = 
     return out
 
 
+def set_provenance(scenario: Scenario, field: str, note: str) -> Scenario:
+    """Record where the value of ``field`` (a Scenario field path) came from."""
+    return _apply(scenario, {"model.provenance": {**scenario.model.provenance, field: note}})
+
+
 def provenance(scenario: Scenario) -> dict[str, str]:
     """``{field path: where its value came from}`` of the defaults and typed values."""
     return dict(scenario.model.provenance)
 
 
-def keep_measured(scenario: Scenario, source: DataSource | dict,
-                  span: tuple | None = None) -> Scenario:  # fmt: skip
+def keep_measured(scenario: Scenario, source: DataSource | dict, span: tuple | None = None,
+                  step_s: float | None = None) -> Scenario:  # fmt: skip
     """Keep a mapped measurements CSV with the study (source ``measured``). The study's zones
-    come from its mapped columns when it has none; when the study has no periods yet and the
-    data's ``span`` (first, last stamp; UTC) is given, the periods default from it (see
-    *Periods follow the data*)."""
+    come from its mapped columns when it has none (and then the sample interval from the
+    data's ``step_s`` [s], when given); when the study has no periods yet and the data's
+    ``span`` (first, last stamp; UTC) is given, the periods default from it (see *Periods
+    follow the data*)."""
     source = DataSource.model_validate(_dump(source))
     if source.kind != "csv":
         raise ScenarioError(f"{where('sources.measured')}: measured data must be a CSV")
@@ -452,6 +469,10 @@ def keep_measured(scenario: Scenario, source: DataSource | dict,
                 "study's zones are unknown; map the zone temperature columns"
             )
         out = set_zones(out, found)
+        if step_s is not None and step_s > 0:
+            out = _apply(out, {"system.step": float(step_s)})
+            out = set_provenance(out, "system.step", f"the sample interval of "
+                                 f"{source.original_name}: {step_s:g} s")  # fmt: skip
     if span is not None and all(
         getattr(out, n).period is None for n in ("estimation", "validation", "control")
     ):

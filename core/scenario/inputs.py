@@ -604,8 +604,16 @@ def initial_state(scenario: Scenario) -> dict[str, float]:
 
 
 def model_zones(scenario: Scenario) -> list[str]:
-    """The zones the model covers (its ``TZon_<z>`` states), without reading any file."""
+    """The zones the model covers (its ``TZon_<z>`` states), without reading any file (and,
+    for the templates built from the study's zones, without needing their floor areas)."""
     from core.variables import split_zone
 
+    spec = scenario.model
+    options = spec.options
+    if spec.template == "multizone":
+        return list(options.get("zones") or scenario.zones())
+    if spec.template in ZONED_TEMPLATES:
+        zone = options.get("zone") or (scenario.zones() or [None])[0]
+        return [zone] if zone else []
     model = template_model(scenario)
     return [split_zone(s)[1] for s in model.states if s.startswith("TZon_")]

@@ -42,6 +42,9 @@ def test_a_new_study_is_blank_and_says_what_it_lacks():
     assert sc.name == "Office B"
     assert sc.sources == {} and sc.zones() == [] and sc.control.prices is None
     assert sc.estimation.period is None and sc.control.period is None
+    # soft comfort bounds by default: a band the heaters cannot hold costs, never fails
+    assert sc.control.comfort.soft_weight == edit.DEFAULT_SOFT_WEIGHT
+    assert "control.comfort.soft_weight" in edit.provenance(sc)
     with pytest.raises(ScenarioError, match=r"^Site and weather > Weather file"):
         check_runnable(sc)
     with pytest.raises(ScenarioError, match="give the study a name"):
@@ -113,6 +116,12 @@ def test_zones_come_from_mapped_columns_and_fmu_names():
     assert sc.zones() == ["north", "south"]
     assert sc.estimation.outputs == []  # every zone of the model
     assert edit.keep_measured(sc, _bms_source(("east",))).zones() == ["north", "south"]
+    # the first data kept also give the sample interval; the model's zones need no areas
+    half_hourly = edit.keep_measured(edit.new_study("y"), _bms_source(), step_s=1800.0)
+    assert half_hourly.system.step == 1800.0
+    assert edit.provenance(half_hourly)["system.step"] == "the sample interval of bms.csv: 1800 s"
+    assert ins.model_zones(half_hourly) == ["north", "south"]
+    assert edit.keep_measured(sc, _bms_source(), step_s=1800.0).system.step == sc.system.step
 
 
 def test_set_zones_checks_names_and_drops_what_removed_zones_had(sample):
