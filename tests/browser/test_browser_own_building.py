@@ -65,7 +65,7 @@ def _multi(page, label: str, option: str) -> None:
 
 
 def _walk(page, app_url, epw: Path, csv: Path, study: str, expect: dict, rows: int, steps,
-          facades: dict[str, str]):  # fmt: skip
+          facades: dict[str, str], step_min: int):  # fmt: skip
     page.goto(app_url)
     page.get_by_role("heading", name="MPC Studio").wait_for()
     _idle(page)
@@ -100,6 +100,14 @@ def _walk(page, app_url, epw: Path, csv: Path, study: str, expect: dict, rows: i
     _no_errors(page, "Building data / measured")
     _shot(page, f"{study}_1_building")
     steps.done("mapping (suggestions checked)")
+    # the floor area, asked once (the loads tab asks for it once the zones are known)
+    page.get_by_role("tab", name="Internal loads").click()
+    _number(page, "Floor area of the building [m2]", "400")
+    page.get_by_role("button", name="Split over the zones").click()
+    _idle(page)
+    page.get_by_text("Internal gains, first week").first.wait_for()
+    _no_errors(page, "Building data / loads")
+    steps.done("floor area")
     page.get_by_role("tab", name="Prices").click()
     page.get_by_text("No energy price yet").first.wait_for()
     _number(page, "Base price", "0.15")
@@ -129,9 +137,6 @@ def _walk(page, app_url, epw: Path, csv: Path, study: str, expect: dict, rows: i
         page.get_by_label(f"Heater capacity of {zone} [kW]").wait_for()
     # the heater capacities default from the highest measured power, and say so
     assert page.get_by_text("highest measured heater power in").count() == len(zones)
-    _number(page, "Floor area of the building [m2]", "400")
-    page.get_by_role("button", name="Split over the zones").click()
-    _idle(page)
     page.get_by_text("building floor area 400 m2 split evenly over the zones").first.wait_for()
     for zone, facade in facades.items():  # where the windows are (the sun comes in there)
         _select(page, f"Outside walls of {zone}", "the facades picked here")
@@ -150,9 +155,19 @@ def _walk(page, app_url, epw: Path, csv: Path, study: str, expect: dict, rows: i
     steps.done("train and validate")
 
     _goto(page, "Control")
-    _number(page, "Closed loop: days", "1")
-    page.get_by_role("button", name="Apply the settings").click()
-    _idle(page)
+    # one day at the data's own interval, 12 h ahead; each setting applied on its own (the
+    # form's widgets are rebuilt when the study changes)
+    for label, value in (("Step [min]", str(step_min)), ("Horizon [h]", "12"),
+                         ("Closed loop: days", "1")):  # fmt: skip
+        if label.startswith("Step"):
+            _select(page, label, value)
+        else:
+            field = page.get_by_label(label, exact=True)
+            field.fill(value)
+        page.get_by_role("button", name="Apply the settings").click()
+        _idle(page)
+    assert page.get_by_role("combobox", name="Step [min]").input_value() == str(step_min)
+    assert page.get_by_label("Horizon [h]", exact=True).input_value().startswith("12")
     name = page.get_by_label("Run name", exact=True)
     name.fill(f"{study} MPC 1 day")
     name.press("Enter")
@@ -188,7 +203,7 @@ def test_two_zone_building(page, app_url, chicago_epw, tmp_path):
     # 7 days (168 h of real time) of 30 min: the local clock skips 02:00-03:00 on 12 March,
     # so the stamps end an hour later on the clock, and none is lost
     facades = {"north-office": "North", "south-lab": "South"}
-    _walk(page, app_url, chicago_epw, csv, "North-South", expect, 7 * 48, steps, facades)
+    _walk(page, app_url, chicago_epw, csv, "North-South", expect, 7 * 48, steps, facades, 60)
     steps.report()  # printed, not asserted: timings belong to bench/, not to tests
 
 
@@ -200,5 +215,6 @@ def test_one_zone_building_hourly(page, app_url, chicago_epw, tmp_path):
         "Space Temp (degC)": ("TZon_zone-1", "Zone air temperature (zone 1)", "degC"),
         "Heating Power (W)": ("PHea_zone-1", "Heating power (zone 1)", "W"),
     }
-    _walk(page, app_url, chicago_epw, csv, "Workshop", expect, 8 * 24, steps, {"zone-1": "South"})
+    facades = {"zone-1": "South"}
+    _walk(page, app_url, chicago_epw, csv, "Workshop", expect, 8 * 24, steps, facades, 60)
     steps.report()  # printed, not asserted: timings belong to bench/, not to tests
