@@ -127,6 +127,7 @@ def _walk(page, app_url, epw: Path, csv: Path, study: str, expect: dict, rows: i
     page.get_by_text("Use measured data instead of an FMU").first.click()
     _idle(page)
     page.get_by_text("The measured data are now the study's system").first.wait_for()
+    _wait_text(page, "Rows on the study grid")
     _no_errors(page, "Emulator (measured)")
     steps.done("measured data as the system")
 
@@ -166,8 +167,8 @@ def _walk(page, app_url, epw: Path, csv: Path, study: str, expect: dict, rows: i
             field.fill(value)
         page.get_by_role("button", name="Apply the settings").click()
         _idle(page)
-    assert page.get_by_role("combobox", name="Step [min]").input_value() == str(step_min)
-    assert page.get_by_label("Horizon [h]", exact=True).input_value().startswith("12")
+    assert page.get_by_role("combobox", name="Step [min]").first.input_value() == str(step_min)
+    assert page.get_by_label("Horizon [h]", exact=True).first.input_value().startswith("12")
     name = page.get_by_label("Run name", exact=True)
     name.fill(f"{study} MPC 1 day")
     name.press("Enter")

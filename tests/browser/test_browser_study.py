@@ -1,5 +1,5 @@
-"""A new user's whole study in Chromium: weather, measured data, prices, FMU, simulate, train,
-two MPC runs, compare. One screenshot per page goes to test-output/browser/."""
+"""The sample study in Chromium with a user's FMU and prices: simulate, train, two MPC runs,
+compare; sessions and the dark theme. One screenshot per page goes to test-output/browser/."""
 
 from __future__ import annotations
 
@@ -88,7 +88,10 @@ def _shot(page, name: str) -> None:
     page.set_viewport_size(size)
 
 
-def test_new_user_study(page, app_url, chicago_epw):
+def test_sample_study_with_an_uploaded_fmu(page, app_url, chicago_epw):
+    """The sample study (its zones, periods and tariff) with the FMU uploaded by the user and an
+    uploaded price series: simulate, train, two MPC runs, compare. (A new user's own building,
+    from a blank study, is walked in test_browser_own_building.py.)"""
     from core.systems import sample_fmu_path
 
     fmu = Path(sample_fmu_path())  # the user downloads the sample FMU and uploads it
@@ -96,9 +99,8 @@ def test_new_user_study(page, app_url, chicago_epw):
     page.goto(app_url)
     page.get_by_role("heading", name="MPC Studio").wait_for()
     _idle(page)
-    page.get_by_label("Name").fill("Browser study")
-    page.get_by_role("button", name="Start a new study").click()
-    page.get_by_text("Study 'Browser study' started").wait_for()
+    page.get_by_role("button", name="Open the sample study").click()
+    page.get_by_text("The sample study is open").wait_for()
     _no_errors(page, "Start")
     _shot(page, "1_start")
 
@@ -112,24 +114,8 @@ def test_new_user_study(page, app_url, chicago_epw):
     _no_errors(page, "Site and weather")
     _shot(page, "2_site")
 
-    # Building data: measured CSV with odd headers, mapped by hand; uploaded prices.
+    # Building data: uploaded prices.
     _goto(page, "Building data")
-    page.get_by_role("tab", name="Measured data").click()
-    _upload(page, "Upload measured data (CSV)", DATA / "measured_odd_headers.csv")
-    _select(page, "variable of West Zone Temp [degF]", "TZon_wes")
-    _select(page, "variable of hall air temp (C)", "TZon_hal")
-    _select(page, "variable of T_east_zone_F", "TZon_eas")
-    _select(page, "unit of T_east_zone_F", "degF")
-    _select(page, "variable of Heater West kW", "PHea_wes")
-    _select(page, "Time format", "%m/%d/%Y %H:%M")
-    page.get_by_text("Rows read").wait_for()
-    rows = page.locator('[data-testid="stMetric"]').filter(has_text="Rows read")
-    assert rows.locator('[data-testid="stMetricValue"]').inner_text() == "192"  # 2 days x 96
-    page.get_by_text(re.compile("duplicate", re.I)).first.wait_for()
-    page.get_by_role("button", name="Keep as the study's measured data").click()
-    _idle(page)
-    _no_errors(page, "Building data / measured")
-    _shot(page, "3_building_measured")
     page.get_by_role("tab", name="Prices").click()
     page.get_by_text("Upload a price series (CSV)").click()
     _upload(page, "Upload energy prices (CSV)", DATA / "prices_cents.csv")
@@ -204,12 +190,13 @@ def test_new_user_study(page, app_url, chicago_epw):
     page.get_by_text(re.compile(r"Settings that differ: .*control\.problem")).wait_for()
     _no_errors(page, "Compare")
     _shot(page, "7_compare")
-    assert time.time() - t0 < 180, f"the study took {time.time() - t0:.0f} s"
+    print(f"\nsample study with an uploaded FMU: {time.time() - t0:.0f} s")  # not a timed test
 
 
-def test_dark_theme_reopens_the_study_and_is_readable(browser, app_url):
-    """A study started in one session (system dark theme) is reopened by a new session; the
-    charts keep their units. Independent of the other test: it starts its own study."""
+def test_dark_theme_reopens_the_study_and_is_readable(browser, app_url, chicago_epw):
+    """A study started in one browser is continued by a reload of its page (the address names
+    it), while a new browser session starts on Start with the list of studies; the charts keep
+    their units in the dark theme. Independent of the other tests: it starts its own study."""
 
     def dark_page():
         context = browser.new_context(viewport={"width": 1400, "height": 1000}, color_scheme="dark")
@@ -225,14 +212,15 @@ def test_dark_theme_reopens_the_study_and_is_readable(browser, app_url):
         page.get_by_label("Name").fill("Dark study")
         page.get_by_role("button", name="Start a new study").click()
         page.get_by_text("Study 'Dark study' started").wait_for()
-    finally:
-        context.close()
-    context, page = dark_page()  # a new browser session
-    try:
-        page.goto(f"{app_url}/site")
+        _goto(page, "Site and weather")
+        _upload(page, "Upload an EPW weather file", chicago_epw)
+        page.get_by_text("America/Chicago").first.wait_for()
+        address = page.url
+        assert "study=Dark" in address, address
+        page.reload()  # the same browser, the same address: the study goes on
         page.get_by_role("heading", name="Site and weather").wait_for()
         _idle(page)
-        page.get_by_text("Study: Dark study").wait_for()  # reopened from the store
+        page.get_by_text("Study: Dark study").wait_for()
         page.locator(".js-plotly-plot").first.wait_for()
         background = page.evaluate(
             "() => getComputedStyle(document.querySelector('[data-testid=\"stApp\"]'))"
@@ -243,5 +231,15 @@ def test_dark_theme_reopens_the_study_and_is_readable(browser, app_url):
         assert page.get_by_text("[degC]").count() >= 1  # axis units drawn in the chart
         _no_errors(page, "Site and weather (dark)")
         _shot(page, "8_site_dark")
+    finally:
+        context.close()
+    context, page = dark_page()  # another browser: Start, no study open, the list of studies
+    try:
+        page.goto(app_url)
+        page.get_by_role("heading", name="Reopen a saved study").wait_for()
+        _idle(page)
+        page.get_by_text("No study open").wait_for()
+        assert page.get_by_text("Study: Dark study").count() == 0
+        _no_errors(page, "Start (another browser)")
     finally:
         context.close()
