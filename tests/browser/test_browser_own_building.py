@@ -156,7 +156,7 @@ def _walk(page, app_url, epw: Path, csv: Path, study: str, expect: dict, rows: i
     steps.done("train and validate")
 
     _goto(page, "Control")
-    # one day at the data's own interval, 12 h ahead; each setting applied on its own (the
+    # one day at a 60-min step, 12 h ahead; each setting applied on its own (the
     # form's widgets are rebuilt when the study changes)
     for label, value in (("Step [min]", str(step_min)), ("Horizon [h]", "12"),
                          ("Closed loop: days", "1")):  # fmt: skip
