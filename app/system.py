@@ -1,7 +1,7 @@
 """The study's system: the FMU emulator (sample or uploaded), its wiring, or measured data.
 
-Edits go through :func:`app.study.change` like every other page's, so they are validated and
-saved at once.
+The rules ("a new FMU resets the wiring", measured data need a kept source) are core's
+(:mod:`core.scenario.edit`); :func:`app.study.apply` applies them to the open study and saves it.
 """
 
 from __future__ import annotations
@@ -9,9 +9,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from app import cached
-from app.study import MEASURED_SOURCE, change, scenario, zones
+from app.study import apply, scenario, zones
 from core.datapaths import source_file
 from core.errors import ScenarioError
+from core.scenario import edit
 
 
 def _fmu_source():
@@ -39,6 +40,11 @@ def fmu_key() -> str:
 def fmu_path() -> Path:
     """The FMU of the study on disk (the sample is built on first use)."""
     src = _fmu_source()
+    if src is None and scenario().system.source is None:
+        raise ScenarioError(
+            "Emulator > System: the study has no system yet; pick an FMU (or the sample "
+            "emulator) above, or keep measured data on Building data."
+        )
     if src is None:
         raise ScenarioError("The study's system is measured data, not an FMU: pick an FMU above.")
     if fmu_is_sample():
@@ -48,17 +54,10 @@ def fmu_path() -> Path:
     return source_file(scenario(), src.path, "sources.fmu.path", cached.store())  # allowed roots
 
 
-def set_fmu(sha: str, name: str) -> None:
-    """Make a stored FMU the study's emulator (its wiring starts over)."""
-    change(
-        {
-            "sources.emulator": {"kind": "fmu", "sha256": sha, "original_name": name},
-            "system.kind": "fmu",
-            "system.source": "emulator",
-            "system.inputs_map": None,
-            "system.outputs": None,
-        }
-    )
+def set_fmu(sha: str, name: str, variable_names=None) -> None:
+    """Make a stored FMU the study's emulator (its wiring starts over); a study without zones
+    takes those the FMU's ``variable_names`` name."""
+    apply(edit.set_fmu, sha, name, variable_names)
 
 
 def is_measured_system() -> bool:
@@ -68,34 +67,16 @@ def is_measured_system() -> bool:
 def set_measured_system() -> None:
     """Make the measured data kept with the study (source ``measured``) the study's system:
     the model is fitted on them and the closed loops run on the fitted model."""
-    if MEASURED_SOURCE not in scenario().sources:
-        raise ScenarioError(
-            "No measured data are kept with the study: upload and map them on **Building "
-            "data** (tab Measured data), then press 'Keep as the study's measured data'."
-        )
-    change(
-        {
-            "system.kind": "measured",
-            "system.source": MEASURED_SOURCE,
-            "system.inputs_map": None,
-            "system.outputs": None,
-            "system.parameters": {},
-        }
-    )
+    apply(edit.use_measured_system)
 
 
 def set_fmu_sample() -> None:
-    from core.scenario import BUILTIN_SAMPLE_FMU
+    apply(edit.set_sample_fmu)
 
-    change(
-        {
-            "sources.emulator": {"kind": "fmu", "path": BUILTIN_SAMPLE_FMU},
-            "system.kind": "fmu",
-            "system.source": "emulator",
-            "system.inputs_map": None,
-            "system.outputs": None,
-        }
-    )
+
+def zones_of_fmu(variable_names) -> list[str]:
+    """The zones an FMU's variables name (``TZon_<z>``...): to offer as the study's zones."""
+    return edit.zones_from_fmu(variable_names)
 
 
 def data_columns() -> list[str]:
@@ -115,13 +96,5 @@ def set_wiring(wiring: dict[str, str], outputs: list[str], step: float, unset: s
     """Store FMU input -> data column where the names differ, the outputs and the sample step."""
     # an input the user left at "(start value)" is stored as None: leaving it out would let the
     # run feed it from a same-named column again
-    inputs_map = {k: (None if v == unset else v) for k, v in wiring.items() if v != k}
-    if not outputs:
-        raise ScenarioError("Pick at least one measured output of the FMU.")
-    change(
-        {
-            "system.inputs_map": inputs_map or None,
-            "system.outputs": list(outputs),
-            "system.step": float(step),
-        }
-    )
+    apply(edit.set_wiring, {k: (None if v == unset else v) for k, v in wiring.items()},
+          outputs, step)  # fmt: skip

@@ -11,11 +11,12 @@ import pandas as pd
 from core.errors import DataError
 from core.exodata._time import check_utc_index, in_window, local_clock
 from core.variables import lookup
+from core.kinds import CONSTRAINT_KINDS
 
 #: ``GTE``/``LTE`` hard bounds, ``sGTE``/``sLTE`` soft bounds (penalised with ``weight``),
 #: ``dGTE``/``dLTE`` bounds on the time derivative [unit/s], ``initial``/``final`` values, and
 #: ``cyclic`` (final value equals initial value; ``value`` is ignored).
-KINDS = ("GTE", "LTE", "sGTE", "sLTE", "dGTE", "dLTE", "initial", "final", "cyclic")
+KINDS = CONSTRAINT_KINDS  # defined once, in core.kinds
 
 
 @dataclass(frozen=True, eq=False)
@@ -23,7 +24,7 @@ class Constraint:
     """One constraint on a glossary variable, in base units."""
 
     variable: str
-    """Glossary name, e.g. ``TZon_wes``."""
+    """Glossary name, e.g. ``TZon_z1``."""
     kind: str
     """One of :data:`KINDS`."""
     value: float | pd.Series | None = None
@@ -163,7 +164,7 @@ def comfort_band(
     index : DatetimeIndex
         UTC instants.
     zones : list of str
-        Zone names (``wes``...).
+        Zone names (``z1``...).
     occupied, unoccupied : (float, float)
         [K] lower and upper bound when occupied and when not (defaults 21-24 degC, 15-30 degC).
     schedule : (start_h, end_h), Series or callable

@@ -30,10 +30,11 @@ import numpy as np
 import pandas as pd
 
 from core.errors import OptimizationError
+from core.kinds import CONSTRAINT_KINDS
 from core.optimization.horizon import Affine, BoundFn, Horizon, SolveContext
 from core.optimization.series import hold_fast as hold
 
-KINDS = ("GTE", "LTE", "sGTE", "sLTE", "dGTE", "dLTE", "initial", "final", "cyclic")
+KINDS = CONSTRAINT_KINDS  # defined once, in core.kinds
 _SYMBOL = {"GTE": ">=", "LTE": "<=", "sGTE": ">=", "sLTE": "<=", "dGTE": ">=", "dLTE": "<="}
 
 
@@ -61,7 +62,7 @@ class RowGroup:
 
     @property
     def description(self) -> str:
-        """Plain words for messages, e.g. ``TZon_wes >= lower bound``."""
+        """Plain words for messages, e.g. ``TZon_z1 >= lower bound``."""
         if self.kind in ("GTE", "sGTE"):
             return f"{self.variable} >= its lower bound"
         if self.kind in ("LTE", "sLTE"):

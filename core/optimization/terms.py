@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from core.errors import OptimizationError
+from core.kinds import PROBLEM_KINDS
 from core.optimization.constraints import RowGroup
 from core.optimization.horizon import Horizon, SolveContext
 from core.optimization.series import hold_fast as hold
@@ -133,7 +134,7 @@ def peak_power(tie_break: float = 1e-3) -> ObjectiveTerm:
     return ObjectiveTerm("peak", build, W_PER_KW, "W")
 
 
-KINDS = ("energy", "cost", "cost_demand", "peak")
+KINDS = PROBLEM_KINDS  # defined once, in core.kinds
 
 
 def objective_terms(kind: str, demand_charges=()) -> list[ObjectiveTerm]:

@@ -22,11 +22,14 @@ def store_path(tmp_path, monkeypatch) -> Path:
     return path
 
 
-def new_session():
-    """A new browser session of the app (what a page reload is), run once."""
+def new_session(reload_of=None):
+    """A new browser session of the app, run once: a fresh one, or (``reload_of``, an AppTest)
+    the reload of that session's page (same address, hence the same query parameters)."""
     from streamlit.testing.v1 import AppTest
 
     at = AppTest.from_file(str(APP), default_timeout=60)
+    if reload_of is not None:
+        at.query_params.update(reload_of.query_params)
     at.run()
     return at
 
@@ -40,11 +43,29 @@ def app(store_path):
 
 
 @pytest.fixture
-def study(app, chicago_epw):
-    """The app with a new study whose weather is the Chicago TMY3 EPW."""
+def blank_study(app, chicago_epw):
+    """The app with a new (blank) study whose weather is the Chicago TMY3 EPW."""
     at = app
     at.text_input(key="start.new_name").input("Test study")
     at.button(key="start.new").click().run()
+    at.switch_page("views/site.py").run()
+    upload(at, "site.epw", chicago_epw)
+    assert not at.error, [e.value for e in at.error]
+    return at
+
+
+@pytest.fixture
+def study(app, chicago_epw):
+    """The app with a new study "Test study" holding the sample's settings (zones, periods,
+    emulator, tariff) and the Chicago TMY3 EPW as its weather."""
+    from app import state
+    from core.scenario import SAMPLE_DATA, Scenario
+
+    at = app
+    at.text_input(key="start.new_name").input("Test study")
+    at.button(key="start.new").click().run()
+    sample = Scenario.load(SAMPLE_DATA / "sample_study.json")
+    at.session_state[state.SCENARIO] = sample.with_changes({"name": "Test study"})
     at.switch_page("views/site.py").run()
     upload(at, "site.epw", chicago_epw)
     assert not at.error, [e.value for e in at.error]
@@ -78,12 +99,17 @@ def figures(at) -> list[dict]:
 
 
 def trace(fig: dict, prefix: str) -> list:
-    """The y values of the first trace whose name starts with ``prefix`` (typed arrays decoded)."""
+    """The y values of the first trace whose name or code (``meta``) starts with ``prefix``
+    (typed arrays decoded)."""
     import base64
 
     import numpy as np
 
-    found = next(t for t in fig["data"] if str(t.get("name", "")).startswith(prefix))
+    found = next(
+        t
+        for t in fig["data"]
+        if str(t.get("name", "")).startswith(prefix) or str(t.get("meta", "")).startswith(prefix)
+    )
     y = found["y"]
     if isinstance(y, dict) and "bdata" in y:
         return np.frombuffer(base64.b64decode(y["bdata"]), dtype=np.dtype(y["dtype"])).tolist()
