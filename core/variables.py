@@ -278,7 +278,10 @@ KPI_PLAIN: dict[str, str] = {
     "pele_tot": "Peak electric power",
     "pgas_tot": "Peak gas power",
     "pdih_tot": "Peak district heating power",
-    "time_rat_tot": "Computation time ratio",
+    "time_rat": "Computation time ratio",
+    "time_rat_tot": "Computation time ratio",  # runs stored before BOPTEST's name
+    "cost_dem": "Demand charges (in the cost)",
+    "coverage": "Record coverage",
 }
 
 #: Plain names of the controllers a run compares.

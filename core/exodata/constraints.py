@@ -10,8 +10,8 @@ import pandas as pd
 
 from core.errors import DataError
 from core.exodata._time import check_utc_index, in_window, local_clock
-from core.variables import lookup
 from core.kinds import CONSTRAINT_KINDS
+from core.variables import lookup
 
 #: ``GTE``/``LTE`` hard bounds, ``sGTE``/``sLTE`` soft bounds (penalised with ``weight``),
 #: ``dGTE``/``dLTE`` bounds on the time derivative [unit/s], ``initial``/``final`` values, and

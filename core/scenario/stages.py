@@ -373,7 +373,7 @@ def evaluate(scenario, prepared, training, experiment, progress=None, *, system=
     if not settings.active:
         return {}
     tz, exo, band = prepared.tz, experiment.exogenous, prepared.band
-    c0, c1 = scenario.control.period.bounds(tz)
+    c0, c1 = _bounds(scenario, "control.period", tz)
     ctl = scenario.control
     model = training.model
     area = sum(scenario.loads.zone_areas.values())
