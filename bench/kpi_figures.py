@@ -76,7 +76,8 @@ def sample(args) -> dict:
     from math import gcd
 
     from core.control.baselines import THERMOSTAT_STEP
-    from core.scenario import SAMPLE_DATA, Scenario, resolve_inputs, stages, steps
+    from core.scenario import SAMPLE_DATA, Scenario, resolve_inputs, stages
+    from core.scenario import inputs as steps
 
     sc = Scenario.load(SAMPLE_DATA / "sample_study.json")
     evaluation = dict(SAMPLE_EVALUATION, seeds=args.seeds, hedge=args.hedge)

@@ -87,9 +87,10 @@ def test_unmapped_and_garbage_csv_get_sentences(study, h):
     h.upload(at, "building.measured_csv", h.DATA / "prices_cents.csv")
     # Nothing suggested for a measured-data page: the page says what to do.
     assert any("No column is mapped" in w.value for w in at.warning)
-    h.upload(at, "building.measured_csv", h.DATA / "zipped_by_mistake.csv")
+    # a ZIP holding one CSV is a table now; an FMU uploaded as a table is not
+    h.upload(at, "building.measured_csv", h.DATA / "fmu_by_mistake.csv")
     assert len(h.errors(at)) == 1
-    assert h.errors(at)[0].startswith("zipped_by_mistake.csv, line 1: this is not a text table")
+    assert h.errors(at)[0].startswith("fmu_by_mistake.csv: this is an FMU, not a table")
     assert not at.exception
 
 

@@ -39,7 +39,7 @@ def test_start_explains_and_opens_studies(app, h):
     assert at.session_state[state.STUDY] == "Office B"
 
     # A reload of this browser's page continues with the study it had open ...
-    assert at.query_params[state.URL_STUDY] == ["Office B"]
+    assert at.query_params[state.URL_STUDY] in ("Office B", ["Office B"])  # str or list by version
     again = h.new_session(reload_of=at)
     assert again.session_state[state.STUDY] == "Office B"
     assert again.session_state[state.SCENARIO].name == "Office B"
@@ -83,7 +83,8 @@ def test_epw_upload_sets_the_site_and_lists_issues(study, h):
         "Time zone": "America/Chicago",
     }
     assert "missing values of" in h.texts(at)  # the reader's issues, in plain words
-    assert "at most 50 MB per file" in h.texts(at)
+    assert f"at most {state.MAX_UPLOAD_MB} MB per file" in h.texts(at)
+    assert state.MAX_UPLOAD_MB == 200  # the default of the setting (MPC_STUDIO_MAX_UPLOAD_MB)
     fig = h.figures(at)[0]
     assert fig["layout"]["xaxis2"]["title"]["text"] == "local time (America/Chicago)"
     assert {ax["title"]["text"] for k, ax in fig["layout"].items() if k.startswith("yaxis")} == {
@@ -139,10 +140,10 @@ def test_weather_csv_is_mapped_read_and_used(study, h):
 def test_binary_and_epw_files_as_csv_get_sentences(study, h, chicago_epw):
     at = study
     at.radio(key="site.kind").set_value("Weather CSV").run()
-    h.upload(at, "site.csv", h.DATA / "zipped_by_mistake.csv")
+    h.upload(at, "site.csv", h.DATA / "fmu_by_mistake.csv")
     assert h.errors(at) == [
-        "zipped_by_mistake.csv, line 1: this is not a text table (expected a CSV text file, "
-        "found binary content (a ZIP archive, e.g. an FMU))"
+        "fmu_by_mistake.csv: this is an FMU, not a table (expected a CSV, a workbook, Parquet, "
+        "or a ZIP holding one CSV, found a ZIP archive with modelDescription.xml)"
     ]
     at.file_uploader(key="site.csv").set_value(
         ("weather.csv", chicago_epw.read_bytes(), "text/csv")

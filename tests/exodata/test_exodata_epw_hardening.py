@@ -175,7 +175,8 @@ def test_study_starting_at_local_midnight_on_1_january(chicago_epw):
     """A study whose training starts at 00:00 local time on 1 January reads its weather."""
     import json
 
-    from core.scenario import SAMPLE_DATA, Scenario, steps
+    from core.scenario import SAMPLE_DATA, Scenario
+    from core.scenario import inputs as steps
 
     data = json.loads((SAMPLE_DATA / "sample_study.json").read_text())
     data["sources"]["weather"] = {"kind": "epw", "path": str(chicago_epw)}

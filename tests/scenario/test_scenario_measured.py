@@ -62,10 +62,12 @@ def test_measured_study_runs_and_is_stored(measured_scenario, tmp_path):
         area = sum(measured_scenario.loads.zone_areas.values())
         for controller in ("mpc", "baseline"):
             frame = store.timeseries(run_id, controller, variables=["PTot"]).dropna()
-            # the energy KPI again from the stored power [W] -> kWh/m2, the same trapezoid rule
-            # on the same samples: only float rounding separates them (1e-9)
+            # the energy KPI again from the stored power [W] -> kWh/m2, each sample held over
+            # the interval ending at it (held power integrated as held; the record's first
+            # sample is one record step after the start): float rounding only (1e-9)
             t = (frame.index - frame.index[0]).total_seconds().to_numpy()
-            energy = np.trapezoid(frame["PTot"].to_numpy(), t) / 3.6e6 / area
+            dts = np.diff(t, prepend=t[0] - (t[1] - t[0]))
+            energy = np.sum(frame["PTot"].to_numpy() * dts) / 3.6e6 / area
             assert table[controller]["ener_tot"] == pytest.approx(energy, rel=1e-9)
 
         # the plant is the fitted model: simulating it (core.models.simulate, a second
