@@ -52,7 +52,7 @@ def _check_kind(source, column_map, allowed, what: str, test) -> None:
             )
 
 
-def _per_area(unit) -> bool:
+def is_per_area(unit) -> bool:
     """True for a unit of power per floor area (``W/m2``, ``W/ft2``, ``Btu/(h.ft2)``...)."""
     if unit in (None, ""):
         return False
@@ -82,7 +82,7 @@ def read_internal_loads(
     per_area, plain = {}, {}
     for col, spec in column_map.items():
         variable, unit = (spec, None) if isinstance(spec, str) else tuple(spec)[:2]
-        if not _per_area(unit):
+        if not is_per_area(unit):
             plain[col] = spec
             continue
         zone = split_zone(variable)[1]

@@ -82,6 +82,20 @@ def read_csv_source(scenario: Scenario, inputs: dict[str, bytes], name: str, **r
     return read_csv(buffer, column_map, **kw, **read_kw)
 
 
+def _read_loads(scenario: Scenario, inputs: dict[str, bytes], name: str):
+    """The internal-gains source ``name``: gains per floor area (``W/m2``, ``W/ft2``, as MPCPy's
+    gain files are) are multiplied by the study's zone floor areas (``loads.zone_areas``)."""
+    from core.exodata.readers import is_per_area, read_internal_loads
+
+    source = scenario.sources[name]
+    column_map = {col: (spec.variable, spec.unit) for col, spec in source.column_map.items()}
+    if not any(is_per_area(unit) for _, unit in column_map.values()):
+        return read_csv_source(scenario, inputs, name)
+    buffer, _, kw = _source_buffer(scenario, inputs, name, f"sources.{name}")
+    return read_internal_loads(buffer, column_map, zone_areas=dict(scenario.loads.zone_areas),
+                               **kw)  # fmt: skip
+
+
 def read_weather(scenario: Scenario, inputs: dict[str, bytes]):
     """The weather source as ``(frame, metadata)``: an EPW (its header gives the site) or a CSV
     with a column map (then ``site`` must give latitude and longitude)."""
@@ -320,7 +334,7 @@ def exogenous(
     elif loads.kind == "source":
         if inputs is None:
             raise ScenarioError("loads.source: CSV loads need the input files (inputs=...)")
-        gains, meta = read_csv_source(scenario, inputs, loads.source)
+        gains, meta = _read_loads(scenario, inputs, loads.source)
         what = f"the internal loads ({meta.get('file') or loads.source})"
         check_cover(scenario, gains.index, site["tz"], what)
         exo = exo.join(on_grid(gains, grid, what))

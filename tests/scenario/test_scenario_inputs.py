@@ -40,6 +40,41 @@ def test_csv_loads_match_the_office_profile(tiny_scenario):
     )
 
 
+def test_csv_gains_per_floor_area_use_the_studys_zone_areas(tiny_scenario):
+    """MPCPy-style gain files in W/m2 (or W/ft2): each column times its zone's floor area
+    (``loads.zone_areas``) gives the same watts as the office profile, to 12 digits."""
+    inputs = resolve_inputs(tiny_scenario)
+    weather, meta = ins.read_weather(tiny_scenario, inputs)
+    site = ins.site_of(tiny_scenario, meta)
+    grid = ins.study_grid(tiny_scenario, site["tz"])
+    office = ins.exogenous(tiny_scenario, weather, site, grid)
+    gains = office.filter(regex="^int")
+    areas = ins.floor_areas(tiny_scenario)
+    per_m2 = gains.copy()
+    for col in gains.columns:
+        per_m2[col] = gains[col] / areas[col.split("_", 1)[1]]
+    units = {c: ("W/m2" if i % 2 == 0 else "W/ft2") for i, c in enumerate(gains.columns)}
+    for col, unit in units.items():  # W/ft2 = W/m2 * 0.09290304 m2/ft2
+        if unit == "W/ft2":
+            per_m2[col] = per_m2[col] * 0.09290304
+    local = per_m2.tz_convert(site["tz"]).tz_localize(None)
+    text = io.StringIO()
+    local.rename_axis("Time").to_csv(text, date_format="%Y-%m-%d %H:%M", float_format="%.15g")
+    column_map = {c: {"variable": c, "unit": units[c]} for c in gains.columns}
+    csv_scenario = tiny_scenario.with_changes(
+        {
+            "sources.loads": {"kind": "csv", "path": "loads.csv", "column_map": column_map},
+            "loads.kind": "source",
+            "loads.source": "loads",
+        }
+    )
+    csv_inputs = dict(inputs, loads=text.getvalue().encode())
+    from_csv = ins.exogenous(csv_scenario, weather, site, grid, csv_inputs)
+    np.testing.assert_allclose(
+        from_csv[gains.columns].to_numpy(), gains.to_numpy(), rtol=1e-10, atol=1e-9
+    )
+
+
 def test_comfort_weight_is_per_kelvin_hour_in_the_objectives_unit(tiny_scenario):
     """``soft_weight`` 3.6 means $3.60, 3.6 kWh or 3.6 kW per K.h, whatever the problem kind."""
     comfort = {"occupied": [22.0, 25.0], "unoccupied": [16.0, 30.0], "soft_weight": 3.6}
