@@ -31,7 +31,13 @@ import pandas as pd
 
 from core.datapaths import allowed_roots, check_name, resolve_under, store_area
 from core.errors import DataError, PathError, StoreError
-from core.store.records import KPI_COLUMNS, METRIC_COLUMNS, PARAMETER_COLUMNS, RunRecord
+from core.store.records import (
+    KPI_COLUMNS,
+    METRIC_COLUMNS,
+    PARAMETER_COLUMNS,
+    RUN_KINDS,
+    RunRecord,
+)
 
 FORMAT = "mpc-studio-run"
 FORMAT_VERSION = 1
@@ -61,6 +67,7 @@ def export_run(store, run_id: int, directory: str | Path) -> Path:
         "name": record.name,
         "project": record.project,
         "status": record.status,
+        "kind": record.kind,
         "started_at": _iso(record.started_at),
         "finished_at": _iso(record.finished_at),
         "code_version": record.code_version,
@@ -317,6 +324,7 @@ def import_run(store, directory: str | Path, project: str | None = None, *, root
         kpis=_read_table(_inside_export(directory / "kpis.csv", root), KPI_COLUMNS, ("value",)),
         timeseries={s: _read_series(directory / "timeseries", s, root) for s in series},
         variant=info.get("variant"),
+        kind=info.get("kind"),  # None (exports before run kinds): inferred on save
     )
     return store.save_run(record)
 
@@ -346,6 +354,14 @@ def _check_fields(info: dict, path: Path) -> None:
                 expected=kind.__name__,
                 found=type(value).__name__,
             )
+    if info.get("kind") is not None and info["kind"] not in RUN_KINDS:
+        raise DataError(
+            "field 'kind' is not a run kind",
+            file=str(path),
+            column="kind",
+            expected=", ".join(RUN_KINDS),
+            found=repr(str(info["kind"])[:40]),
+        )
     if info.get("status", "succeeded") not in ("succeeded", "failed"):
         raise DataError(
             "field 'status' is not a run status",

@@ -134,3 +134,22 @@ def test_compare_flags_differences_and_aligns_series(store, record_factory):
     assert shifted.overlay("PTot")[c].tolist() == store.timeseries(c, "mpc")["PTot"].tolist()
     with pytest.raises(StoreError, match="no run with id 99"):
         store.compare([a, 99])
+
+
+@pytest.mark.parametrize("kind", ["training", "open loop", "closed loop"])
+def test_run_kind_survives_export_and_import(store, tmp_path, record_factory, kind):
+    """A training run exported and imported is still a training run (not inferred from its
+    name, which here says nothing), and a kind that is not one is refused by name."""
+    import dataclasses
+
+    record = dataclasses.replace(record_factory(3, n=20), name="plain name", kind=kind)
+    out = store.export_run(store.save_run(record), tmp_path / "export")
+    assert json.loads((out / "run.json").read_text())["kind"] == kind
+    with Store(tmp_path / "other.duckdb", preload_sample=False) as other:
+        rid = other.import_run(out)
+        assert other.load_run(rid).kind == kind
+        info = json.loads((out / "run.json").read_text())
+        info["kind"] = "banana"
+        (out / "run.json").write_text(json.dumps(info))
+        with pytest.raises(DataError, match="kind"):
+            other.import_run(out)
