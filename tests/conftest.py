@@ -16,9 +16,12 @@ def _hypothesis_profiles() -> None:
     property): ``MPC_STUDIO_HYPOTHESIS=long pytest -m hypothesis ...``."""
     from hypothesis import HealthCheck, settings
 
-    common = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=False)
-    settings.register_profile("quick", max_examples=60, **common)
-    settings.register_profile("long", max_examples=10_000, **common)
+    common = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    # CI's quick profile is derandomised (the same examples every run: a failure is a change,
+    # never luck); the long one, run by hand, explores anew each time
+    settings.register_profile("quick", max_examples=60, derandomize=True, **common)
+    settings.register_profile("medium", max_examples=300, derandomize=False, **common)
+    settings.register_profile("long", max_examples=10_000, derandomize=False, **common)
     settings.load_profile(os.environ.get("MPC_STUDIO_HYPOTHESIS", "quick"))
 
 

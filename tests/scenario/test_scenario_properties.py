@@ -85,7 +85,8 @@ def check_scenario(s: Scenario) -> None:
         assert math.isfinite(seconds) and seconds >= 1 and seconds == round(seconds)
     assert c.horizon % c.step == 0
     for period in (c.period, s.estimation.period, s.validation.period):
-        assert pd.Timestamp(period.start) < pd.Timestamp(period.end)
+        # a study being set up may have no period yet (None); one that is set is not empty
+        assert period is None or pd.Timestamp(period.start) < pd.Timestamp(period.end)
     zones = set(s.system.zones)
     for name in s.estimation.outputs:
         zone = split_zone(name)[1]
