@@ -143,7 +143,25 @@ def _print_summary(summary: dict) -> None:
 
 
 def cmd_run(args) -> int:
-    from core.scenario import Scenario, run
+    """Run the whole study (MPC and baseline closed loops) and store the run."""
+    from core.scenario import run
+    from core.store.records import CLOSED_LOOP
+
+    return _stored_run(args, run, CLOSED_LOOP)
+
+
+def cmd_train(args) -> int:
+    """Train and validate the scenario's model only, and store a training run."""
+    from core.scenario import run_training
+    from core.store.records import TRAINING
+
+    return _stored_run(args, run_training, TRAINING)
+
+
+def _stored_run(args, work, kind: str) -> int:
+    """``work`` (:func:`core.scenario.run` or ``run_training``) on the scenario of ``args``, then
+    its summary; an untyped error is still stored as a failed run of ``kind`` (exit 3)."""
+    from core.scenario import Scenario
 
     scenario = Scenario.load(args.scenario)
     unexpected = None
@@ -151,7 +169,7 @@ def cmd_run(args) -> int:
         last_scenario = _last_scenario_id(store)
         started = dt.datetime.now(dt.UTC)
         try:
-            run_id = run(
+            run_id = work(
                 scenario,
                 store,
                 progress=_progress(args.quiet or args.json),
@@ -165,7 +183,7 @@ def cmd_run(args) -> int:
             if args.debug:
                 raise
             unexpected = err
-            run_id = _record_unexpected(store, scenario, args, err, started, last_scenario)
+            run_id = _record_unexpected(store, scenario, args, err, started, last_scenario, kind)
         summary = _run_summary(store, run_id)
         summary["db"] = str(store.path)
     if args.json:
@@ -189,7 +207,7 @@ def _unexpected_sentence(err: Exception) -> str:
     return f"unexpected {type(err).__name__}: {text} (a bug; run with --debug for the traceback)"
 
 
-def _record_unexpected(store, scenario, args, err, started, last_scenario) -> int:
+def _record_unexpected(store, scenario, args, err, started, last_scenario, kind) -> int:
     """Store the failed run of an untyped error, linked to the scenario row ``run`` saved (the
     store is this process's alone, so it is the newest one after ``last_scenario``)."""
     from core.scenario.runner import failed_record
@@ -201,7 +219,7 @@ def _record_unexpected(store, scenario, args, err, started, last_scenario) -> in
     scenario_id = None if pd.isna(rows[0]) else int(rows[0])
     if scenario_id is None:
         scenario_id = store.save_scenario(scenario, project=project)
-    record = failed_record(scenario, _unexpected_sentence(err), started)
+    record = failed_record(scenario, _unexpected_sentence(err), started, kind=kind)
     record.project, record.scenario_id = project, scenario_id
     record.name = args.name or scenario.name
     return store.save_run(record)
@@ -264,29 +282,6 @@ def cmd_import(args) -> int:
         run_id = store.import_run(args.directory, project=args.project, roots=[args.directory])
     print(f"imported run {run_id} from {args.directory}")
     return 0
-
-
-def cmd_train(args) -> int:
-    """Train and validate the scenario's model only, and store a training run."""
-    from core.scenario import Scenario, run_training
-
-    scenario = Scenario.load(args.scenario)
-    with _store(args) as store:
-        run_id = run_training(
-            scenario,
-            store,
-            progress=_progress(args.quiet or args.json),
-            project=args.project,
-            name=args.name,
-            raise_on_failure=False,
-        )
-        summary = _run_summary(store, run_id)
-        summary["db"] = str(store.path)
-    if args.json:
-        _print_json(summary)
-    else:
-        _print_summary(summary)
-    return 0 if summary["status"] == "succeeded" else 1
 
 
 def cmd_sweep(args) -> int:
