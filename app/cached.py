@@ -74,11 +74,19 @@ def read_epw(sha: str, name: str, year: int | None = None) -> tuple[pd.DataFrame
 
 
 @st.cache_data(show_spinner=False, max_entries=16)
-def peek_csv(sha: str, name: str) -> tuple[list[str], pd.DataFrame]:
-    """Columns and first rows of a stored CSV (for the mapping table)."""
+def peek_csv(sha: str, name: str, sheet: str | None = None) -> tuple[list[str], pd.DataFrame]:
+    """Columns and first rows of a stored CSV or workbook sheet (for the mapping table)."""
     from core.exodata import peek_csv as _peek
 
-    return _peek(_buffer(file_bytes(sha), name))
+    return _peek(_buffer(file_bytes(sha), name), sheet=sheet)
+
+
+@st.cache_data(show_spinner=False, max_entries=16)
+def list_sheets(sha: str, name: str) -> list[str]:
+    """Sheet names of a stored workbook; ``[]`` for a CSV, Parquet or archive."""
+    from core.exodata.formats import list_sheets as _sheets
+
+    return _sheets(_buffer(file_bytes(sha), name))
 
 
 @st.cache_data(show_spinner=False, max_entries=16)
@@ -98,8 +106,10 @@ def read_csv(
     tz: str | None,
     latitude: float | None = None,
     longitude: float | None = None,
+    sheet: str | None = None,
 ) -> tuple[pd.DataFrame, dict]:
-    """``core.exodata.read_csv`` of a stored file; ``column_map`` as (column, variable, unit)."""
+    """``core.exodata.read_csv`` of a stored file (``sheet`` of a workbook); ``column_map`` as
+    (column, variable, unit)."""
     from core.exodata import read_csv as _read
 
     mapping = {col: (var, unit or None) for col, var, unit in column_map}
@@ -111,6 +121,7 @@ def read_csv(
         tz=tz,
         latitude=latitude,
         longitude=longitude,
+        sheet=sheet,
     )
 
 

@@ -82,6 +82,8 @@ class Mapping:
     """[deg] site, used with ``tz="from_geography"``."""
     longitude: float | None = None
     """[deg] site, used with ``tz="from_geography"``."""
+    sheet: str | None = None
+    """The sheet of a workbook (``None``: the first, or not a workbook)."""
 
     def reader_args(self) -> tuple:
         """Positional arguments of :func:`app.cached.read_csv` after ``sha, name``."""
@@ -92,6 +94,7 @@ class Mapping:
             self.tz,
             self.latitude,
             self.longitude,
+            self.sheet,
         )
 
 
@@ -129,7 +132,19 @@ def mapping_ui(
     :func:`core.exodata.suggest_mapping`. Zones named by the suggestion are offered beside the
     study's. Returns ``None`` (with a sentence on the page) while nothing is mapped.
     """
-    columns, sample = cached.peek_csv(sha, name)
+    sheets = cached.list_sheets(sha, name)
+    sheet = None
+    if len(sheets) > 1:
+        sheet = st.selectbox(
+            "Sheet",
+            sheets,
+            index=_index(sheets, kept.sheet if kept else None),
+            key=state.widget_key(page, f"sheet.{sha[:12]}"),
+            help="The workbook has several sheets: pick the one that holds the data.",
+        )
+    elif sheets:
+        sheet = sheets[0]
+    columns, sample = cached.peek_csv(sha, name, sheet)
     suggested = cached.suggest_mapping(tuple(columns), sample)
     if kept is not None:
         suggested = {c: (None, None) for c in columns} | {
@@ -226,6 +241,7 @@ def mapping_ui(
         tz=tz,
         latitude=lat,
         longitude=lon,
+        sheet=sheet,
     )
 
 
@@ -313,5 +329,6 @@ def kept_source(scenario, source: str, sha_of) -> tuple[str, str, Mapping] | Non
         tz=src.tz,
         latitude=scenario.site.latitude,
         longitude=scenario.site.longitude,
+        sheet=src.sheet,
     )
     return sha, name, mapping

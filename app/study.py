@@ -185,7 +185,7 @@ def _csv_source(sha: str, name: str, chosen):
     """The Scenario source of a mapped CSV (``chosen``: the mapping page's choice)."""
     return edit.csv_source(sha, name, list(chosen.column_map), chosen.time_column,
                            chosen.time_format, chosen.tz, chosen.latitude,
-                           chosen.longitude)  # fmt: skip
+                           chosen.longitude, chosen.sheet)  # fmt: skip
 
 
 def weather() -> tuple[pd.DataFrame, dict] | None:

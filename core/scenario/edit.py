@@ -108,8 +108,9 @@ def csv_source(
     tz: str | None = None,
     latitude: float | None = None,
     longitude: float | None = None,
+    sheet: str | None = None,
 ) -> DataSource:
-    """A stored CSV as a Scenario source. ``column_map``: ``{column: (variable, unit)}`` or
+    """A stored CSV (or a workbook's ``sheet``) as a Scenario source. ``column_map``: ``{column: (variable, unit)}`` or
     ``(column, variable, unit)`` rows (rows without a variable are left out); ``tz``
     ``"from_geography"`` is kept as the IANA zone of ``latitude``/``longitude`` (the run reads
     the file without the page's coordinates)."""
@@ -128,7 +129,7 @@ def csv_source(
         tz = _zone_of(latitude, longitude) or tz
     return DataSource.model_validate(
         {"kind": "csv", "sha256": sha256, "original_name": original_name, "column_map": mapped,
-         "time_column": time_column, "time_format": time_format, "tz": tz}
+         "time_column": time_column, "time_format": time_format, "tz": tz, "sheet": sheet}
     )
 
 

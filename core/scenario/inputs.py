@@ -67,6 +67,7 @@ def _source_buffer(scenario: Scenario, inputs: dict[str, bytes] | None, name: st
         tz=source.tz or scenario.site.tz,
         latitude=scenario.site.latitude,
         longitude=scenario.site.longitude,
+        sheet=source.sheet,
     )
     return buffer, f"sources.{name} ({buffer.name})", kw
 

@@ -202,6 +202,8 @@ class DataSource(_Model):
     """CSV only: strptime format of the time column (default: ISO 8601 / inferred)."""
     tz: str | None = Field(None, max_length=MAX_TZ_LENGTH)
     """CSV only: time zone of naive times (default: the site's)."""
+    sheet: str | None = Field(None, max_length=MAX_TZ_LENGTH)
+    """Workbook only (``.xlsx``, ``.xls``, ``.ods``): the sheet's name (default: the first)."""
     year: int | None = None
     """EPW only: the study year that replaces the years of the rows."""
 
