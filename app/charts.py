@@ -89,6 +89,15 @@ def to_display(
     return out, units
 
 
+def _axis(index: pd.Index):
+    """The x values of a trace: a local-time index as naive wall-clock ``datetime64`` (what
+    plotly.js draws for an offset-carrying stamp anyway), so plotly keeps a numpy array instead
+    of deep-copying one ``Timestamp`` object per point (seconds for 100k points)."""
+    if isinstance(index, pd.DatetimeIndex):
+        return (index.tz_localize(None) if index.tz is not None else index).to_numpy()
+    return index
+
+
 def timeseries(
     frame: pd.DataFrame,
     columns: Iterable[str] | None = None,
@@ -119,17 +128,25 @@ def timeseries(
     columns = list(columns) if columns is not None else list(frame.columns)
     band_cols = {c for pair in band for c in pair}
     wanted = [c for c in dict.fromkeys([*columns, *band_cols]) if c in frame.columns]
-    shown, units = to_display(downsample(frame[wanted]), tz, temp_unit, power_unit)
+    units = {c: display_unit(_base(c), temp_unit, power_unit) for c in wanted}
     rows = list(dict.fromkeys(units[c] for c in wanted))
+
+    def piece(cols: list[str]) -> tuple[pd.DataFrame, object]:
+        """``cols`` downsampled together (a trace, or the two edges of a band), in display
+        units, with their own x values: each trace keeps its own few thousand points."""
+        shown, _ = to_display(downsample(frame[cols]), tz, temp_unit, power_unit)
+        return shown, _axis(shown.index)
+
     fig = make_subplots(rows=max(len(rows), 1), cols=1, shared_xaxes=True, vertical_spacing=0.06)
     steps = set(step_columns)
     for lo, hi in band:
-        if lo not in shown or hi not in shown:
+        if lo not in wanted or hi not in wanted:
             continue
+        shown, x = piece([lo, hi])
         r = rows.index(units[lo]) + 1
         fig.add_trace(
             go.Scatter(
-                x=shown.index,
+                x=x,
                 y=shown[hi],
                 name=hi,
                 line={"width": 0},
@@ -142,7 +159,7 @@ def timeseries(
         )
         fig.add_trace(
             go.Scatter(
-                x=shown.index,
+                x=x,
                 y=shown[lo],
                 name=f"comfort band ({series_label(lo)} .. {series_label(hi)})",
                 meta=f"{lo}..{hi}",
@@ -155,12 +172,13 @@ def timeseries(
             col=1,
         )
     for col in columns:
-        if col not in shown or col in band_cols:
+        if col not in wanted or col in band_cols:
             continue
+        shown, x = piece([col])
         r = rows.index(units[col]) + 1
         fig.add_trace(
             go.Scatter(
-                x=shown.index,
+                x=x,
                 y=shown[col],
                 name=f"{series_label(col)} [{units[col]}]",
                 meta=col,
@@ -200,14 +218,15 @@ def measured_vs_predicted(
     shown = frame.apply(lambda s: convert(s, base, unit) if unit != base else s)
     if tz and isinstance(shown.index, pd.DatetimeIndex):
         shown.index = shown.index.tz_convert(tz)
+    x = _axis(shown.index)
     fig = go.Figure()
     name = str(measured.name)
     fig.add_trace(
-        go.Scatter(x=shown.index, y=shown["measured"], name="measured", mode="lines", meta=name)
+        go.Scatter(x=x, y=shown["measured"], name="measured", mode="lines", meta=name)
     )
     fig.add_trace(
         go.Scatter(
-            x=shown.index, y=shown["predicted"], name="predicted", line={"dash": "dash"}, meta=name
+            x=x, y=shown["predicted"], name="predicted", line={"dash": "dash"}, meta=name
         )
     )
     fig.update_layout(
@@ -259,6 +278,7 @@ def overlay(
     x = frame.index.total_seconds() / 3600 if elapsed else frame.index
     if not elapsed and tz and isinstance(frame.index, pd.DatetimeIndex):
         x = frame.index.tz_convert(tz)
+    x = _axis(x)
     for col in frame.columns:
         values = pd.to_numeric(frame[col], errors="coerce")
         y = convert(values, base, unit) if unit != base else values

@@ -16,8 +16,10 @@ import pandas as pd
 
 from core.errors import DataError
 
-#: Default number of points per trace a figure receives.
-MAX_POINTS = 4000
+#: Default number of points per trace a figure receives: 1000 min-max buckets, about one per
+#: pixel column of a wide chart. In headless Chromium (software rendering, 2 cores) five traces
+#: of 4000 points took 4.4 s to draw, of 2000 points about 2 s (tests/browser/test_browser_big_upload.py).
+MAX_POINTS = 2000
 
 
 def minmax_positions(values: np.ndarray, buckets: int) -> np.ndarray:

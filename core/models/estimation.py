@@ -213,8 +213,36 @@ def _prior_weights(model, free_idx, prior, noise: float) -> np.ndarray:
     return np.where(np.isfinite(sd), float(noise) / sd, 0.0)
 
 
-def _solve(prob, theta0, lb, ub, max_iter: int, solver: str, loss: str, f_scale: float):
-    """Minimise ``0.5 |r|^2`` (or the robust loss) within bounds: ``(theta, n_jac, code)``."""
+class _Ticking:
+    """``prob`` whose Jacobian evaluations (one per iteration of either solver) call
+    ``tick(n)`` with the count so far, for progress on long fits."""
+
+    def __init__(self, prob, tick: Callable[[int], None]) -> None:
+        self._prob, self._tick, self._n = prob, tick, 0
+
+    def __getattr__(self, name):
+        return getattr(self._prob, name)
+
+    def residuals(self, theta):
+        return self._prob.residuals(theta)
+
+    def jacobian(self, theta):
+        self._n += 1
+        self._tick(self._n)
+        return self._prob.jacobian(theta)
+
+    def __call__(self, theta):
+        self._n += 1
+        self._tick(self._n)
+        return self._prob(theta)
+
+
+def _solve(prob, theta0, lb, ub, max_iter: int, solver: str, loss: str, f_scale: float,
+           tick: Callable[[int], None] | None = None):  # fmt: skip
+    """Minimise ``0.5 |r|^2`` (or the robust loss) within bounds: ``(theta, n_jac, code)``;
+    ``tick(n)`` is called at the ``n``-th iteration."""
+    if tick is not None:
+        prob = _Ticking(prob, tick)
     if solver == "lm":
         theta, _, _, n_jac, code = _levenberg_marquardt(prob, theta0, lb, ub, max_iter)
         return theta, n_jac, code
@@ -233,6 +261,25 @@ def _solve(prob, theta0, lb, ub, max_iter: int, solver: str, loss: str, f_scale:
         max_nfev=max_iter,
     )
     return sol.x, int(sol.njev or 0), 1 if sol.status > 0 else 0
+
+
+PROGRESS_EVERY = 1.0
+"""[s] least time between two progress reports of the iterations of one fit."""
+
+
+def _ticker(report, k: int, n_starts: int, max_iter: int):
+    """A ``tick(n)`` that reports iteration ``n`` of start ``k`` at most every
+    :data:`PROGRESS_EVERY` seconds."""
+    last = [time.perf_counter()]
+
+    def tick(n: int) -> None:
+        now = time.perf_counter()
+        if now - last[0] >= PROGRESS_EVERY:
+            last[0] = now
+            report((k + min(n / max_iter, 1.0)) / n_starts,
+                   f"start {k + 1} of {n_starts}: iteration {n} (at most {max_iter})")  # fmt: skip
+
+    return tick
 
 
 def _holdout_time(grids: list[Grid], holdout) -> pd.Timestamp | None:
@@ -406,7 +453,8 @@ def _estimate(
         theta0 = np.clip(np.concatenate([zs, *guesses[: len(fit_prob.grids)]]), lb, ub)
         try:
             theta, n_jac, code = _solve(
-                problem(fit_prob), theta0, lb, ub, max_iter, solver, loss, loss_scale
+                problem(fit_prob), theta0, lb, ub, max_iter, solver, loss, loss_scale,
+                tick=_ticker(report, k, len(starts), max_iter),
             )
             r = fit_prob.residuals(theta)
             obj = float(r @ r / nobs_fit)

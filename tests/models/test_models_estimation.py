@@ -218,3 +218,24 @@ def test_hourly_weather_is_interpolated_and_gaps_are_named(synth):
     short = hourly.loc[: ex.index[150]]
     with pytest.raises(DataError, match="does not cover the period"):
         estimate(truth, meas, short, (ex.index[0], ex.index[-1]), outs, u)
+
+
+@pytest.mark.parametrize("solver", ["trf", "lm"])
+def test_long_fits_report_their_iterations(synth, monkeypatch, solver):
+    """A fit reports its iterations while it runs (a year of data fits for minutes), with
+    fractions that grow within the start's share and end at 1."""
+    import core.models.estimation as est
+
+    monkeypatch.setattr(est, "PROGRESS_EVERY", 0.0)  # every iteration, not once a second
+    truth = two_r_two_c(solar="Sou")
+    ex, u, meas, outs, _ = _truth_data(truth, synth, noise=0.05, days=1)
+    calls = []
+    res = estimate(_off_by_three(truth), meas, ex, (ex.index[0], ex.index[-1]), outs, u,
+                   solver=solver, progress=lambda f, msg: calls.append((f, msg)))  # fmt: skip
+    ticks = [(f, m) for f, m in calls if "iteration" in m]
+    assert len(ticks) >= 3, calls
+    assert ticks[0][1] == "start 1 of 1: iteration 1 (at most 300)"
+    fractions = [f for f, _ in ticks]
+    assert fractions == sorted(fractions) and fractions[0] > 0 and fractions[-1] <= 1
+    assert calls[-1][0] == pytest.approx(1.0)
+    assert res.iterations >= len(ticks) - 1
