@@ -354,6 +354,36 @@ def _port_in_use(address: str, port: int) -> bool:
 STOP_TIMEOUT_S = 15.0
 
 
+def streamlit_command(args) -> list[str]:
+    """The ``streamlit run`` command line of ``mpc-studio app``. Streamlit's own upload limit
+    (``--server.maxUploadSize``) follows MPC Studio's setting ``MPC_STUDIO_MAX_UPLOAD_MB``
+    unless given explicitly, so the two never disagree on what a user may upload."""
+    import math
+
+    from core.exodata import formats
+
+    limit = []
+    if _streamlit_option(args, "--server.maxUploadSize") is None:
+        limit = ["--server.maxUploadSize", str(max(1, math.ceil(formats.MAX_UPLOAD_MB)))]
+    return [
+        sys.executable,
+        "-m",
+        "streamlit",
+        "run",
+        str(APP_MAIN),
+        # always headless: a non-headless first run asks for an e-mail address on the terminal
+        # and waits; ``--open`` opens the browser from here instead
+        "--server.headless",
+        "true",
+        "--server.port",
+        str(args.port),
+        "--browser.gatherUsageStats",
+        "false",
+        *limit,
+        *args.streamlit_args,
+    ]
+
+
 def cmd_app(args) -> int:
     """Serve the web app; SIGTERM and SIGINT are passed on to Streamlit, and the command exits
     with it (its exit code), so the port and the store file are free when it returns."""
@@ -371,22 +401,7 @@ def cmd_app(args) -> int:
         )
     db = Path(args.db).expanduser().resolve() if args.db else default_store_path().resolve()
     env = dict(os.environ, MPC_STUDIO_DB=str(db))
-    command = [
-        sys.executable,
-        "-m",
-        "streamlit",
-        "run",
-        str(APP_MAIN),
-        # always headless: a non-headless first run asks for an e-mail address on the terminal
-        # and waits; ``--open`` opens the browser from here instead
-        "--server.headless",
-        "true",
-        "--server.port",
-        str(args.port),
-        "--browser.gatherUsageStats",
-        "false",
-        *args.streamlit_args,
-    ]
+    command = streamlit_command(args)
     url = f"http://localhost:{args.port}"
     print(f"MPC Studio on {url} (store {db}); Ctrl+C stops it", file=sys.stderr)
     # the child has its own session: a signal reaches it once, from here, never twice

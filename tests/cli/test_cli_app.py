@@ -102,3 +102,27 @@ def test_a_busy_port_is_one_sentence_naming_the_option(tmp_path):
     assert len(lines) == 1, err
     assert f"port {port} is in use" in lines[0] and f"--port {port + 1}" in lines[0]
     assert "Traceback" not in err
+
+
+def _app_args(argv: list[str]):
+    from core.cli import build_parser
+
+    args, extra = build_parser().parse_known_args(["app", *argv])
+    args.streamlit_args = extra
+    return args
+
+
+def test_streamlit_upload_limit_follows_the_setting(monkeypatch):
+    """Streamlit refuses uploads above its own ``server.maxUploadSize`` before MPC Studio sees
+    them, so ``mpc-studio app`` hands it MPC Studio's limit (``MPC_STUDIO_MAX_UPLOAD_MB``);
+    an explicit Streamlit option wins and is not doubled."""
+    from core.cli import streamlit_command
+    from core.exodata import formats
+
+    monkeypatch.setattr(formats, "MAX_UPLOAD_MB", 350.5)
+    command = streamlit_command(_app_args([]))
+    i = command.index("--server.maxUploadSize")
+    assert command[i + 1] == "351"
+    command = streamlit_command(_app_args(["--server.maxUploadSize", "20"]))
+    assert command.count("--server.maxUploadSize") == 1
+    assert command[command.index("--server.maxUploadSize") + 1] == "20"
