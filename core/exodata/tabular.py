@@ -44,6 +44,7 @@ def read_csv(
     replace: dict[str, float | None] | None = None,
     max_gap: str | pd.Timedelta = "2h",
     resample: str | pd.Timedelta | None = None,
+    resample_off_grid_only: bool = False,
     raw_columns: tuple[str, ...] = (),
     sheet: str | int | None = None,
 ) -> tuple[pd.DataFrame, dict]:
@@ -74,6 +75,10 @@ def read_csv(
         Longest gap that is interpolated (default 2 h); longer gaps stay missing.
     resample : str or Timedelta, optional
         Regular step of the result (``"15min"``, ``"1h"``); None keeps the file's time stamps.
+    resample_off_grid_only : bool
+        Resample only when the rows are not already every ``resample`` on its whole multiples
+        (UTC), so that a study reads its data once whatever their step. The metadata say which
+        (``resampled``) and the spacing of the rows read (``source_step_s``, median) [s].
     raw_columns : tuple of str
         Extra columns read as plain numbers under their own name (tokens and gaps handled, no
         unit, no bounds), e.g. rate bounds whose unit the caller converts.
@@ -112,7 +117,7 @@ def read_csv(
     }
     df, more = _pipeline(
         table, lines, name, column_map, time_column, time_format, tz, latitude, longitude,
-        dec, replace, max_gap, resample, raw_columns,
+        dec, replace, max_gap, resample, raw_columns, resample_off_grid_only,
     )  # fmt: skip
     more["issues"] = source.notes + more["issues"]
     meta.update(more)
@@ -474,9 +479,19 @@ def _list(stamps, tz, n=3) -> str:
     return ", ".join(shown) + more
 
 
+def on_grid(index: pd.DatetimeIndex, step: float) -> bool:
+    """True when the stamps are ``step`` [s] apart, with no row missing, on whole multiples of
+    ``step`` after the epoch (UTC), so that period bounds fall on samples."""
+    seconds = (index - pd.Timestamp(0, tz="UTC")).total_seconds().to_numpy()
+    return bool(
+        np.allclose(np.diff(seconds), step)
+        and np.allclose(np.mod(seconds + 0.5 * step, step), 0.5 * step)
+    )
+
+
 def _pipeline(
     table, lines, name, column_map, time_column, time_format, tz, latitude, longitude,
-    decimal, replace, max_gap, resample, raw_columns=(),
+    decimal, replace, max_gap, resample, raw_columns=(), off_grid_only=False,
 ):  # fmt: skip
     issues: list[str] = []
     gap_limit = _duration(max_gap, "max_gap", zero=True)
@@ -588,6 +603,9 @@ def _pipeline(
     df.index.name = None
     df.index = pd.DatetimeIndex(df.index).as_unit("ns")
 
+    source_step_s = float(np.median(np.diff(df.index.asi8)) / 1e9) if len(df) > 1 else None
+    if step is not None and off_grid_only and on_grid(df.index, step.total_seconds()):
+        step = None
     if step is not None:
         if (df.index[-1] - df.index[0]) / step > MAX_ROWS:
             raise DataError(
@@ -652,6 +670,8 @@ def _pipeline(
         "start": df.index[0],
         "end": df.index[-1],
         "step_s": step_s,
+        "source_step_s": source_step_s,
+        "resampled": step is not None,
         "columns": col_meta,
         "gaps": gaps,
         "duplicates": n_dup,

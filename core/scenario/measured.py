@@ -86,7 +86,9 @@ def read_measured(scenario: Scenario, inputs: dict[str, bytes], model, tz: str |
 
     name = scenario.system.source
     step = float(scenario.system.step)
-    frame, meta = ins.read_csv_source(scenario, inputs, name)
+    # read once: resampled to the study's step only when the rows are not on it already
+    frame, meta = ins.read_csv_source(scenario, inputs, name, resample=f"{step:g}s",
+                                      resample_off_grid_only=True)  # fmt: skip
     label = f"the measured data ({meta.get('file') or name})"
     notes: list[str] = []
     if len(frame) < 2:
@@ -94,9 +96,8 @@ def read_measured(scenario: Scenario, inputs: dict[str, bytes], model, tz: str |
             f"{ins.where('sources.measured')}: {label} hold {len(frame)} row(s); the fit needs "
             "a series"
         )
-    if not _on_step(frame.index, step):
-        file_step = float(meta.get("step_s") or np.nan)
-        frame, meta = ins.read_csv_source(scenario, inputs, name, resample=f"{step:g}s")
+    if meta["resampled"]:
+        file_step = float(meta.get("source_step_s") or np.nan)
         notes.append(
             f"{label}: sampled every {file_step:g} s (median), resampled to the study's "
             f"sample interval of {step:g} s"
@@ -129,16 +130,6 @@ def _plain(name: str) -> str:
 
 def _plain_list(names) -> str:
     return ", ".join(_plain(n) for n in sorted(names)) or "nothing"
-
-
-def _on_step(index: pd.DatetimeIndex, step: float) -> bool:
-    """True when the stamps are ``step`` [s] apart, with no row missing, on whole multiples of
-    ``step`` after the epoch (UTC), so that period bounds fall on samples."""
-    seconds = (index - pd.Timestamp(0, tz="UTC")).total_seconds().to_numpy()
-    return bool(
-        np.allclose(np.diff(seconds), step)
-        and np.allclose(np.mod(seconds + 0.5 * step, step), 0.5 * step)
-    )
 
 
 def model_controls(model, frame: pd.DataFrame, label: str = "the measured data"):

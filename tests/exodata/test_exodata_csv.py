@@ -161,6 +161,27 @@ def test_resample_mean_for_power_interpolation_for_temperature():
     )
 
 
+def test_resample_off_grid_only_reads_once_with_the_same_result():
+    """``resample_off_grid_only``: a file off the grid is resampled exactly as ``resample``
+    does; a file already on the grid is kept exactly as read without ``resample``."""
+    off, meta = read_csv(DATA / "wu_custom_pdt.csv", WU_MAP, resample="30min",
+                         resample_off_grid_only=True)  # fmt: skip
+    want, _ = read_csv(DATA / "wu_custom_pdt.csv", WU_MAP, resample="30min")
+    pd.testing.assert_frame_equal(off, want)
+    assert meta["resampled"] and meta["source_step_s"] == 3600.0 and meta["step_s"] == 1800.0
+    hourly = "time,t\n" + "\n".join(f"2024-05-01 {h:02d}:00,{10 + h}" for h in range(6))
+    kept, meta = read_csv(io.StringIO(hourly), {"t": ("weaTDryBul", "degC")}, tz="UTC",
+                          resample="1h", resample_off_grid_only=True)  # fmt: skip
+    plain, _ = read_csv(io.StringIO(hourly), {"t": ("weaTDryBul", "degC")}, tz="UTC")
+    pd.testing.assert_frame_equal(kept, plain)
+    assert not meta["resampled"] and meta["source_step_s"] == 3600.0
+    # on a 1-hour grid but half an hour off its whole multiples: resampled
+    shifted = hourly.replace(":00,", ":30,")
+    _, meta = read_csv(io.StringIO(shifted), {"t": ("weaTDryBul", "degC")}, tz="UTC",
+                       resample="1h", resample_off_grid_only=True)  # fmt: skip
+    assert meta["resampled"]
+
+
 def test_from_frame_with_index_and_numeric_values():
     idx = pd.date_range("2024-01-01", periods=4, freq="15min", tz="America/New_York")
     frame = pd.DataFrame({"T": [68.0, 69.0, np.nan, 71.0], "P": [1.0, 2.0, 3.0, -9999.0]}, idx)
