@@ -182,8 +182,13 @@ def _stored_run(args, work, kind: str) -> int:
         except Exception as err:  # a bug: still recorded as a failed run, never an orphan row
             if args.debug:
                 raise
+            from core.scenario.runner import RECORDED_RUN
+
             unexpected = err
-            run_id = _record_unexpected(store, scenario, args, err, started, last_scenario, kind)
+            run_id = getattr(err, RECORDED_RUN, None)  # stored by the runner already
+            if run_id is None:
+                run_id = _record_unexpected(store, scenario, args, err, started, last_scenario,
+                                            kind)  # fmt: skip
         summary = _run_summary(store, run_id)
         summary["db"] = str(store.path)
     if args.json:
@@ -200,17 +205,10 @@ def _last_scenario_id(store) -> int:
     return int(store.query("SELECT coalesce(max(scenario_id), 0) AS m FROM scenarios")["m"][0])
 
 
-def _unexpected_sentence(err: Exception) -> str:
-    """``unexpected <Type>: <first line, at most 200 characters>`` (no file contents dumps)."""
-    text = str(err).strip().splitlines()[0] if str(err).strip() else ""
-    text = text if len(text) <= 200 else text[:197] + "..."
-    return f"unexpected {type(err).__name__}: {text} (a bug; run with --debug for the traceback)"
-
-
 def _record_unexpected(store, scenario, args, err, started, last_scenario, kind) -> int:
     """Store the failed run of an untyped error, linked to the scenario row ``run`` saved (the
     store is this process's alone, so it is the newest one after ``last_scenario``)."""
-    from core.scenario.runner import failed_record
+    from core.scenario.runner import failed_record, unexpected_sentence
 
     project = args.project or scenario.name
     rows = store.query(
@@ -219,7 +217,7 @@ def _record_unexpected(store, scenario, args, err, started, last_scenario, kind)
     scenario_id = None if pd.isna(rows[0]) else int(rows[0])
     if scenario_id is None:
         scenario_id = store.save_scenario(scenario, project=project)
-    record = failed_record(scenario, _unexpected_sentence(err), started, kind=kind)
+    record = failed_record(scenario, unexpected_sentence(err), started, kind=kind)
     record.project, record.scenario_id = project, scenario_id
     record.name = args.name or scenario.name
     return store.save_run(record)

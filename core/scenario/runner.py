@@ -22,7 +22,7 @@ import datetime as dt
 import logging
 import tempfile
 import time
-from contextlib import ExitStack
+from contextlib import ExitStack, suppress
 from pathlib import Path
 
 from core.datapaths import source_file
@@ -139,23 +139,44 @@ def train(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | Non
     return records.training_record(scenario, prep, experiment, training, started=started)
 
 
+def unexpected_sentence(err: Exception) -> str:
+    """``unexpected <Type>: <first line, at most 200 characters>`` (no file contents dumps)."""
+    text = str(err).strip().splitlines()[0] if str(err).strip() else ""
+    text = text if len(text) <= 200 else text[:197] + "..."
+    return f"unexpected {type(err).__name__}: {text} (a bug; run with --debug for the traceback)"
+
+
+RECORDED_RUN = "mpc_studio_run_id"
+"""Attribute an untyped error carries once :func:`run` stored it as a failed run (its id)."""
+
+
 def _stored(scenario, store, work, kind, progress, project, name, raise_on_failure) -> int:
     report = progress or noop
     started = dt.datetime.now(dt.UTC)
     project = project or scenario.name
     scenario_id = store.save_scenario(scenario, project=project)
+
+    def failed(sentence: str) -> int:
+        record = failed_record(scenario, sentence, started, kind=kind)
+        record.project, record.scenario_id = project, scenario_id
+        record.name = name or scenario.name
+        return store.save_run(record)
+
     try:
         inputs = resolve_inputs(scenario, store)
         record = work(scenario, inputs, progress=report)
     except MPCStudioError as err:
-        record = failed_record(scenario, str(err), started, kind=kind)
-        record.project, record.scenario_id = project, scenario_id
-        record.name = name or scenario.name
-        run_id = store.save_run(record)
+        run_id = failed(str(err))
         log.warning("run %d failed: %s", run_id, err)
         if raise_on_failure:
             raise
         return run_id
+    except Exception as err:  # a bug: stored as a failed run all the same, then raised again
+        run_id = failed(unexpected_sentence(err))
+        log.error("run %d failed with an unexpected %s", run_id, type(err).__name__)
+        with suppress(AttributeError):  # an exception type without a __dict__ stays unmarked
+            setattr(err, RECORDED_RUN, run_id)
+        raise
     record.project, record.scenario_id = project, scenario_id
     record.name = name or record.name
     return store.save_run(record)

@@ -67,6 +67,32 @@ def test_an_untyped_error_is_a_failed_run_without_orphans(empty_db, capsys, monk
     assert _orphans(empty_db) == 0
 
 
+def test_the_python_api_records_an_untyped_error_too(empty_db, monkeypatch):
+    """``core.scenario.run`` (what the app's jobs call) stores a bug as a failed run with the
+    same one-line sentence as the CLI, then raises it again; nothing is left orphaned."""
+    import core.scenario.runner as runner
+    from core.scenario import Scenario, run
+
+    def broken(*_args, **_kw):
+        raise ZeroDivisionError("division by zero\nsecond line")
+
+    monkeypatch.setattr(runner, "resolve_inputs", broken)
+    scenario = Scenario.load(SAMPLE_DATA / "sample_study.json")
+    with Store(empty_db) as store:
+        for raising in (True, False):  # a bug is raised whatever raise_on_failure says
+            with pytest.raises(ZeroDivisionError) as info:
+                run(scenario, store, raise_on_failure=raising)
+            run_id = getattr(info.value, runner.RECORDED_RUN)
+            got = store.run_info(run_id)
+            assert got["status"] == "failed"
+            assert got["error"] == (
+                "unexpected ZeroDivisionError: division by zero (a bug; run with --debug for "
+                "the traceback)"
+            )
+        assert list(store.runs()["status"]) == ["failed", "failed"]
+    assert _orphans(empty_db) == 0
+
+
 def test_a_typed_failure_is_still_exit_1_and_recorded(empty_db, capsys, monkeypatch):
     import core.scenario.runner as runner
     from core.errors import DataError
