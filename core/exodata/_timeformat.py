@@ -190,6 +190,43 @@ def _parse_fixed(text: pd.Series, fmt: str) -> np.ndarray | None:
     return out
 
 
+_ISO_LAYOUT = re.compile(r"^\d{4}-\d{2}-\d{2}([ T])\d{2}:\d{2}(:\d{2})?$")
+
+
+def _iso_fixed(sample: list[str]) -> str | None:
+    """The strptime format of ISO stamps that all share one naive fixed-width layout
+    (``2023-03-12 02:15``, ``2023-03-12T02:15:00``), else None."""
+    shapes = {(m.group(1), m.group(2) is not None) if m else None
+              for m in (_ISO_LAYOUT.match(s) for s in sample if s)}  # fmt: skip
+    if len(shapes) != 1 or None in shapes:
+        return None
+    sep, seconds = shapes.pop()
+    return f"%Y-%m-%d{sep}%H:%M" + (":%S" if seconds else "")
+
+
+def _fixed(text: pd.Series, fmt: str, rest_fmt: str):
+    """``(times, out-of-range positions)`` of ``text`` read by byte arithmetic in the
+    fixed-width ``fmt``, the rows of another width read by pandas with ``rest_fmt``; None when
+    ``fmt`` is not fixed-width or most rows differ in width."""
+    seconds = _parse_fixed(text, fmt)
+    if seconds is None:
+        return None
+    bad = np.flatnonzero((seconds != NAT) & ((seconds < _NS_MIN_S) | (seconds > _NS_MAX_S)))
+    seconds[bad] = NAT
+    ns = np.where(seconds == NAT, NAT, seconds * 1_000_000_000)
+    index = pd.DatetimeIndex(ns.view("datetime64[ns]"))
+    left = index.isna() & (text != "").to_numpy()
+    left[bad] = False
+    if left.any():  # rows of another width: the same format, read by pandas
+        rest = pd.to_datetime(text[left], format=rest_fmt, errors="coerce")
+        more, out = to_ns(pd.DatetimeIndex(rest))
+        values = index.asi8.copy()
+        values[left] = more.asi8
+        index = pd.DatetimeIndex(values.view("datetime64[ns]"))
+        bad = np.union1d(bad, np.flatnonzero(left)[out])
+    return index, bad
+
+
 def parse_with(text: pd.Series, fmt: str) -> tuple[pd.DatetimeIndex, np.ndarray]:
     """Parse ``text`` with one format; return the times (naive, or UTC when the stamps carry
     offsets) and the positions that fall outside the years a nanosecond clock holds.
@@ -203,27 +240,19 @@ def parse_with(text: pd.Series, fmt: str) -> tuple[pd.DatetimeIndex, np.ndarray]
         if any(_UTC_WORD.search(s) for s in sample):
             text = text.str.replace(_UTC_WORD, "Z", regex=True)
         aware = any(OFFSET.search(s) for s in sample if s)
+        fixed = None if aware else _iso_fixed(sample)
+        if fixed is not None:  # one naive layout: byte arithmetic, pandas for the other rows
+            done = _fixed(text, fixed, "ISO8601")
+            if done is not None:
+                return done
         parsed = pd.to_datetime(text, format="ISO8601", errors="coerce", utc=aware)
         if aware:  # a stamp without an offset among stamps with one is not a UTC time
             naive = ~text.str.contains(OFFSET, regex=True).to_numpy(dtype=bool)
             parsed = parsed.where(~naive)
         return to_ns(pd.DatetimeIndex(parsed))
-    seconds = _parse_fixed(text, fmt)
-    if seconds is not None:
-        bad = np.flatnonzero((seconds != NAT) & ((seconds < _NS_MIN_S) | (seconds > _NS_MAX_S)))
-        seconds[bad] = NAT
-        ns = np.where(seconds == NAT, NAT, seconds * 1_000_000_000)
-        index = pd.DatetimeIndex(ns.view("datetime64[ns]"))
-        left = index.isna() & (text != "").to_numpy()
-        left[bad] = False
-        if left.any():  # rows of another width: the same format, read by pandas
-            rest = pd.to_datetime(text[left], format=fmt, errors="coerce")
-            more, out = to_ns(pd.DatetimeIndex(rest))
-            values = index.asi8.copy()
-            values[left] = more.asi8
-            index = pd.DatetimeIndex(values.view("datetime64[ns]"))
-            bad = np.union1d(bad, np.flatnonzero(left)[out])
-        return index, bad
+    done = _fixed(text, fmt, fmt)
+    if done is not None:
+        return done
     aware = "%z" in fmt
     parsed = pd.to_datetime(text, format=fmt, errors="coerce", utc=aware)
     return to_ns(pd.DatetimeIndex(parsed))

@@ -50,6 +50,22 @@ def test_inferred_format_matches_strptime(fmt, start, freq):
     pd.testing.assert_index_equal(times, _expected(stamps, fmt))
 
 
+@pytest.mark.parametrize("layout", ["%Y-%m-%d %H:%M", "%Y-%m-%dT%H:%M:%S"])
+def test_naive_iso_of_one_layout_is_read_by_bytes_and_other_iso_rows_by_pandas(layout):
+    """Naive ISO stamps of one fixed-width layout take the byte parser; rows in another ISO
+    layout (seconds, fractions, a date alone) are still read as ISO 8601, exactly."""
+    stamps = _stamps(layout, "2023-03-11 22:00", 500, "7min")
+    odd = {17: "2023-03-12 01:59:30", 230: "2023-03-12T02:10:00.250", 400: "2023-03-14"}
+    for i, text in odd.items():
+        stamps[i] = text
+    times, used, _ = _read(stamps)
+    assert used == "ISO8601"
+    want = pd.DatetimeIndex([dt.datetime.fromisoformat(s) for s in stamps]).as_unit("ns")
+    pd.testing.assert_index_equal(times, want)
+    assert _timeformat._iso_fixed(stamps[:5]) == layout
+    assert _timeformat._iso_fixed(["2023-03-12 01:00", "2023-03-12T01:00"]) is None
+
+
 def test_twelve_hour_clock_without_padding_goes_through_pandas():
     stamps = [t.strftime("%m/%d/%Y %I:%M %p").lstrip("0").replace(" 0", " ") for t in
               pd.date_range("2023-03-12 00:00", periods=50, freq="25min")]  # fmt: skip
