@@ -136,7 +136,7 @@ def test_workbook_error_names_the_sheet_row():
         (_zip({"a.csv": b"x", "b.csv": b"y"}), "exactly one CSV"),
         (_zip({"readme.md": b"x"}), "exactly one CSV"),
         (_zip({"modelDescription.xml": b"<x/>", "binaries/a.so": b""}), "an FMU"),
-        (gzip.compress(b"Time,T\n2023-01-01,1\n")[:-6], "gzip file is damaged"),
+        (gzip.compress(b"Time,T\n2023-01-01,1\n", mtime=0)[:-6], "gzip file is damaged"),
         (b"PK\x03\x04garbage", "ZIP archive is damaged"),
         (b"PAR1garbage", "Parquet file cannot be read"),
         (b"\xd0\xcf\x11\xe0garbage", "workbook cannot be read"),
