@@ -19,6 +19,7 @@ still needs.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import re
@@ -316,6 +317,70 @@ class FacadeSpec(_Model):
     """[1] glazed share of the facade (0: no windows, no solar gains through it)."""
 
 
+class COPSpec(_Model):
+    """A heat pump's (or chiller's) coefficient of performance as a table of the outdoor
+    temperature: ``COP = table(T_out)`` (+ ``zone_slope * (T_zone - zone_reference)``).
+
+    Linear between the points and held beyond the ends. The outdoor temperature is forecast
+    data, so the electric power ``P = Q / COP(T_out(t))`` has known time-varying coefficients
+    and the MPC stays a linear program. A ``zone_slope`` makes the COP depend on the zone air
+    temperature, a decision of the optimiser, which would make the problem nonlinear: it is
+    approximated by evaluating the zone term at ``zone_reference`` (default: the middle of the
+    occupied comfort band), and the run's notes say so.
+    """
+
+    points: list[tuple[float, float]] = Field(min_length=1, max_length=100)
+    """``(outdoor temperature in unit, COP [1])`` pairs, temperatures strictly increasing."""
+    unit: str = "degC"
+    """Unit of the outdoor temperatures of ``points`` (and of ``zone_reference``)."""
+    zone_slope: float | None = None
+    """[1/K] change of the COP per kelvin of zone air temperature above ``zone_reference``
+    (negative for heating, positive for cooling, as a rule); None: no zone dependence."""
+    zone_reference: float | None = None
+    """Zone air temperature, in ``unit``, at which the table holds and the zone term is
+    evaluated (default: the middle of the occupied comfort band)."""
+
+    @model_validator(mode="after")
+    def _table(self) -> COPSpec:
+        temps = [t for t, _ in self.points]
+        if any(b <= a for a, b in itertools.pairwise(temps)):
+            raise ValueError(
+                f"points: the outdoor temperatures must be strictly increasing, found {temps}"
+            )
+        bad = [c for _, c in self.points if not 0 < c <= 50]
+        if bad:
+            raise ValueError(f"points: a COP must be above 0 and at most 50, found {bad[0]}")
+        return self
+
+
+class PlantSpec(_Model):
+    """A zone's heating or cooling plant: what it delivers [W thermal] and what it draws [W].
+
+    ``ideal``: electric power = thermal power (COP 1); ``resistance``: electric power = thermal
+    power / ``efficiency`` (heating only); ``heat_pump`` (a chiller when it cools): electric
+    power = thermal power / COP(outdoor temperature), from ``cop``.
+    """
+
+    kind: Literal["ideal", "resistance", "heat_pump"] = "ideal"
+    capacity: float | None = Field(None, gt=0)
+    """[W] thermal capacity (heat delivered or removed at full signal); None: the template's
+    guess from the floor area (heating: ``heater_capacity`` when that is given)."""
+    efficiency: float = Field(1.0, gt=0, le=1)
+    """[1] share of the electric power that becomes heat (``resistance``)."""
+    cop: COPSpec | None = None
+    """The COP curve (``heat_pump`` only, required there)."""
+
+    @model_validator(mode="after")
+    def _consistent(self) -> PlantSpec:
+        if self.kind == "heat_pump" and self.cop is None:
+            raise ValueError("a heat_pump plant needs its 'cop' curve")
+        if self.kind != "heat_pump" and self.cop is not None:
+            raise ValueError(f"'cop' is for a heat_pump plant; this one is {self.kind!r}")
+        if self.kind != "resistance" and self.efficiency != 1.0:
+            raise ValueError(f"'efficiency' is for a resistance plant; this one is {self.kind!r}")
+        return self
+
+
 class ZoneSpec(_Model):
     """What the model builder knows of one zone (its floor area is ``loads.zone_areas``)."""
 
@@ -326,6 +391,20 @@ class ZoneSpec(_Model):
     """Zones it shares a partition with (either side may name the other)."""
     heater_capacity: float | None = Field(None, gt=0)
     """[W] heater capacity (``QHeaMax_<zone>``); None: the template's guess from the area."""
+    heating: PlantSpec | None = None
+    """The heating plant; None: the template's electric heater (``heater_capacity``, COP 1),
+    as before plants existed."""
+    cooling: PlantSpec | None = None
+    """The cooling plant (``ideal`` or ``heat_pump``: a chiller); None: the zone is not cooled."""
+    simultaneous: bool = False
+    """Allow heating and cooling in the same interval (False: the optimiser and the
+    thermostat never do both at once in this zone)."""
+
+    @model_validator(mode="after")
+    def _cooling_kind(self) -> ZoneSpec:
+        if self.cooling is not None and self.cooling.kind == "resistance":
+            raise ValueError("cooling: a resistance cannot cool; use 'ideal' or 'heat_pump'")
+        return self
 
 
 class ModelSpec(_Model):
@@ -393,19 +472,51 @@ class ZoneComfort(_Model):
     """Lower and upper bound when occupied; None: the study's."""
     unoccupied: tuple[float, float] | None = None
     """Lower and upper bound when unoccupied; None: the study's."""
+    summer_occupied: tuple[float, float] | None = None
+    """Occupied band in the months of ``Comfort.summer``; None: the study's summer band."""
+    summer_unoccupied: tuple[float, float] | None = None
+    """Unoccupied band in the months of ``Comfort.summer``; None: the study's summer band."""
 
     @model_validator(mode="after")
     def _ordered(self) -> ZoneComfort:
+        _check_band("occupied", self.occupied)
+        _check_band("unoccupied", self.unoccupied)
+        _check_band("summer occupied", self.summer_occupied)
+        _check_band("summer unoccupied", self.summer_unoccupied)
+        return self
+
+
+class SeasonBand(_Model):
+    """The comfort band of the cooling season (in ``Comfort.unit``), for the months it names."""
+
+    months: list[int] = Field(default_factory=lambda: [5, 6, 7, 8, 9], min_length=1)
+    """Months (1..12, local clock) in which this band applies instead of the winter one."""
+    occupied: tuple[float, float] = (23.0, 26.0)
+    unoccupied: tuple[float, float] = (16.0, 32.0)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> SeasonBand:
+        bad = [m for m in self.months if not 1 <= m <= 12]
+        if bad:
+            raise ValueError(f"months must be 1..12, found {bad[0]}")
+        if len(set(self.months)) != len(self.months):
+            raise ValueError(f"months names a month twice: {self.months}")
         _check_band("occupied", self.occupied)
         _check_band("unoccupied", self.unoccupied)
         return self
 
 
 class Comfort(_Model):
-    """Comfort band: occupied and unoccupied bounds on zone air temperature."""
+    """Comfort band: occupied and unoccupied bounds on zone air temperature.
+
+    ``occupied``/``unoccupied`` are the winter (heating season) band, the whole year when
+    ``summer`` is None; ``summer`` replaces them in its months.
+    """
 
     occupied: tuple[float, float] = (22.0, 25.0)
     unoccupied: tuple[float, float] = (16.0, 30.0)
+    summer: SeasonBand | None = None
+    """The cooling-season band and its months; None: one band all year."""
     unit: str = "degC"
     """Unit of the bounds above (and of ``zones``)."""
     zones: dict[str, ZoneComfort] = Field(default_factory=dict)
@@ -474,7 +585,10 @@ class Baseline(_Model):
 
     kind: Literal["thermostat", "none"] = "thermostat"
     options: dict[str, Any] = Field(default_factory=dict)
-    """Keyword arguments of :class:`core.control.Thermostat`."""
+    """Keyword arguments of :class:`core.control.Thermostat` [K for temperatures]: ``offset``
+    (heating set point above the lower bound), ``cooling_offset`` (cooling set point below the
+    upper bound), ``min_gap`` (the least deadband between the heating and the cooling set
+    point), ``mode``, ``deadband`` (hysteresis width)... Zones with a cooling plant are cooled."""
 
 
 class Control(_Model):
