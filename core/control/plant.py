@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from core.errors import DataError
+from core.models.plants import electric_outputs
 from core.models.series import hold_columns, interpolate, utc_timestamp
 
 
@@ -37,6 +38,7 @@ class ModelSystem:
         self._x: np.ndarray | None = None
         self._cache: dict = {}
         _, _, _, self._C, self._D, self._F = model.linear()
+        self._curves = bool(model.power_curves)
 
     @property
     def state(self) -> dict[str, float]:
@@ -94,6 +96,8 @@ class ModelSystem:
             x = Ad @ x + Bd @ U[k] + E0 @ d[k] + E1 @ d[k + 1]
             if times[k + 1] in sample:
                 y = self._C @ x + self._D @ U[k] + self._F @ d[k + 1]
+                if self._curves:  # heat pumps: electric power = thermal / COP(T_out, T_zone)
+                    y = electric_outputs(self.model, y[None], d[k + 1][None], x[None])[0]
                 rows.append(np.concatenate([x, y]))
                 stamps.append(times[k + 1])
         self._x, self._t = x, until

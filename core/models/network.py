@@ -11,7 +11,10 @@ Conventions
   signal is a control (``conHea_<z>`` 0..1 or ``QHea_<z>`` [W]) or a disturbance (``intConGai_<z>``
   [W], ``weaHGloWes`` [W/m2] times an aperture ``aSol_<z>`` [m2]...).
 - A :class:`PowerOutput` is an electric power output [W]: ``prod(p[factors]) * signal``, e.g.
-  ``PHea_<z> = QHeaMax_<z> * conHea_<z>``. ``PTot`` is the sum of all power outputs.
+  ``PHea_<z> = QHeaMax_<z> * conHea_<z>``. ``PTot`` is the sum of all power outputs. A power
+  with a COP ``curve`` (a heat pump, :mod:`core.models.plants`) is that expression (the thermal
+  power) divided by ``COP(weaTDryBul(t))``: the linear rows of the model give it at COP 1 and
+  :func:`core.models.plants.electric_outputs` applies the known time-varying factor.
 - Outputs are the zone air temperatures (nodes named ``TZon_*``), then the powers, then ``PTot``.
 - Every parameter name that the network mentions must be a row of the parameter table.
 """
@@ -62,6 +65,10 @@ class PowerOutput:
     name: str
     signal: str
     factors: tuple[str, ...] = ()
+    curve: object | None = None
+    """A :class:`core.models.plants.COPCurve`: the power is ``prod * signal / COP(t)``."""
+    zone: str | None = None
+    """The zone whose air temperature a COP's zone term reads."""
 
 
 @dataclass(frozen=True)
@@ -88,6 +95,11 @@ class Network:
     @property
     def control_names(self) -> tuple[str, ...]:
         return tuple(c for c, _ in self.controls)
+
+    @property
+    def power_curves(self) -> dict:
+        """``{power output: (COPCurve, zone)}`` of the powers drawn by heat pumps."""
+        return {pw.name: (pw.curve, pw.zone) for pw in self.powers if pw.curve is not None}
 
 
 def network_parameters(net: Network) -> tuple[str, ...]:
@@ -147,6 +159,16 @@ def check_network(net: Network, parameter_names: tuple[str, ...]) -> None:
                     f"link '{link.resistance}' ends at parameter '{end}'; a boundary temperature "
                     "must be a node or a disturbance (give it as an exogenous column)"
                 )
+    for pw in net.powers:
+        if pw.curve is not None and pw.signal not in net.control_names:
+            raise ModelError(
+                f"power '{pw.name}' has a COP curve, so its signal must be a control; "
+                f"'{pw.signal}' is not"
+            )
+        if pw.curve is not None and not pw.curve.linear and f"TZon_{pw.zone}" not in states:
+            raise ModelError(
+                f"power '{pw.name}': the COP's zone term reads TZon_{pw.zone}, not a node"
+            )
     for c, (lo, hi) in net.controls:
         if not lo <= hi:
             raise ModelError(f"control '{c}' has bounds ({lo}, {hi}); expected lo <= hi")

@@ -7,7 +7,10 @@ Conventions (see also :mod:`core.models.network`)
   (glossary names, base units); ``p``: every parameter of the table in table order (base units).
 - ``.f(x, u, d, p) -> xdot`` [K/s]; ``.h(x, u, d, p) -> y`` in ``.outputs`` order: zone air
   temperatures ``TZon_<z>`` [K], electric powers ``PHea_<z>`` [W], then ``PTot`` [W].
-- The model is linear in (x, u, d) for fixed p: ``xdot = A x + B u + E d``, ``y = C x + D u + F d``.
+- The model is linear in (x, u, d) for fixed p: ``xdot = A x + B u + E d``, ``y = C x + D u + F d``;
+  a heat pump's electric power (:attr:`RCModel.power_curves`) is its row times the known
+  factor ``1 / COP(T_out(t))`` (:func:`core.models.plants.electric_outputs`), applied by
+  :func:`simulate`, the plant model and the MPC.
 - Between samples, controls ``u`` are held (zero-order hold: the value at ``t_k`` holds over
   ``[t_k, t_k+1)``) and exogenous inputs ``d`` (weather, gains) are piecewise linear (first-order
   hold: linear from ``d(t_k)`` to ``d(t_k+1)``). :meth:`RCModel.discretize_foh` is the exact
@@ -28,6 +31,7 @@ from scipy.linalg import expm
 
 from core.errors import DataError, ModelError
 from core.models.network import Network, build_symbolic
+from core.models.plants import electric_outputs
 from core.models.series import finite_values
 
 PARAMETER_COLUMNS = ("Free", "Value", "Minimum", "Maximum", "Covariance", "Unit")
@@ -130,6 +134,13 @@ class RCModel:
     def power_outputs(self) -> tuple[str, ...]:
         """Names of the electric power outputs [W] (``PHea_<z>`` ..., ``PTot``)."""
         return self._sym["power_outputs"]
+
+    @property
+    def power_curves(self) -> dict:
+        """``{power output: (COPCurve, zone)}``: the heat-pump powers, whose electric power is
+        the linear row (the thermal power) times ``1 / COP(t)``
+        (:func:`core.models.plants.electric_outputs`)."""
+        return self.network.power_curves
 
     @property
     def zones(self) -> tuple[str, ...]:
@@ -360,7 +371,7 @@ def simulate_arrays(model: RCModel, dts: np.ndarray, U, D, x0, p=None):
         X[0] = x0
         for k, key in enumerate(keys):
             X[k + 1] = mats[key][0] @ X[k] + G[k]
-    Y = X @ C.T + U @ Dm.T + D @ F.T
+    Y = electric_outputs(model, X @ C.T + U @ Dm.T + D @ F.T, D, X)
     return X, Y
 
 

@@ -6,6 +6,15 @@ Every template builds an :class:`~core.models.rcmodel.RCModel` with glossary nam
 [1] (``heater="signal"``, electric power ``PHea_<z> = QHeaMax_<z> * conHea_<z>``), or a heat input
 ``QHea_<z>`` [W] >= 0 (``heater="heat"``, ``PHea_<z> = QHea_<z>``). ``PTot`` sums the heaters.
 Default values scale with the zone floor area ``area`` [m2]; bounds span a factor 20 each way.
+
+Plants (:mod:`core.models.plants`): every template takes ``heating`` and ``cooling``, a
+:class:`~core.models.plants.Plant` or ``{zone: Plant}``. A heating plant replaces the heater
+above (``ideal``: ``etaHea`` 1; ``resistance``: ``QHeaMax`` the electric capacity =
+thermal / efficiency, ``etaHea`` the efficiency; ``heat_pump``: ``QHeaMax`` the thermal
+capacity and ``PHea_<z> = QHeaMax_<z> * conHea_<z> / COP(T_out)``). A cooling plant adds a
+cooling signal ``conCoo_<z>`` 0..1 with capacity ``QCooMax_<z>`` [W thermal] removed from the
+air (``heater="heat"``: a heat removal ``QCoo_<z>`` [W] >= 0) and its electric power
+``PCoo_<z>`` (thermal, or thermal / COP for a heat pump / chiller). ``PTot`` sums them all.
 """
 
 from __future__ import annotations
@@ -16,6 +25,7 @@ from dataclasses import dataclass
 from core.errors import ModelError
 from core.models import sample
 from core.models.network import Gain, Link, Network, Node, PowerOutput
+from core.models.plants import Plant
 from core.models.rcmodel import RCModel, parameter_table
 from core.models.sample import SAMPLE_AREAS, SAMPLE_QHEAMAX, lbnl71t
 
@@ -40,6 +50,16 @@ __all__ = [
     "one_r_one_c",
     "two_r_two_c",
 ]
+
+PlantArg = Plant | Mapping[str, Plant] | None
+
+
+def _plant_of(plants: PlantArg, zone: str) -> Plant | None:
+    if plants is None or isinstance(plants, Plant):
+        return plants
+    if not isinstance(plants, Mapping):
+        raise ModelError(f"a plant must be a Plant or {{zone: Plant}}, found {type(plants).__name__}")
+    return plants.get(zone)
 
 
 class _Builder:
@@ -69,30 +89,87 @@ class _Builder:
         self.param(res, value, "K/W", desc)
         self.links.append(Link(a, b, res))
 
-    def heater(self, zone: str, kind: str, area: float, q_max: float | None) -> None:
+    def heater(
+        self, zone: str, kind: str, area: float, q_max: float | None, plant: Plant | None = None
+    ) -> None:
         air = f"TZon_{zone}"
+        if kind not in ("signal", "heat"):
+            raise ModelError(f"heater must be 'signal' or 'heat', found '{kind}'")
+        if plant is not None and plant.capacity is not None:
+            q_max = plant.capacity
+        pump = plant is not None and plant.kind == "heat_pump"
+        eff = 1.0 if plant is None else plant.efficiency
+        curve = plant.curve if pump else None
         if kind == "signal":
+            guess = q_max if q_max is not None else 100.0 * area
+            what = "thermal" if pump else "electric"
             qmax = self.param(
                 f"QHeaMax_{zone}",
-                q_max if q_max is not None else 100.0 * area,
+                guess / eff,
                 "W",
-                f"heater capacity of zone {zone} (known, not estimated)",
+                f"heater capacity of zone {zone} [{what}] (known, not estimated)",
                 free=False,
             )
-            eta = self.param(
-                f"etaHea_{zone}", 1.0, "1", f"heater efficiency of zone {zone}", False, 0.1, 1.0
-            )
+            if plant is None:
+                eta = self.param(
+                    f"etaHea_{zone}", 1.0, "1", f"heater efficiency of zone {zone}", False, 0.1, 1.0
+                )
+            else:
+                eta = self.param(
+                    f"etaHea_{zone}", eff, "1",
+                    f"share of zone {zone}'s heater input that heats the air", False, 0.1, 1.0,
+                )  # fmt: skip
             sig = f"conHea_{zone}"
             self.controls.append((sig, (0.0, 1.0)))
             self.gains.append(Gain(air, sig, (qmax, eta)))
-            self.powers.append(PowerOutput(f"PHea_{zone}", sig, (qmax,)))
-        elif kind == "heat":
+            self.powers.append(PowerOutput(f"PHea_{zone}", sig, (qmax,), curve, zone))
+        else:
             sig = f"QHea_{zone}"
             self.controls.append((sig, (0.0, float("inf") if q_max is None else float(q_max))))
             self.gains.append(Gain(air, sig))
-            self.powers.append(PowerOutput(f"PHea_{zone}", sig))
+            if plant is not None and plant.kind == "resistance":
+                inv = self.param(
+                    f"invEtaHea_{zone}", 1.0 / eff, "1",
+                    f"electric per thermal power of zone {zone}'s heater", False, 1.0, 10.0,
+                )  # fmt: skip
+                self.powers.append(PowerOutput(f"PHea_{zone}", sig, (inv,)))
+            else:
+                self.powers.append(PowerOutput(f"PHea_{zone}", sig, (), curve, zone))
+
+    def cooler(self, zone: str, kind: str, area: float, plant: Plant) -> None:
+        """The cooling plant of ``zone``: ``conCoo_<z>`` (0..1 of ``QCooMax_<z>`` [W thermal])
+        or ``QCoo_<z>`` [W] removed from the air; electric power ``PCoo_<z>``."""
+        air = f"TZon_{zone}"
+        if plant.kind == "resistance":
+            raise ModelError(f"zone {zone}: a resistance cannot cool; use 'ideal' or 'heat_pump'")
+        curve = plant.curve if plant.kind == "heat_pump" else None
+        if kind == "signal":
+            cap = plant.capacity if plant.capacity is not None else 80.0 * area
+            qmax = self.param(
+                f"QCooMax_{zone}", cap, "W",
+                f"cooling capacity of zone {zone} [thermal] (known, not estimated)", free=False,
+            )  # fmt: skip
+            sig = f"conCoo_{zone}"
+            self.controls.append((sig, (0.0, 1.0)))
+            self.gains.append(Gain(air, sig, (qmax,), scale=-1.0))
+            self.powers.append(PowerOutput(f"PCoo_{zone}", sig, (qmax,), curve, zone))
+        elif kind == "heat":
+            sig = f"QCoo_{zone}"
+            hi = float("inf") if plant.capacity is None else float(plant.capacity)
+            self.controls.append((sig, (0.0, hi)))
+            self.gains.append(Gain(air, sig, scale=-1.0))
+            self.powers.append(PowerOutput(f"PCoo_{zone}", sig, (), curve, zone))
         else:
             raise ModelError(f"heater must be 'signal' or 'heat', found '{kind}'")
+
+    def plants(
+        self, zone: str, kind: str, area: float, q_max, heating: PlantArg, cooling: PlantArg
+    ) -> None:
+        """The heater (or heating plant) of ``zone``, then its cooling plant if it has one."""
+        self.heater(zone, kind, area, q_max, _plant_of(heating, zone))
+        cool = _plant_of(cooling, zone)
+        if cool is not None:
+            self.cooler(zone, kind, area, cool)
 
     def model(self, name: str) -> RCModel:
         net = Network(
@@ -118,6 +195,8 @@ def one_r_one_c(
     heater: str = "heat",
     q_max: float | None = None,
     internal_gains: bool = False,
+    heating: PlantArg = None,
+    cooling: PlantArg = None,
 ) -> RCModel:
     """One capacitance ``C_<z>`` [J/K] and one resistance ``R_<z>`` [K/W] to outdoor air.
 
@@ -128,7 +207,7 @@ def one_r_one_c(
     air = f"TZon_{zone}"
     b.node(air, f"C_{zone}", 2.0e5 * area, f"heat capacity of zone {zone} (air and contents)")
     b.link(air, "weaTDryBul", f"R_{zone}", 1.0 / (1.5 * area), f"zone {zone} to outdoor air")
-    b.heater(zone, heater, area, q_max)
+    b.plants(zone, heater, area, q_max, heating, cooling)
     if internal_gains:
         b.gains += [Gain(air, f"intConGai_{zone}"), Gain(air, f"intRadGai_{zone}")]
     return b.model("1R1C")
@@ -173,6 +252,8 @@ def two_r_two_c(
     heater: str = "signal",
     q_max: float | None = None,
     solar: str | None = None,
+    heating: PlantArg = None,
+    cooling: PlantArg = None,
 ) -> RCModel:
     """Zone air ``TZon_<z>`` and interior mass ``TMas_<z>``; air to outdoor ``RExt_<z>``, air to
     mass ``RMas_<z>``. Convective gains and the heater heat the air, radiative gains (and solar
@@ -182,7 +263,7 @@ def two_r_two_c(
     b.link(f"TZon_{zone}", "weaTDryBul", f"RExt_{zone}", 1.0 / (1.5 * area), "zone to outdoor air")
     if solar:
         _solar(b, zone, _orientation(solar, "solar"), area)
-    b.heater(zone, heater, area, q_max)
+    b.plants(zone, heater, area, q_max, heating, cooling)
     return b.model("2R2C")
 
 
@@ -210,6 +291,8 @@ def envelope(
     heater: str = "signal",
     q_max: float | None = None,
     wall_node: bool = False,
+    heating: PlantArg = None,
+    cooling: PlantArg = None,
 ) -> RCModel:
     """One zone with air and a mass node (3R2C): windows/infiltration ``RInf`` from air to
     outdoor, envelope ``RExt`` from mass to outdoor, ``RMas`` between air and mass, and solar
@@ -220,7 +303,7 @@ def envelope(
     _zone_air_mass(b, zone, area)
     _exterior(b, zone, area, wall_node)
     _solar(b, zone, _orientation(facade, "facade"), area)
-    b.heater(zone, heater, area, q_max)
+    b.plants(zone, heater, area, q_max, heating, cooling)
     return b.model("envelope")
 
 
@@ -235,6 +318,8 @@ def multizone(
     name: str = "multizone",
     wall_node: bool | Sequence[str] = False,
     apertures: Mapping[str, Mapping[str, float]] | None = None,
+    heating: PlantArg = None,
+    cooling: PlantArg = None,
 ) -> RCModel:
     """Several zones, each with air and interior mass, joined by partitions ``RPar_<a>_<b>``.
 
@@ -300,7 +385,7 @@ def multizone(
         pa = min(areas[a], areas[c])
         b.link(f"TZon_{a}", f"TZon_{c}", f"RPar_{a}_{c}", 1.0 / (1.0 * pa), f"partition {a}-{c}")
     for z in zones:
-        b.heater(z, heater, areas[z], qmax.get(z))
+        b.plants(z, heater, areas[z], qmax.get(z), heating, cooling)
     if not ext and not any("weaTDryBul" in (lk.a, lk.b) for lk in b.links):
         raise ModelError("multizone: no zone touches outdoor air; give at least one exterior zone")
     return b.model(name)
@@ -313,13 +398,16 @@ class ZoneProperties:
     area: floor area [m2]; facades: exterior facades as ``(orientation, window share [1])``
     pairs, ``()`` for an interior zone, None when not described (exterior walls without
     windows); neighbours: zones sharing a partition; q_max: heater capacity [W] (None: 100 W
-    per m2 of floor).
+    per m2 of floor); heating: the heating :class:`~core.models.plants.Plant` (None: the
+    heater of ``q_max``); cooling: the cooling plant (None: not cooled).
     """
 
     area: float
     facades: tuple[tuple[str, float], ...] | None = None
     neighbours: tuple[str, ...] = ()
     q_max: float | None = None
+    heating: Plant | None = None
+    cooling: Plant | None = None
 
 
 def from_zones(
@@ -327,7 +415,8 @@ def from_zones(
 ) -> RCModel:
     """Build ``template`` for the user's ``zones`` (in order): the zone properties become the
     template's arguments (area, heater capacity, exterior facades and their windows, partitions
-    between neighbours); ``options`` are more keyword arguments and win over them.
+    between neighbours, heating and cooling plants); ``options`` are more keyword arguments
+    and win over them.
 
     ``multizone`` takes every zone; the one-zone templates (``1R1C``, ``2R2C``, ``envelope``)
     take the first (``options["zone"]`` picks another): ``2R2C`` gets solar gains through its
@@ -355,6 +444,8 @@ def from_zones(
             "area": {z: p.area for z, p in zones.items()},
             "heater": heater,
             "q_max": {z: p.q_max for z, p in zones.items()},
+            "heating": {z: p.heating for z, p in zones.items() if p.heating is not None},
+            "cooling": {z: p.cooling for z, p in zones.items() if p.cooling is not None},
         }
         apertures = {
             z: {o: window_aperture(p.area, share) for o, share in p.facades if share > 0}
@@ -369,7 +460,8 @@ def from_zones(
         if zone not in zones:
             raise ModelError(f"'{zone}' is not one of the zones {list(zones)}")
         p = zones[zone]
-        kw = {"zone": zone, "area": p.area, "heater": heater, "q_max": p.q_max}
+        kw = {"zone": zone, "area": p.area, "heater": heater, "q_max": p.q_max,
+              "heating": p.heating, "cooling": p.cooling}  # fmt: skip
         glazed = sorted(p.facades or (), key=lambda f: -f[1])
         if template == "2R2C" and glazed and glazed[0][1] > 0:
             kw["solar"] = glazed[0][0]
@@ -405,7 +497,7 @@ TEMPLATES: dict[str, Template] = {
             "A first look, or a light building where one time constant is enough; also the "
             "analytic test case.",
             one_r_one_c,
-            "zone, area [m2], heater ('heat' or 'signal'), q_max [W], internal_gains",
+            "zone, area [m2], heater ('heat' or 'signal'), q_max [W], internal_gains, heating, cooling (plants)",
         ),
         Template(
             "2R2C",
@@ -415,7 +507,7 @@ TEMPLATES: dict[str, Template] = {
             "One zone where the air reacts fast and the structure slowly (most offices); the "
             "usual choice for MPC of a single zone.",
             two_r_two_c,
-            "zone, area [m2], heater, q_max [W], solar (facade 'Wes'/'Eas'/'Sou'/'Nor' or None)",
+            "zone, area [m2], heater, q_max [W], solar (facade 'Wes'/'Eas'/'Sou'/'Nor' or None), heating, cooling",
         ),
         Template(
             "envelope",
@@ -425,7 +517,7 @@ TEMPLATES: dict[str, Template] = {
             "exterior wall node)",
             "One zone with a heavy exterior wall and large windows, when solar gains matter.",
             envelope,
-            "zone, area [m2], facade, heater, q_max [W], wall_node",
+            "zone, area [m2], facade, heater, q_max [W], wall_node, heating, cooling",
         ),
         Template(
             "multizone",
@@ -437,7 +529,7 @@ TEMPLATES: dict[str, Template] = {
             "which have exterior walls and windows, and which are neighbours.",
             multizone,
             "zones, exterior {zone: facade}, windows {zone: facade}, adjacency [(a, b)], area, "
-            "heater, q_max, wall_node",
+            "heater, q_max, wall_node, heating, cooling",
         ),
         Template(
             "lbnl71t",

@@ -136,6 +136,11 @@ class HighsLP:
             h.changeRowsBounds(idx.size, idx.astype(np.int32), rl[idx], ru[idx])
         self._c, self._cl, self._cu, self._rl, self._ru = c, cl, cu, rl, ru
 
+    def set_coefficients(self, rows, cols, values) -> None:
+        """Set matrix entries ``A[rows[i], cols[i]] = values[i]`` (heat pumps' COP terms)."""
+        for r, c, v in zip(rows.tolist(), cols.tolist(), np.asarray(values).tolist(), strict=True):
+            self._h.changeCoeff(r, c, v)
+
     def _shifted_basis(self, col_src: np.ndarray, row_src: np.ndarray):
         """The last optimal basis moved along ``col_src``/``row_src`` (None if there is none).
 

@@ -152,6 +152,9 @@ class Horizon:
         self.rows: list = []
         cP, dP, fP = power
         self.power = self._combination(cP, dP, fP, self.N, intervals=True) * 1e-3  # [kW]
+        # outputs whose interval rows are not the model's linear rows (heat-pump powers and the
+        # total they enter: time-varying COP factors, see core.optimization.problem) [W]
+        self.overrides: dict[int, Affine] = {}
 
     @property
     def dt_h(self) -> float:
@@ -177,6 +180,8 @@ class Horizon:
         """Output ``j`` on nodes ``0..N`` (or intervals ``0..N-1``) [base units]; the last
         node uses the last interval's control."""
         n = self.N if intervals else self.N + 1
+        if intervals and j in self.overrides:
+            return self.overrides[j]
         return self._combination(self.C[j], self.Dm[j], self.F[j], n, intervals)
 
     def _combination(self, cx, du, fd, n: int, intervals: bool) -> Affine:

@@ -34,7 +34,7 @@ from core.optimization.highs import available as highs_available
 from core.optimization.horizon import X_REF, Affine, Horizon, SolveContext
 from core.optimization.series import check_index, interpolate, stamps, utc_timestamp
 from core.optimization.solution import Solution, explain_infeasible, is_infeasible
-from core.optimization.terms import W_PER_KW, objective_terms
+from core.optimization.terms import W_PER_KW, ObjectiveTerm, objective_terms
 from core.variables import base_unit_of
 
 log = logging.getLogger(__name__)
@@ -48,6 +48,11 @@ _WHOLE = 100_000  # forecast frames up to this many values are converted whole (
 SHIFT_MIN_ROWS = 2000
 _RAISES = ("GTE", "sGTE", "dGTE", "final", "cyclic")  # rows whose slack adds to the expression
 _LOWERS = ("LTE", "sLTE", "dLTE", "final", "cyclic")  # rows whose slack subtracts
+TIE_BREAK = 1e-6
+"""[$/kWh] added to the energy price of a cost problem whose model heats and cools a zone: a
+zero-price hour would otherwise leave heating and cooling at once as good as neither."""
+_HEAT = ("conHea_", "QHea_")
+_COOL = ("conCoo_", "QCoo_")
 
 
 @dataclass
@@ -69,6 +74,9 @@ class _Compiled:
     relaxed: bool
     shift: tuple  # (col_src, row_src): each column/row's counterpart one step later
     last_start: pd.Timestamp | None = None
+    # heat pumps: A[rows, cols] = base * (1 / COP) of curve `curve` in interval `k`
+    varying: tuple | None = None  # (rows, cols, base, curve, k)
+    pushed: np.ndarray | None = None  # the values the solver holds now
 
 
 def _sparse(M: np.ndarray, rtol: float = 1e-12) -> sp.csr_matrix:
@@ -109,15 +117,34 @@ def _power_row(model, lin) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rows of (C, D, F) giving the total electric power [W] (``PTot`` or the sum of powers)."""
     _, _, _, C, Dm, F = lin
     outputs = list(model.outputs)
-    if "PTot" in outputs:
+    curves = model.power_curves  # heat pumps: added by the plant rows (time-varying COP)
+    if "PTot" in outputs and not curves:
         idx = [outputs.index("PTot")]
     else:
-        idx = [outputs.index(p) for p in model.power_outputs if p in outputs]
-    if not idx:
+        idx = [
+            outputs.index(p)
+            for p in model.power_outputs
+            if p in outputs and p != "PTot" and p not in curves
+        ]
+    if not idx and not curves:
         raise OptimizationError(
             f"the model has no electric power output to minimise; outputs are {outputs}"
         )
+    if not idx:
+        return np.zeros(C.shape[1]), np.zeros(Dm.shape[1]), np.zeros(F.shape[1])
     return C[idx].sum(axis=0), Dm[idx].sum(axis=0), F[idx].sum(axis=0)
+
+
+def zone_pairs(model) -> list[tuple[str, int, int]]:
+    """``(zone, heating control, cooling control)`` positions of the zones that heat and cool."""
+    controls = list(model.controls)
+    out = []
+    for z in model.zones:
+        heat = [controls.index(p + z) for p in _HEAT if p + z in controls]
+        cool = [controls.index(p + z) for p in _COOL if p + z in controls]
+        if heat and cool:
+            out.append((z, heat[0], cool[0]))
+    return out
 
 
 def _dynamics(h: Horizon, foh) -> Affine:
@@ -191,6 +218,7 @@ class Problem:
         solver: str = "highs",
         on_infeasible: str = "raise",
         soften_weight: float | None = None,
+        allow_simultaneous=(),
     ) -> None:
         if int(horizon_steps) < 1 or not float(dt) > 0:
             raise OptimizationError(
@@ -211,6 +239,10 @@ class Problem:
         self.solver_name = solver
         self.on_infeasible = on_infeasible
         self.terms = objective_terms(kind, self.demand_charges)
+        self.allow_simultaneous = tuple(allow_simultaneous)
+        self._pairs = zone_pairs(model)
+        if self._pairs and kind in ("cost", "cost_demand"):
+            self.terms.append(_tie_break())
         self.labels = cons.labels(self.constraints)
         self._to_base = self.terms[0].to_base
         self.soften_weight = soften_weight
@@ -242,6 +274,7 @@ class Problem:
             self.solver_name,
             self.on_infeasible,
             self.soften_weight,
+            self.allow_simultaneous,
         )
 
     def _initial_values(self) -> dict:
@@ -273,6 +306,7 @@ class Problem:
                 relaxable=False,
             )
         )
+        plants = self._plant_rows(h)
         for c, label in zip(self.constraints, self.labels, strict=True):
             group = cons.rows_for(h, sig, c, label)
             if group is not None:
@@ -314,8 +348,9 @@ class Problem:
             uc = slice(h.n_states, h.n_states + h.nu * N)
             col_lo[uc] = np.tile(self._u_lo / self._scale, N)
             col_hi[uc] = np.tile(self._u_hi / self._scale, N)
+        varying = _varying_entries(h, plants, r)
         return _Compiled(
-            self._make_solver(A),
+            self._make_solver(A, varying),
             h.rows,
             h.variables,
             slacks,
@@ -329,14 +364,78 @@ class Problem:
             col_hi,
             relaxed,
             _shift_maps(h, ncol),
+            varying=varying,
         )
 
-    def _make_solver(self, A: sp.spmatrix):
+    def _plant_rows(self, h: Horizon) -> list:
+        """Rows ``P_k - Q_k / COP_k = 0`` [kW] of each heat-pump power, with a variable ``P``.
+
+        The COP comes from the forecast outdoor temperature, so the coefficient of the control
+        changes with each solve (set in :meth:`_run`); the power, the peaks and the costs then
+        read ``P`` with constant coefficients. Returns ``[(group, curve, coefficients)]``.
+        """
+        curves = self.model.power_curves
+        if not curves:
+            return []
+        outputs = list(self.model.outputs)
+        _, _, _, C, Dm, F = self._lin
+        zeros = np.zeros(h.N)
+        out = []
+        for name in curves:
+            j = outputs.index(name)
+            if np.any(C[j]) or np.any(F[j]):
+                raise OptimizationError(
+                    f"the heat-pump power {name} must depend on the controls alone"
+                )
+            nominal = h._combination(C[j], Dm[j], F[j], h.N, True) * 1e-3  # [kW] at COP 1
+            power = h.variable(
+                f"P_{name}", h.N, lambda ctx: np.full(h.N, -np.inf), lambda ctx: np.full(h.N, np.inf)
+            )
+            group = cons.RowGroup(
+                f"plant power {name}", name, "plant", power - nominal, list(range(h.N)),
+                lambda ctx: zeros, lambda ctx: zeros, relaxable=False,
+            )  # fmt: skip
+            h.row(group)
+            h.overrides[j] = power * W_PER_KW
+            h.power = h.power + power
+            out.append((group, curves[name][0], -Dm[j] * h.scale * 1e-3))
+        if "PTot" in outputs:
+            h.overrides[outputs.index("PTot")] = h.power * W_PER_KW
+        return out
+
+    def _factors(self, ctx: SolveContext) -> np.ndarray:
+        """(curves, N) ``1 / COP`` of each heat pump in each interval, at the outdoor
+        temperature of the interval's middle (the forecast is linear in between)."""
+        curves = self.model.power_curves
+        i = list(self.model.disturbances).index("weaTDryBul")
+        t = ctx.disturbances[:, i]
+        mid = 0.5 * (t[:-1] + t[1:])
+        return np.array([c.factor(mid) for c, _ in curves.values()]).reshape(len(curves), -1)
+
+    def _coefficients(self, comp: _Compiled, ctx: SolveContext) -> np.ndarray | None:
+        if comp.varying is None:
+            return None
+        _, _, base, curve, k = comp.varying
+        return base * self._factors(ctx)[curve, k]
+
+    def _make_solver(self, A: sp.spmatrix, varying=None):
         if self.solver_name == "highs" and highs_available():
             return HighsLP(A)  # hot-started re-solves
         n = A.shape[1]
         w, c = ca.SX.sym("w", n), ca.SX.sym("c", n)
-        problem = {"x": w, "p": c, "f": ca.dot(c, w), "g": ca.mtimes(ca.DM(sp.csc_matrix(A)), w)}
+        g = ca.mtimes(ca.DM(sp.csc_matrix(A)), w)
+        p = c
+        if varying is not None:  # heat pumps: the COP entries are parameters too
+            rows, cols, *_ = varying
+            fixed = A.tolil(copy=True)
+            fixed[rows, cols] = 0.0
+            fixed = sp.csc_matrix(fixed)
+            fixed.eliminate_zeros()
+            v = ca.SX.sym("v", len(rows))
+            S = ca.SX.triplet(rows.tolist(), cols.tolist(), v, A.shape[0], n)
+            g = ca.mtimes(ca.DM(fixed), w) + ca.mtimes(S, w)
+            p = ca.vertcat(c, v)
+        problem = {"x": w, "p": p, "f": ca.dot(c, w), "g": g}
         if self.solver_name in ("highs", "highs_qpsol"):  # casadi's plugin, cold starts
             opts = {"highs": {"output_flag": False}, "error_on_fail": False}
             return ca.qpsol("ocp", "highs", problem, opts)
@@ -524,8 +623,13 @@ class Problem:
         d = ctx.disturbances.ravel()  # node-major, the columns of K
         cost, per_term = self._costs(comp, ctx, d, obj_scale)
         col_lo, col_hi, row_lo, row_hi = self._bounds(comp, ctx, d)
+        coef = self._coefficients(comp, ctx)
         t0 = time.perf_counter()
         if isinstance(comp.solver, HighsLP):
+            if coef is not None and (comp.pushed is None or np.any(coef != comp.pushed)):
+                rows, cols, *_ = comp.varying
+                comp.solver.set_coefficients(rows, cols, coef)
+                comp.pushed = coef
             start = ctx.nodes[0]
             moved = comp.last_start is not None and (start - comp.last_start) == self._step
             comp.last_start = start
@@ -538,7 +642,8 @@ class Problem:
             if res["restarted"]:
                 log.info("HiGHS hot start stalled at %s; solved again from scratch", ctx.nodes[0])
         else:
-            args = {"lbx": col_lo, "ubx": col_hi, "lbg": row_lo, "ubg": row_hi, "p": cost}
+            p = cost if coef is None else np.concatenate([cost, coef])
+            args = {"lbx": col_lo, "ubx": col_hi, "lbg": row_lo, "ubg": row_hi, "p": p}
             if warm and self._last_w is not None and not comp.relaxed:
                 args["x0"] = self._shifted(self._last_w)
             res = comp.solver(**args)
@@ -584,7 +689,31 @@ class Problem:
             terms["peak"] = float(w[first] * W_PER_KW)
         terms["penalty"] = float(comp.penalty @ w) * self._to_base
         objective = sum(v for k, v in terms.items() if k != "penalty")
-        return Solution(objective, terms, stats, lambda: self._frames(comp, ctx, w))
+        warnings = self._simultaneous(ctx, w) if stats["success"] else ()
+        return Solution(
+            objective, terms, stats, lambda: self._frames(comp, ctx, w), warnings=warnings
+        )
+
+    def _simultaneous(self, ctx: SolveContext, w: np.ndarray) -> tuple:
+        """A sentence per zone that heats and cools in the same interval though not allowed
+        (never at an LP optimum with positive prices; a negative price could make it pay)."""
+        if not self._pairs:
+            return ()
+        nx, nu, N = len(self.model.states), len(self.model.controls), self.N
+        U = w[nx * (N + 1) : nx * (N + 1) + nu * N].reshape(N, nu) * self._scale
+        out = []
+        for zone, ih, ic in self._pairs:
+            if zone in self.allow_simultaneous:
+                continue
+            tol = [1e-6 * (hi if np.isfinite(hi) else W_PER_KW) for hi in self._u_hi[[ih, ic]]]
+            both = (U[:, ih] > tol[0]) & (U[:, ic] > tol[1])
+            if both.any():
+                k = int(np.flatnonzero(both)[0])
+                out.append(
+                    f"zone {zone} heats and cools at once in {int(both.sum())} interval(s) of "
+                    f"the plan, first at {ctx.intervals[k]} (check for negative prices)"
+                )
+        return tuple(out)
 
     def _frames(self, comp: _Compiled, ctx: SolveContext, w: np.ndarray) -> dict:
         model, N = self.model, self.N
@@ -594,6 +723,15 @@ class Problem:
         _, _, _, C, Dm, F = self._lin
         Uh = np.vstack([U, U[-1:]]) if N else U
         Y = X @ C.T + Uh @ Dm.T + ctx.disturbances @ F.T
+        curves = model.power_curves
+        if curves:  # heat pumps: the electric power of each interval (1 / COP at its middle)
+            f = self._factors(ctx)
+            outputs = list(model.outputs)
+            for i, name in enumerate(curves):
+                Y[:, outputs.index(name)] *= np.append(f[i], f[i][-1])
+            if "PTot" in outputs:
+                powers = [outputs.index(p) for p in model.power_outputs if p != "PTot"]
+                Y[:, outputs.index("PTot")] = Y[:, powers].sum(axis=1)
         slack_cols = {}
         for g, up, down in comp.slacks:
             values = np.zeros(len(g.nodes))
@@ -644,6 +782,34 @@ def _shift_maps(h: Horizon, ncol: int) -> tuple[np.ndarray, np.ndarray]:
             rows.append(at + _one_step_later(g.nodes))
         at += n
     return col_src, np.concatenate(rows)
+
+
+def _tie_break() -> ObjectiveTerm:
+    """A tiny energy price (:data:`TIE_BREAK`) so that heating and cooling at once never ties."""
+    return ObjectiveTerm(
+        "tie-break", lambda h: [(h.power, np.full(h.N, TIE_BREAK * h.dt_h))], 1.0, "$"
+    )
+
+
+def _varying_entries(h: Horizon, plants: list, r: np.ndarray) -> tuple | None:
+    """``(rows, cols, base, curve, k)`` of the COP-dependent entries of the scaled matrix."""
+    if not plants:
+        return None
+    start, at = {}, 0
+    for g in h.rows:
+        start[id(g)] = at
+        at += g.expr.n
+    rows, cols, base, curve, ks = [], [], [], [], []
+    for c, (group, _, coef) in enumerate(plants):
+        for i in np.flatnonzero(coef):
+            for k in range(h.N):
+                row = start[id(group)] + k
+                rows.append(row)
+                cols.append(h.n_states + i + h.nu * k)
+                base.append(r[row] * coef[i])
+                curve.append(c)
+                ks.append(k)
+    return (np.array(rows), np.array(cols), np.array(base), np.array(curve), np.array(ks))
 
 
 def _zero(n: int):
