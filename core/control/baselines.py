@@ -23,7 +23,7 @@ minutes; at a 30-min MPC step a PI on a fast zone would oscillate)."""
 
 @dataclass
 class Thermostat:
-    """Heating thermostat on the comfort band, with setback and optimal start.
+    """Heating (and cooling) thermostat on the comfort band, with setback and optimal start.
 
     The set point is the lower comfort bound of each zone plus ``offset``: the band's own
     unoccupied bound is the setback (the same band the MPC keeps and the KPIs count). With
@@ -40,6 +40,13 @@ class Thermostat:
     [s]; deadband: [K]; control: name pattern of the heater signal (``conHea_{zone}``,
     0..``u_max``); optimal_start: start the morning warm-up early; warmup_rate: first guess of
     the rise at full power [K/s]; max_lead: [s] the longest early start; learn: adapt the rate.
+
+    Cooling, for the ``cooling_zones`` (each needs ``TZonMax_<z>`` in the band): the cooling
+    set point is the upper bound minus ``cooling_offset`` [K], with its own PI (or hysteresis)
+    on ``cooling_control`` (``conCoo_{zone}``, 0..``u_max``). The two set points keep at least
+    ``min_gap`` [K] between them (the deadband: a narrower band moves both to its middle plus
+    and minus half the gap), and a zone never heats and cools in the same step unless it is in
+    ``allow_simultaneous``: while one acts, the other is off and its integral is cleared.
     """
 
     comfort_band: pd.DataFrame
@@ -55,6 +62,11 @@ class Thermostat:
     warmup_rate: float = 2.0 / 3600.0
     max_lead: float = 4 * 3600.0
     learn: bool = True
+    cooling_zones: tuple = ()
+    cooling_offset: float = 0.5
+    cooling_control: str = "conCoo_{zone}"
+    min_gap: float = 1.0
+    allow_simultaneous: tuple = ()
     _integral: dict = field(default_factory=dict, repr=False)
     _on: dict = field(default_factory=dict, repr=False)
     _rate: dict = field(default_factory=dict, repr=False)
@@ -80,6 +92,21 @@ class Thermostat:
                 found=str(list(self.comfort_band.columns)),
             )
 
+        self.cooling_zones = tuple(self.cooling_zones)
+        missing = [z for z in self.cooling_zones if f"TZonMax_{z}" not in self.comfort_band.columns]
+        if missing:
+            raise DataError(
+                "the comfort band lacks the upper bound of a cooled zone",
+                column=f"TZonMax_{missing[0]}",
+                expected="TZonMax_<zone>",
+                found=str(list(self.comfort_band.columns)),
+            )
+        if not self.min_gap >= 0:
+            raise DataError(
+                "the thermostat's deadband between heating and cooling must be >= 0",
+                expected="min_gap >= 0 [K]",
+                found=str(self.min_gap),
+            )
         if not (self.warmup_rate > 0 and self.max_lead >= 0):
             raise DataError(
                 "optimal start needs a positive warm-up rate and a lead >= 0",
@@ -97,6 +124,33 @@ class Thermostat:
         """Set point at ``t`` [K]: the lower comfort bound plus ``offset``."""
         lo = hold(self.comfort_band[f"TZonMin_{zone}"], pd.DatetimeIndex([t]), "comfort band")
         return float(lo[0]) + self.offset
+
+    def setpoints(self, t: pd.Timestamp, zone: str) -> tuple[float, float]:
+        """``(heating, cooling)`` set points at ``t`` [K], at least ``min_gap`` apart."""
+        heat = self.setpoint(t, zone)
+        hi = hold(self.comfort_band[f"TZonMax_{zone}"], pd.DatetimeIndex([t]), "comfort band")
+        cool = float(hi[0]) - self.cooling_offset
+        if cool - heat < self.min_gap:
+            mid = 0.5 * (heat + cool)
+            heat, cool = mid - 0.5 * self.min_gap, mid + 0.5 * self.min_gap
+        return heat, cool
+
+    def _act(self, key, err: float, dt: float) -> float:
+        """PI (or hysteresis) output 0..``u_max`` for an error [K] (positive: act)."""
+        if self.mode == "hysteresis":
+            on = self._on.get(key, False)
+            if err > self.deadband / 2:
+                on = True
+            elif err < -self.deadband / 2:
+                on = False
+            self._on[key] = on
+            return self.u_max if on else 0.0
+        i_prev = self._integral.get(key, 0.0)
+        u_raw = self.kp * (err + i_prev / self.ti)
+        u = float(np.clip(u_raw, 0.0, 1.0))
+        if u == u_raw or (u_raw > 1.0 and err < 0) or (u_raw < 0.0 and err > 0):
+            self._integral[key] = i_prev + err * dt  # integrate unless it winds up
+        return u * self.u_max
 
     def _early(self, t: pd.Timestamp, zone: str, temp: float, now: float, dt: float) -> float:
         """The set point with optimal start: the next higher set point within ``max_lead`` if
@@ -140,22 +194,27 @@ class Thermostat:
             if self.optimal_start:
                 self._learn(z, t, temp)
                 sp = self._early(t, z, temp, sp, dt)
-            err = sp - temp
-            if self.mode == "hysteresis":
-                on = self._on.get(z, False)
-                if err > self.deadband / 2:
-                    on = True
-                elif err < -self.deadband / 2:
-                    on = False
-                self._on[z] = on
-                u = self.u_max if on else 0.0
-            else:
-                i_prev = self._integral.get(z, 0.0)
-                u_raw = self.kp * (err + i_prev / self.ti)
-                u = float(np.clip(u_raw, 0.0, 1.0))
-                if u == u_raw or (u_raw > 1.0 and err < 0) or (u_raw < 0.0 and err > 0):
-                    self._integral[z] = i_prev + err * dt  # integrate unless it winds up
-                u *= self.u_max
+            cooled = z in self.cooling_zones
+            if cooled:
+                sp_heat, sp_cool = self.setpoints(t, z)
+                sp = sp + (sp_heat - self.setpoint(t, z))  # the gap may lower it
+            u = self._act(z, sp - temp, dt)
+            if cooled:
+                u_cool = self._act(("cool", z), temp - sp_cool, dt)
+                if z not in self.allow_simultaneous and u > 0 and u_cool > 0:
+                    # one acts: the one whose set point is further off
+                    if sp - temp >= temp - sp_cool:
+                        u_cool = 0.0
+                    else:
+                        u = 0.0
+                if z not in self.allow_simultaneous:
+                    if u_cool > 0:
+                        self._integral.pop(z, None)
+                        self._on[z] = False
+                    elif u > 0:
+                        self._integral.pop(("cool", z), None)
+                        self._on[("cool", z)] = False
+                out[self.cooling_control.format(zone=z)] = u_cool
             self._last[z] = (t, temp, u)
             out[self.control.format(zone=z)] = u
         return out

@@ -196,16 +196,21 @@ def _held_integral(record: _Record, held, name: str) -> np.ndarray:
 # -- signals ------------------------------------------------------------------------------------
 
 
+POWER_PREFIXES = ("PHea_", "PCoo_")
+"""Electric powers per zone that the total sums when no ``PTot`` is recorded (heating and
+cooling: BOPTEST's energy and peak KPIs cover all electric power)."""
+
+
 def electric_power(frame: pd.DataFrame) -> pd.Series:
-    """Total electric power [W]: ``PTot`` if recorded, else the sum of the ``PHea_<z>`` columns
-    (NaN where a sample lacks a zone's power)."""
+    """Total electric power [W]: ``PTot`` if recorded, else the sum of the ``PHea_<z>`` and
+    ``PCoo_<z>`` columns (NaN where a sample lacks a zone's power)."""
     if "PTot" in frame.columns:
         return frame["PTot"].astype(float)
-    cols = [c for c in frame.columns if c.startswith("PHea_")]
+    cols = [c for c in frame.columns if c.startswith(POWER_PREFIXES)]
     if not cols:
         raise DataError(
             "no electric power in the results",
-            expected="a column PTot or PHea_<zone>",
+            expected="a column PTot, PHea_<zone> or PCoo_<zone>",
             found=f"columns {list(frame.columns)}",
         )
     return frame[cols].astype(float).sum(axis=1, min_count=len(cols))
@@ -375,7 +380,9 @@ def kpis(
     power_series = electric_power(frame)
     p = power_series.to_numpy(dtype=float)[1:]  # held over the interval ending at each sample
     known = np.isfinite(p) & ~record.gap
-    _refuse_unknown(record, known, "PTot" if "PTot" in frame else "PHea_<zone>", allow_gaps)
+    _refuse_unknown(
+        record, known, "PTot" if "PTot" in frame else "PHea_<zone>/PCoo_<zone>", allow_gaps
+    )
     coverage = min(coverage, record.coverage(known))
     p = np.where(known, p, 0.0)
     out["ener_tot"] = float(np.sum(p * record.dt) / _J_PER_KWH / area)
