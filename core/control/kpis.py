@@ -210,7 +210,7 @@ def electric_power(frame: pd.DataFrame) -> pd.Series:
     if not cols:
         raise DataError(
             "no electric power in the results",
-            expected="a column PTot, PHea_<zone> or PCoo_<zone>",
+            expected="a column PTot or PHea_<zone> or PCoo_<zone>",
             found=f"columns {list(frame.columns)}",
         )
     return frame[cols].astype(float).sum(axis=1, min_count=len(cols))
