@@ -673,10 +673,14 @@ def add_constraint(scenario: Scenario, variable: str, kind: str, value: float | 
 
 
 def set_comfort(scenario: Scenario, unit: str, occupied, unoccupied, schedule,
-                soft_weight: float | None, zones: Mapping | None = None) -> Scenario:  # fmt: skip
-    """The comfort band (``occupied``/``unoccupied`` bounds in ``unit``), its weekday
-    ``schedule`` [h], the soft weight (None: hard bounds) and per-zone set points ``{zone:
-    {"occupied": (lo, hi) | None, "unoccupied": ...}}``; an uploaded bounds file stays."""
+                soft_weight: float | None, zones: Mapping | None = None,
+                summer: Any = "keep") -> Scenario:  # fmt: skip
+    """The comfort band (``occupied``/``unoccupied`` bounds in ``unit``: the winter band, or
+    the whole year's without a summer band), its weekday ``schedule`` [h], the soft weight
+    (None: hard bounds), per-zone set points ``{zone: {"occupied": (lo, hi) | None,
+    "unoccupied": ..., "summer_occupied": ..., "summer_unoccupied": ...}}`` and the ``summer``
+    band (a ``SeasonBand`` or its dict ``{months, occupied, unoccupied}``; None: one band all
+    year; ``"keep"``: as it is); an uploaded bounds file stays."""
     own = {
         z: {k: None if v is None else [float(x) for x in v] for k, v in band.items()}
         for z, band in (zones or {}).items()
@@ -690,8 +694,45 @@ def set_comfort(scenario: Scenario, unit: str, occupied, unoccupied, schedule,
         "soft_weight": soft_weight,
         "zones": own,
         "source": scenario.control.comfort.source,
+        "summer": _dump(scenario.control.comfort.summer if summer == "keep" else summer),
     }})  # fmt: skip
 
+
+def set_summer_comfort(scenario: Scenario, months=None, occupied=None,
+                       unoccupied=None) -> Scenario:  # fmt: skip
+    """The cooling-season band in ``comfort.unit``: ``months`` (1..12, local clock) and its
+    occupied and unoccupied bounds; ``months`` None or empty removes it (one band all
+    year)."""
+    if not months:
+        return _apply(scenario, {"control.comfort.summer": None})
+    band = {"months": sorted(int(m) for m in months)}
+    if occupied is not None:
+        band["occupied"] = [float(v) for v in occupied]
+    if unoccupied is not None:
+        band["unoccupied"] = [float(v) for v in unoccupied]
+    return _apply(scenario, {"control.comfort.summer": band})
+
+
+def set_plant(scenario: Scenario, zone: str, which: str, plant: Any,
+              simultaneous: bool | None = None) -> Scenario:  # fmt: skip
+    """Zone ``zone``'s ``which`` (``"heating"`` or ``"cooling"``) plant: a ``PlantSpec``, its
+    dict (``{kind, capacity [W thermal], efficiency, cop: {points: [(T_out, COP)], unit}}``)
+    or None (heating: the template's heater; cooling: none); ``simultaneous`` allows heating
+    and cooling at once in the zone (None: as it is)."""
+    if which not in ("heating", "cooling"):
+        raise ScenarioError(f"{where('model.zones')}: a plant is 'heating' or 'cooling', "
+                            f"found {which!r}")  # fmt: skip
+    if zone not in scenario.zones():
+        raise ScenarioError(
+            f"{where('model.zones')}: {zone!r} is not a zone of the study "
+            f"({', '.join(scenario.zones()) or 'none yet'})"
+        )
+    specs = {z: sp.model_dump(mode="json") for z, sp in scenario.model.zones.items()}
+    own = specs.setdefault(zone, {"facades": None, "neighbours": [], "heater_capacity": None})
+    own[which] = _dump(plant)
+    if simultaneous is not None:
+        own["simultaneous"] = bool(simultaneous)
+    return _apply(scenario, {"model.zones": specs})
 
 def set_prices(scenario: Scenario, base: float, unit: str = "$/kWh", weekdays_only=False,
                windows: Iterable = (), demand_charges: Iterable = ()) -> Scenario:  # fmt: skip

@@ -393,7 +393,8 @@ def prices_used(scenario: Scenario, index, tz, inputs=None, notes: list | None =
 
 def comfort(scenario: Scenario, grid, tz, inputs: dict | None = None, notes: list | None = None):
     """The comfort band ``TZonMin_<z> TZonMax_<z>`` [K] on ``grid``: each zone's set points
-    (``comfort.zones``, else the study's), replaced by uploaded bounds (``comfort.source``,
+    (``comfort.zones``, else the study's; in the local months of ``comfort.summer`` its band
+    and the zones' summer set points), replaced by uploaded bounds (``comfort.source``,
     which needs ``inputs``) where they have values; notes on that are appended to ``notes``."""
     from core.exodata import comfort_band
     from core.units import convert
@@ -404,11 +405,23 @@ def comfort(scenario: Scenario, grid, tz, inputs: dict | None = None, notes: lis
         return tuple(float(convert(v, c.unit, "K")) for v in band)
 
     parts = []
+    summer = c.summer
+    if summer is not None:
+        local = grid.tz_convert(tz) if tz else grid
+        in_summer = np.isin(np.asarray(local.month), summer.months)
     for zone in scenario.zones():
         own = c.zones.get(zone)
         occupied = kelvin(own.occupied if own and own.occupied else c.occupied)
         unoccupied = kelvin(own.unoccupied if own and own.unoccupied else c.unoccupied)
-        parts.append(comfort_band(grid, [zone], occupied, unoccupied, tuple(c.schedule), tz))
+        winter = comfort_band(grid, [zone], occupied, unoccupied, tuple(c.schedule), tz)
+        if summer is not None and in_summer.any():
+            occ = kelvin(own.summer_occupied if own and own.summer_occupied else summer.occupied)
+            unocc = kelvin(
+                own.summer_unoccupied if own and own.summer_unoccupied else summer.unoccupied
+            )
+            hot = comfort_band(grid, [zone], occ, unocc, tuple(c.schedule), tz)
+            winter = winter.where(np.repeat(~in_summer[:, None], winter.shape[1], axis=1), hot)
+        parts.append(winter)
     band = pd.concat(parts, axis=1)
     uploaded = uploaded_bounds(scenario, inputs, grid, tz, notes)
     if uploaded is not None:
@@ -492,8 +505,57 @@ def zone_properties(scenario: Scenario) -> dict:
             )
         )  # fmt: skip
         q_max = spec.heater_capacity if spec is not None else None
-        out[zone] = ZoneProperties(areas[zone], facades, neighbours, q_max)
+        heating = cooling = None
+        if spec is not None:
+            heating = plant_of(scenario, spec.heating, f"model.zones.{zone}.heating")
+            cooling = plant_of(scenario, spec.cooling, f"model.zones.{zone}.cooling")
+        out[zone] = ZoneProperties(areas[zone], facades, neighbours, q_max, heating, cooling)
     return out
+
+
+def plant_of(scenario: Scenario, spec, field: str):
+    """A :class:`core.models.plants.Plant` from a ``PlantSpec`` (None for None): the COP table
+    in kelvin, its zone reference by default the middle of the occupied band (the summer one
+    for a cooling plant of a study with a summer band)."""
+    from core.models.plants import Plant, cop_curve
+    from core.units import convert
+
+    if spec is None:
+        return None
+    curve = None
+    if spec.cop is not None:
+        c = scenario.control.comfort
+        band = c.summer.occupied if field.endswith("cooling") and c.summer else c.occupied
+        middle = float(convert(0.5 * (band[0] + band[1]), c.unit, "K"))
+        try:
+            curve = cop_curve(spec.cop.points, spec.cop.unit, spec.cop.zone_slope,
+                              spec.cop.zone_reference, default_reference=middle)  # fmt: skip
+        except MPCStudioError as err:
+            raise ScenarioError(f"{where(field)}.cop.unit: {err}") from None
+    return Plant(spec.kind, spec.capacity, spec.efficiency, curve)
+
+
+def plant_notes(scenario: Scenario) -> list[str]:
+    """Sentences on the plants the run should state (a COP with a zone term is approximated)."""
+    from core.models.plants import ZONE_TERM_NOTE
+
+    out = []
+    for zone, spec in scenario.model.zones.items():
+        for which in ("heating", "cooling"):
+            plant = getattr(spec, which)
+            if plant is not None and plant.cop is not None and plant.cop.zone_slope:
+                out.append(f"model.zones.{zone}.{which}.cop.zone_slope: {ZONE_TERM_NOTE}")
+    return out
+
+
+def cooled_zones(model) -> tuple[str, ...]:
+    """The zones of ``model`` with a cooling signal ``conCoo_<z>`` (what a thermostat cools)."""
+    return tuple(z for z in model.zones if f"conCoo_{z}" in model.controls)
+
+
+def simultaneous_zones(scenario: Scenario) -> tuple[str, ...]:
+    """The zones allowed to heat and cool at once (``model.zones.<z>.simultaneous``)."""
+    return tuple(z for z, spec in scenario.model.zones.items() if spec.simultaneous)
 
 
 #: Templates built from the study's zones (the others, like the sample's, fix their own).
@@ -608,13 +670,21 @@ def build_system(scenario: Scenario, inputs: dict[str, bytes], scratch: Path, si
 
 
 def initial_state(scenario: Scenario) -> dict[str, float]:
-    """``{TZon_<z>: K}`` at the start of the closed loops (the same for MPC and baseline)."""
+    """``{TZon_<z>: K}`` at the start of the closed loops (the same for MPC and baseline):
+    ``control.initial_temperature``, else the middle of the occupied band of the season the
+    control period starts in."""
     from core.units import convert
 
     comfort = scenario.control.comfort
     value = scenario.control.initial_temperature
     if value is None:
-        value = 0.5 * (comfort.occupied[0] + comfort.occupied[1])
+        band = comfort.occupied
+        period = scenario.control.period
+        if comfort.summer is not None and period is not None:
+            start = pd.Timestamp(period.start)  # the month on the clock the period names
+            if start.month in comfort.summer.months:
+                band = comfort.summer.occupied
+        value = 0.5 * (band[0] + band[1])
     kelvin = float(convert(value, comfort.unit, "K"))
     return {f"TZon_{z}": kelvin for z in scenario.zones()}
 

@@ -145,7 +145,8 @@ def model_controls(model, frame: pd.DataFrame, label: str = "the measured data")
     """The model's controls from the measured columns: ``(DataFrame, notes)``.
 
     A control is its own column when mapped, else the power output that depends on it alone
-    divided by its factor (``conHea_<z> = PHea_<z> / QHeaMax_<z>``) [1 or W].
+    divided by its factor (``conHea_<z> = PHea_<z> / QHeaMax_<z>``, ``conCoo_<z> = PCoo_<z> /
+    QCooMax_<z>``; a heat pump's times its COP at the measured outdoor temperature) [1 or W].
     """
     _, _, _, C, D, _F = model.linear()
     out, notes = {}, []
@@ -167,13 +168,25 @@ def model_controls(model, frame: pd.DataFrame, label: str = "the measured data")
         if source is None:
             powers = [o for i, o in enumerate(model.outputs) if abs(D[i, j]) > 0 and o != "PTot"]
             also = f", or its {_plain(powers[0])} column [kW]" if powers else ""
+            what = "cooling" if control.startswith(("conCoo_", "QCoo_")) else "heater"
             raise ScenarioError(
                 f"Building data > Measured data: no column of {label} gives the "
-                f"{_plain(control)}, which the model needs; map the heater command column "
+                f"{_plain(control)}, which the model needs; map the {what} command column "
                 f"[% or 0..1] to it{also} (mapped now: {_plain_list(frame.columns)})"
             )
-        out[control] = frame[source] / factor
-        notes.append(f"{control} = {source} / {factor:g} (the model's heater factor)")
+        curve = model.power_curves.get(source, (None, None))[0]
+        if curve is not None:  # a heat pump: the signal is P * COP(T_out) / capacity
+            if "weaTDryBul" not in frame.columns:
+                raise ScenarioError(
+                    f"Building data > Measured data: {label} gives the {_plain(source)} of a heat "
+                    f"pump but no outdoor temperature, so its COP and the {_plain(control)} are "
+                    f"not known; map the outdoor temperature column, or the signal itself"
+                )
+            out[control] = frame[source] * curve.cop(frame["weaTDryBul"].to_numpy()) / factor
+            notes.append(f"{control} = {source} * COP(weaTDryBul) / {factor:g} (heat pump)")
+        else:
+            out[control] = frame[source] / factor
+            notes.append(f"{control} = {source} / {factor:g} (the model's heater factor)")
         hi = model.control_bounds.get(control, (None, None))[1]
         if hi is not None and np.isfinite(hi) and float(out[control].max()) > 1.02 * hi:
             notes.append(

@@ -148,6 +148,7 @@ def prepare(scenario: Scenario, inputs: dict[str, bytes]) -> Prepared:
     exo = ins.exogenous(scenario, weather, site, grid, inputs, notes)
     band = ins.comfort(scenario, grid, site["tz"], inputs, notes)
     model = ins.build_model(scenario, inputs)  # a bad template fails before the emulator
+    notes.extend(ins.plant_notes(scenario))
     return Prepared(inputs, site, grid, exo, band, model, notes)
 
 
@@ -268,11 +269,24 @@ def problem(scenario: Scenario, prepared: Prepared, model):
     from core.optimization import Problem
 
     n_horizon = round(scenario.control.horizon / scenario.control.step)
+    options = {"allow_simultaneous": ins.simultaneous_zones(scenario),
+               **scenario.control.options}  # fmt: skip
     return with_options(Problem, "control.options")(
         model, scenario.control.problem, n_horizon, scenario.control.step,
         ins.constraints(scenario, prepared.band), ins.demand_charges(scenario, prepared.tz),
-        **scenario.control.options,
+        **options,
     )  # fmt: skip
+
+
+def thermostat(scenario: Scenario, band, model, **changes):
+    """The baseline thermostat on ``band``: ``control.baseline.options`` (and ``changes``),
+    cooling the zones whose model has a cooling signal unless the options say otherwise."""
+    from core.control import Thermostat
+
+    options = {"cooling_zones": ins.cooled_zones(model),
+               "allow_simultaneous": ins.simultaneous_zones(scenario),
+               **scenario.control.baseline.options, **changes}  # fmt: skip
+    return with_options(Thermostat, "control.baseline.options")(band, **options)
 
 
 def model_start(scenario: Scenario, prepared: Prepared, model, start) -> dict[str, float]:
@@ -298,7 +312,7 @@ class ClosedLoops:
 def closed_loop(scenario, prepared, training, experiment, progress=None, *, system=None):
     """MPC (and the baseline, if any) over ``control.period``: :class:`ClosedLoops`. The plant
     is the emulator (``system``, or a new one) or, for a measured study, the fitted model."""
-    from core.control import Thermostat, run_baseline, run_closed_loop
+    from core.control import run_baseline, run_closed_loop
     from core.control.baselines import THERMOSTAT_STEP
 
     report = progress or noop
@@ -349,11 +363,10 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
         }
         if has_baseline:
             report(split, "running the thermostat baseline")
-            make = with_options(Thermostat, "control.baseline.options")
-            thermostat = make(prepared.band, **scenario.control.baseline.options)
+            baseline = thermostat(scenario, prepared.band, model)
             # the thermostat decides every few minutes, as a room thermostat does
             base_step = gcd(round(ctl_step), round(THERMOSTAT_STEP))
-            results["baseline"] = run_baseline(plant, thermostat, exo, c0, c1, base_step,
+            results["baseline"] = run_baseline(plant, baseline, exo, c0, c1, base_step,
                                                progress=scaled(report, split, 1.0),
                                                x_init=x_init)  # fmt: skip
     report(1.0, "closed loops done")
@@ -363,7 +376,7 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
 def evaluate(scenario, prepared, training, experiment, progress=None, *, system=None) -> dict:
     """KPIs of the extra closed loops of ``control.evaluation`` (:class:`core.control.Evaluation`):
     ``{controller name: KPIs}``, on the same plant, period and start as :func:`closed_loop`."""
-    from core.control import Evaluation, Thermostat, evaluate, noise_for
+    from core.control import Evaluation, evaluate, noise_for
     from core.control import run_baseline as baseline_loop
     from core.control import run_closed_loop as mpc_loop
     from core.control.baselines import THERMOSTAT_STEP
@@ -404,9 +417,7 @@ def evaluate(scenario, prepared, training, experiment, progress=None, *, system=
         return res.kpis(band, prices, area)
 
     def run_base(offset):
-        options = {**ctl.baseline.options, "offset": offset}
-        make = with_options(Thermostat, "control.baseline.options")
-        res = baseline_loop(plant, make(band, **options), exo, c0, c1,
+        res = baseline_loop(plant, thermostat(scenario, band, model, offset=offset), exo, c0, c1,
                             gcd(round(ctl.step), round(THERMOSTAT_STEP)), x_init=x_init)  # fmt: skip
         return res.kpis(band, prices, area)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pandas as pd
 import pytest
 
 from core.errors import ScenarioError
@@ -66,3 +67,74 @@ def test_a_bad_summer_band_names_its_field():
         Scenario.from_json(_study({}, {"summer": {"months": [13]}}))
     with pytest.raises(ScenarioError, match=r"control.comfort.summer.*lower bound 27"):
         Scenario.from_json(_study({}, {"summer": {"occupied": [27, 24]}}))
+
+
+def _two_zones():
+    from core.scenario import edit
+
+    sc = edit.new_study("summer")
+    sc = edit.set_zones(sc, ["north", "south"])
+    sc = edit.set_floor_area(sc, total_m2=80.0)
+    hp = {"kind": "heat_pump", "capacity": 2500.0,
+          "cop": {"points": [[68.0, 4.0], [95.0, 2.5]], "unit": "degF"}}  # fmt: skip
+    sc = edit.set_plant(sc, "south", "cooling", hp)
+    sc = edit.set_plant(sc, "south", "heating", {"kind": "resistance", "efficiency": 0.9,
+                                                  "capacity": 1800.0})  # fmt: skip
+    return edit.set_summer_comfort(sc, [6, 7, 8], (23.0, 26.0), (18.0, 30.0))
+
+
+def test_plants_reach_the_model_in_base_units():
+    from core.scenario import inputs as ins
+
+    sc = _two_zones()
+    model = ins.template_model(sc)
+    assert "conCoo_south" in model.controls and "conCoo_north" not in model.controls
+    curve, zone = model.power_curves["PCoo_south"]
+    assert zone == "south"
+    assert curve.temperatures == pytest.approx((293.15, 308.15))  # 68 and 95 degF
+    # the zone reference of a cooling COP: the middle of the summer occupied band
+    assert curve.zone_reference == pytest.approx(273.15 + 24.5)
+    table = model.parameters["Value"]
+    assert table["QCooMax_south"] == 2500.0
+    assert table["QHeaMax_south"] == pytest.approx(1800.0 / 0.9)  # electric = thermal / eff
+    assert table["etaHea_south"] == 0.9
+    assert ins.cooled_zones(model) == ("south",)
+
+
+def test_the_summer_band_applies_in_its_months_only():
+    from core.scenario import inputs as ins
+
+    sc = _two_zones()
+    tz = "America/Chicago"
+    grid = pd.DatetimeIndex(["2026-05-31 16:00", "2026-06-01 16:00"]).tz_localize(tz)
+    band = ins.comfort(sc, grid.tz_convert("UTC"), tz)  # a Sunday in May, a Monday in June, 16:00 local
+    assert band["TZonMax_north"].iloc[0] == pytest.approx(273.15 + 30.0)  # winter unoccupied
+    assert band["TZonMin_north"].iloc[1] == pytest.approx(273.15 + 23.0)  # summer occupied
+    assert band["TZonMax_south"].iloc[1] == pytest.approx(273.15 + 26.0)
+
+
+def test_the_study_thermostat_cools_the_cooled_zones():
+    from core.scenario import edit, stages
+    from core.scenario import inputs as ins
+
+    sc = _two_zones()
+    model = ins.template_model(sc)
+    grid = pd.date_range("2026-07-01", periods=4, freq="h", tz="UTC")
+    band = ins.comfort(sc, grid, "UTC")
+    therm = stages.thermostat(sc, band, model)
+    assert therm.cooling_zones == ("south",) and therm.allow_simultaneous == ()
+    sc = edit.set_plant(sc, "south", "cooling", sc.model.zones["south"].cooling,
+                        simultaneous=True)  # fmt: skip
+    assert stages.thermostat(sc, band, model).allow_simultaneous == ("south",)
+
+
+def test_a_zone_term_in_the_cop_is_stated_as_an_approximation():
+    from core.scenario import edit
+    from core.scenario import inputs as ins
+
+    sc = _two_zones()
+    cop = {"points": [[20.0, 4.0]], "zone_slope": 0.1}
+    sc = edit.set_plant(sc, "north", "cooling", {"kind": "heat_pump", "cop": cop})
+    notes = ins.plant_notes(sc)
+    assert len(notes) == 1 and "model.zones.north.cooling.cop.zone_slope" in notes[0]
+    assert "nonlinear" in notes[0] and "zone reference" in notes[0]
