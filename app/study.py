@@ -351,6 +351,16 @@ def set_zones(zones: list[str]) -> None:
     apply(edit.set_zones, zones)
 
 
+def set_plant(zone: str, which: str, plant, simultaneous: bool | None = None) -> None:
+    """One zone's heating or cooling plant: :func:`core.scenario.edit.set_plant`."""
+    apply(edit.set_plant, zone, which, plant, simultaneous)
+
+
+def set_summer_comfort(months, occupied, unoccupied) -> None:
+    """The cooling-season band (no months: none): :func:`core.scenario.edit.set_summer_comfort`."""
+    apply(edit.set_summer_comfort, months, occupied, unoccupied)
+
+
 def set_zone(zone: str, **properties) -> None:
     """One zone's facades, neighbours, heater capacity: :func:`core.scenario.edit.set_zone`."""
     apply(edit.set_zone, zone, **properties)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pandas as pd
 import plotly.graph_objects as go
 import streamlit as st
@@ -15,8 +17,8 @@ from core.scenario import Scenario
 
 PAGE = "control"
 PROBLEMS = {
-    "energy": "Least energy: use as little heating energy as comfort allows.",
-    "cost": "Least cost: shift heating to cheap hours of the tariff.",
+    "energy": "Least energy: use as little heating and cooling energy as comfort allows.",
+    "cost": "Least cost: shift heating and cooling (pre-cooling) to cheap hours of the tariff.",
     "cost_demand": "Least cost with demand charges: also keep the billed peak power low.",
     "peak": "Least peak: keep the highest power draw as low as possible.",
 }
@@ -93,6 +95,57 @@ def _equal_comfort(run_id: int) -> None:
         st.dataframe(show, width="stretch")
 
 
+MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
+
+
+def _band_inputs(label: str, band, key: str, unit: str) -> tuple[float, float]:
+    c1, c2 = st.columns(2)
+    lo = c1.number_input(f"{label}: lower [{unit}]", value=float(band[0]), step=0.5,
+                         key=state.widget_key(f"{PAGE}.season", f"{key}.lo"))  # fmt: skip
+    hi = c2.number_input(f"{label}: upper [{unit}]", value=float(band[1]), step=0.5,
+                         key=state.widget_key(f"{PAGE}.season", f"{key}.hi"))  # fmt: skip
+    return lo, hi
+
+
+def _seasons_ui() -> None:
+    """Winter and summer comfort bands: the summer one in its months (cooling season)."""
+    c = studies.scenario().control.comfort
+    st.subheader("Comfort by season")
+    st.caption(
+        "The winter band holds all year unless a summer band is set; in the summer months the "
+        "summer band holds (for the MPC, the thermostat and the KPIs). Occupied hours are those "
+        "of **Building data**."
+    )
+    summer = c.summer
+    shown = json.dumps(c.model_dump(mode="json"), sort_keys=True)
+    names = ["winter.occ.lo", "winter.occ.hi", "winter.un.lo", "winter.un.hi", "summer.on",
+             "summer.months", "summer.occ.lo", "summer.occ.hi", "summer.un.lo", "summer.un.hi"]
+    state.refresh_widgets(f"{PAGE}.season", names, shown)
+    with st.form(key=state.widget_key(PAGE, "seasons"), border=True):
+        st.markdown("**Winter (heating season)**")
+        w_occ = _band_inputs("Occupied", c.occupied, "winter.occ", c.unit)
+        w_un = _band_inputs("Unoccupied", c.unoccupied, "winter.un", c.unit)
+        st.markdown("**Summer (cooling season)**")
+        on = st.checkbox("A summer band", value=summer is not None,
+                         key=state.widget_key(f"{PAGE}.season", "summer.on"))  # fmt: skip
+        from core.scenario.schema import SeasonBand
+
+        band = summer or SeasonBand()
+        months = st.multiselect(
+            "Summer months", list(range(1, 13)), default=list(band.months),
+            format_func=lambda m: MONTHS[m - 1], key=state.widget_key(f"{PAGE}.season", "summer.months"),
+        )  # fmt: skip
+        s_occ = _band_inputs("Summer occupied", band.occupied, "summer.occ", c.unit)
+        s_un = _band_inputs("Summer unoccupied", band.unoccupied, "summer.un", c.unit)
+        if st.form_submit_button("Apply the seasons"):
+            with ui.guard("setting the comfort bands"):
+                if (w_occ, w_un) != (tuple(c.occupied), tuple(c.unoccupied)):
+                    studies.set_comfort(c.unit, w_occ, w_un, c.schedule, c.soft_weight,
+                                        {z: v.model_dump() for z, v in c.zones.items()})  # fmt: skip
+                studies.set_summer_comfort(months if on else None, s_occ, s_un)
+                st.rerun()
+
+
 st.title("Control")
 if not ui.need_study():
     st.stop()
@@ -121,7 +174,9 @@ with st.form(key=state.widget_key(PAGE, "form"), border=True):
     baseline = st.selectbox(
         "Baseline controller", ["thermostat", "none"],
         index=0 if ctl.baseline.kind == "thermostat" else 1,
-        help="The thermostat heats to the lower comfort bound plus 0.5 K (PI control).",
+        help="The thermostat heats to the lower comfort bound plus 0.5 K and cools zones "
+        "with a cooling plant to the upper bound minus 0.5 K (PI control, at least 1 K apart; "
+        "never both at once).",
     )  # fmt: skip
     period = ui.period_input(
         "Closed loop", *studies.period_days("control"), key=state.widget_key(PAGE, "period")
@@ -132,6 +187,13 @@ with st.form(key=state.widget_key(PAGE, "form"), border=True):
         f"{comfort.unit} occupied {comfort.schedule[0]:g}-{comfort.schedule[1]:g} h on "
         f"weekdays, {comfort.unoccupied[0]:g}-{comfort.unoccupied[1]:g} {comfort.unit} otherwise"
         + (f"; own set points for {', '.join(sorted(comfort.zones))}" if comfort.zones else "")
+        + (
+            f"; in {', '.join(MONTHS[m - 1] for m in comfort.summer.months)} "
+            f"{comfort.summer.occupied[0]:g}-{comfort.summer.occupied[1]:g} {comfort.unit} "
+            f"occupied, {comfort.summer.unoccupied[0]:g}-{comfort.summer.unoccupied[1]:g} "
+            f"otherwise (summer)"
+            if comfort.summer else ""
+        )
         + ("; uploaded bounds where they have values" if comfort.source else "")
         + (
             f". Price of discomfort {comfort.soft_weight:g} {studies.weight_unit()}."
@@ -143,6 +205,8 @@ with st.form(key=state.widget_key(PAGE, "form"), border=True):
         with ui.guard("setting the control problem"):
             studies.set_control(problem, horizon_h * 3600, step_min * 60, u_max, baseline, period)
             st.rerun()
+
+_seasons_ui()
 
 st.subheader("Run")
 name = st.text_input(
@@ -231,10 +295,11 @@ with ui.guard("showing the control results"):
                               title="Zone temperatures and the comfort band (MPC)"),
             width="stretch", key=state.widget_key(PAGE, "fig13"),
         )  # fmt: skip
-        powers = [c for c in frame.columns if c.startswith("PHea_")]
+        powers = [c for c in frame.columns if c.startswith(("PHea_", "PCoo_"))]
         st.plotly_chart(
             charts.timeseries(frame, [*powers, "price"], tz=tz, power_unit=p_unit,
-                              title="Heater power and energy price (MPC)", step_columns=["price"]),
+                              title="Heating and cooling power and energy price (MPC)",
+                              step_columns=["price"]),
             width="stretch", key=state.widget_key(PAGE, "fig14"),
         )  # fmt: skip
         if "baseline" in info["series"]:
@@ -255,10 +320,11 @@ with ui.guard("showing the control results"):
                               title="Open-loop plan: predicted zone temperatures"),
             width="stretch", key=state.widget_key(PAGE, "plan_t"),
         )  # fmt: skip
-        controls = [c for c in plan.columns if c.startswith(("conHea_", "PHea_"))]
+        controls = [c for c in plan.columns
+                    if c.startswith(("conHea_", "PHea_", "conCoo_", "PCoo_"))]  # fmt: skip
         st.plotly_chart(
             charts.timeseries(plan, [*controls, "price"], tz=tz, power_unit=p_unit,
-                              title="Open-loop plan: heaters and price",
+                              title="Open-loop plan: heating, cooling and price",
                               step_columns=[*controls, "price"]),
             width="stretch", key=state.widget_key(PAGE, "plan_u"),
         )  # fmt: skip

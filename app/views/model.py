@@ -6,6 +6,7 @@ import streamlit as st
 
 from app import cached, charts, results, state, steps, ui
 from app import study as studies
+from app.plants import plants_ui
 from app.zones import zones_ui
 from core.models import TEMPLATES
 from core.variables import plain_label, zone_label
@@ -21,6 +22,7 @@ if not ui.need_study():
 tz = studies.site_tz()
 
 zones_ui(PAGE)
+plants_ui(PAGE)
 sc = studies.scenario()
 zones = list(studies.zones())
 
