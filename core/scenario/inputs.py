@@ -578,6 +578,17 @@ def template_model(scenario: Scenario):
             f"(expected one of {', '.join(TEMPLATES)})"
         )
     options = dict(spec.options)
+    own_zones = spec.template not in ZONED_TEMPLATES or (
+        spec.template == "multizone" and "zones" in options
+    )
+    planted = [z for z, zs in spec.zones.items() if zs.heating is not None or zs.cooling is not None]
+    if own_zones and planted:
+        raise ScenarioError(
+            f"{where(f'model.zones.{planted[0]}')}: heating and cooling plants are built by the "
+            f"templates {', '.join(ZONED_TEMPLATES)} from the study's zones; the template "
+            f"{spec.template!r}{' with its own zones in model.options' if spec.template == 'multizone' else ''}"
+            " fixes its own heaters and zones: pick one of those templates to give plants"
+        )
     try:
         if spec.template == "multizone" and "zones" in options:
             # the zones and their walls written out as the builder's own arguments

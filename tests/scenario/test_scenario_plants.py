@@ -138,3 +138,12 @@ def test_a_zone_term_in_the_cop_is_stated_as_an_approximation():
     notes = ins.plant_notes(sc)
     assert len(notes) == 1 and "model.zones.north.cooling.cop.zone_slope" in notes[0]
     assert "nonlinear" in notes[0] and "zone reference" in notes[0]
+
+
+def test_plants_on_a_template_with_its_own_heaters_are_refused_not_ignored():
+    from core.scenario import edit
+    from core.scenario import inputs as ins
+
+    sc = edit.set_template(_two_zones(), "lbnl71t")
+    with pytest.raises(ScenarioError, match=r"model.zones.south.*fixes its own heaters"):
+        ins.template_model(sc)
