@@ -204,7 +204,13 @@ class Problem:
     ``highspy`` is missing), ``highs_qpsol`` (always casadi's plugin) or ``ipopt``;
     on_infeasible: ``raise`` (an :class:`InfeasibleError` naming the constraint and when) or
     ``soften`` (return the optimum with every hard bound softened by ``soften_weight``
-    [objective base unit / (unit . s)], flagged ``softened``).
+    [objective base unit / (unit . s)], flagged ``softened``); allow_simultaneous: zones that
+    may heat and cool in the same interval (elsewhere a plan that does both, which only a
+    negative price makes pay, carries a warning).
+
+    Heat pumps (:attr:`core.models.RCModel.power_curves`): their electric power is a variable
+    ``P`` of each interval with the row ``P - Q / COP = 0``, ``COP`` from the forecast outdoor
+    temperature at the interval's middle; only those coefficients change between solves.
     """
 
     def __init__(

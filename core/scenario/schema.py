@@ -262,7 +262,9 @@ class System(_Model):
     """What is controlled: an FMU emulator, or recorded measurements.
 
     A ``measured`` system is a CSV (a BMS export) with the zone temperatures fitted and the
-    heater signals or heater powers (``conHea_<z>`` or ``PHea_<z>`` in its column map), maybe
+    heater signals or heater powers (``conHea_<z>`` or ``PHea_<z>`` in its column map; the
+    cooling ones ``conCoo_<z>`` or ``PCoo_<z>`` for cooled zones, a heat pump's power with the
+    outdoor temperature ``weaTDryBul`` for its COP), maybe
     weather or internal gains; it is fitted and validated on, and the closed loops then run on
     the fitted model as the plant (see :mod:`core.scenario.measured`).
     """

@@ -166,3 +166,28 @@ def test_the_casadi_solvers_take_the_cop_coefficients_as_parameters(solver):
             assert sol.stats["success"]
             # IPOPT stops at its tolerance 1e-9 on a problem in kW and $: 1e-5 relative
             assert sol.terms["cost"] == pytest.approx(fresh.terms["cost"], rel=1e-5)
+
+
+def test_a_heat_pump_heats_at_its_own_cop_and_never_heats_and_cools_at_once():
+    heat_curve = COPCurve((263.15, 283.15), (2.0, 4.0))
+    model = one_r_one_c(
+        "zon", heater="signal", q_max=2000.0,
+        heating=Plant("heat_pump", 2000.0, curve=heat_curve),
+        cooling=Plant("heat_pump", 2000.0, curve=COPCurve((293.15,), (3.0,))),
+    )  # fmt: skip
+    n = 12
+    exo, price = _frames(n, np.full(n + 1, 273.15))  # 0 degC: heating COP 3
+    band = [Constraint("TZon_zon", "GTE", 293.15), Constraint("TZon_zon", "LTE", 296.15)]
+    x0 = {"TZon_zon": 294.0}
+    sol = Problem(model, "cost", n, DT, band).solve(x0, exo, {"price": price})
+    assert sol.stats["success"] and not sol.warnings
+    u = sol.controls
+    assert u["conCoo_zon"].max() == pytest.approx(0.0, abs=1e-9)
+    assert np.allclose(sol.outputs["PHea_zon"].iloc[:-1], 2000.0 * u["conHea_zon"] / 3.0)
+    # only a negative price makes heating and cooling at once pay: then the plan says so
+    paid = Problem(model, "cost", n, DT, band).solve(x0, exo, {"price": -price})
+    assert any("heats and cools at once" in w for w in paid.warnings), paid.warnings
+    both = (paid.controls["conHea_zon"] > 1e-6) & (paid.controls["conCoo_zon"] > 1e-6)
+    assert both.any()
+    allowed = Problem(model, "cost", n, DT, band, allow_simultaneous=("zon",))
+    assert not allowed.solve(x0, exo, {"price": -price}).warnings
