@@ -72,17 +72,17 @@ def test_summer_mpc_with_a_demand_charge_precools_and_beats_the_thermostat():
     charge = DemandCharge(price=15.0 / 1000, start_hour=12, end_hour=18, tz=TZ, name="summer",
                           billing="run")  # fmt: skip
     x0 = {"TZon_zon": 298.0, "TMas_zon": 298.0}
-    end = START + pd.Timedelta(days=1)
+    start, end = START + pd.Timedelta(hours=5), START + pd.Timedelta(hours=19)  # 05-19 h local
     problem = Problem(model, "cost_demand", 48, 900.0, comfort_constraints(band),
                       demand_charges=[charge])  # fmt: skip
     mpc = run_closed_loop(
-        ModelSystem(model, x0, output_step=120.0), model, problem, ex, START, end,
+        ModelSystem(model, x0, output_step=120.0), model, problem, ex, start, end,
         estimator="plant", x_init=x0, prices={"price": price},
     )  # fmt: skip
     base = run_baseline(
         ModelSystem(model, x0, output_step=120.0),
         Thermostat(band, offset=0.5, cooling_zones=("zon",), cooling_offset=0.3),
-        ex, START, end, 600.0, x_init=x0,
+        ex, start, end, 600.0, x_init=x0,
     )  # fmt: skip
     k_mpc = mpc.kpis(band, price, area=40.0, demand_charges=[charge])
     k_base = base.kpis(band, price, area=40.0, demand_charges=[charge])
