@@ -413,6 +413,11 @@ class Problem:
         """(curves, N) ``1 / COP`` of each heat pump in each interval, at the outdoor
         temperature of the interval's middle (the forecast is linear in between)."""
         curves = self.model.power_curves
+        if "weaTDryBul" not in self.model.disturbances:
+            raise OptimizationError(
+                "a heat pump's COP needs the outdoor temperature weaTDryBul, which the model "
+                f"does not read (its disturbances are {list(self.model.disturbances)})"
+            )
         i = list(self.model.disturbances).index("weaTDryBul")
         t = ctx.disturbances[:, i]
         mid = 0.5 * (t[:-1] + t[1:])
