@@ -5,7 +5,8 @@
  * documented in ../EMULATOR.md. Value references and parameter defaults come from
  * emulator_vars.h, generated together with modelDescription.xml by generate.py.
  *
- * Zones: 0 = wes (west office), 1 = hal (core hall), 2 = eas (east office).
+ * Zones: 0 = wes (west office), 1 = hal (core hall), 2 = eas (east office); each has a
+ * resistance heater and a cooling heat pump (COP from the outdoor temperature).
  * States per zone (15): air, exterior wall (4 nodes, outside first), roof (3, outside first),
  * floor slab (5, top first), furniture, air humidity ratio. Then two partitions of 2 nodes
  * (office side first): west-hall and east-hall.
@@ -218,6 +219,31 @@ static double heat_input(const Model *m, int z) {
     return c * m->p[ip[z]];
 }
 
+#ifdef WITH_COOLING
+/* Cooling COP of the heat pumps: a fraction etaCarCoo of the Carnot COP between the fixed
+   evaporating temperature TEvaCoo and a condenser dTConCoo above the outdoor air, with the lift
+   at least dTLifMinCoo. Depends on the outdoor temperature only, so a model with a COP table
+   over outdoor temperature can reproduce it. */
+static double cop_cooling(const Model *m) {
+    const double *p = m->p;
+    double lift = fmax(m->u[U_weaTDryBul] + p[P_dTConCoo] - p[P_TEvaCoo], p[P_dTLifMinCoo]);
+    return p[P_etaCarCoo] * p[P_TEvaCoo] / lift;
+}
+
+/* Heat removed by the cooler of zone z [W] (sensible only; the humidity is not dried). */
+static double cool_input(const Model *m, int z) {
+    static const int iu[NZ] = {U_conCoo_wes, U_conCoo_hal, U_conCoo_eas};
+    static const int ip[NZ] = {P_QCooMax_wes, P_QCooMax_hal, P_QCooMax_eas};
+    double c = fmin(fmax(m->u[iu[z]], 0.0), 1.0);
+    return c * m->p[ip[z]];
+}
+
+static double cool_power(const Model *m, int z) { return cool_input(m, z) / cop_cooling(m); }
+#else
+/* The winter variant has no coolers: zero adds nothing, bit for bit. */
+static double cool_input(const Model *m, int z) { (void)m; (void)z; return 0.0; }
+#endif
+
 static double sky_temperature(const Model *m) {
     double ir = m->u[U_weaHHorIR];
     if (ir > 0.0) return pow(ir / SIGMA, 0.25);
@@ -278,8 +304,8 @@ static void derivatives(const Model *m, double t, const double *x, double *dx) {
         double achz = p[ach[z]] + p[P_achWin] * v; /* [1/h] */
         mInf[z] = RHO_AIR * m->V[z] * achz / 3600.0;
         Q += mInf[z] * CP_AIR * (Tout - Ta);
-        /* heater and convective gains */
-        Q += heat_input(m, z) + m->u[U_intConGai_wes + z];
+        /* heater, cooler and convective gains */
+        Q += heat_input(m, z) - cool_input(m, z) + m->u[U_intConGai_wes + z];
         Qair[z] = Q;
     }
     /* partitions and doors between each office and the hall */
@@ -365,15 +391,27 @@ static double get_value(Model *m, fmi2ValueReference vr, const double *dx) {
         int k = (int)(vr - VR_OUTPUT);
         if (k < NZ) return m->x[k * ZONE_STATES];
         if (k < 2 * NZ) return heat_input(m, k - NZ) / m->p[P_etaHea];
+#ifdef WITH_COOLING
+        if (k < 3 * NZ) return cool_power(m, k - 2 * NZ);
+        return (heat_input(m, 0) + heat_input(m, 1) + heat_input(m, 2)) / m->p[P_etaHea] +
+               (cool_power(m, 0) + cool_power(m, 1) + cool_power(m, 2));
+#else
         return (heat_input(m, 0) + heat_input(m, 1) + heat_input(m, 2)) / m->p[P_etaHea];
+#endif
     }
     if (vr >= VR_LOCAL && vr < VR_LOCAL + NL) {
         int k = (int)(vr - VR_LOCAL);
         if (k < NZ) return m->x[k * ZONE_STATES + 14];
         if (k < 2 * NZ) return heat_input(m, k - NZ);
-        Sun s = sun_position(m, m->time);
-        Facade f = facade(m, &s, gam[k - 2 * NZ]);
-        return f.beam + f.diff;
+        if (k < 3 * NZ) {
+            Sun s = sun_position(m, m->time);
+            Facade f = facade(m, &s, gam[k - 2 * NZ]);
+            return f.beam + f.diff;
+        }
+#ifdef WITH_COOLING
+        if (k < 4 * NZ) return cool_input(m, k - 3 * NZ);
+        return cop_cooling(m);
+#endif
     }
     if (vr >= VR_PARAM && vr < VR_PARAM + NP) return m->p[vr - VR_PARAM];
     if (vr >= VR_STATE && vr < VR_STATE + NX) return m->x[vr - VR_STATE];
@@ -430,6 +468,16 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
         logmsg(m, fmi2Error, "etaHea, dtMax and cFur must be positive");
         return fmi2Error;
     }
+#ifdef WITH_COOLING
+    if (m->p[P_etaCarCoo] <= 0.0 || m->p[P_TEvaCoo] <= 0.0 || m->p[P_dTLifMinCoo] <= 0.0) {
+        logmsg(m, fmi2Error, "etaCarCoo, TEvaCoo and dTLifMinCoo must be positive");
+        return fmi2Error;
+    }
+    if (m->p[P_QCooMax_wes] < 0.0 || m->p[P_QCooMax_hal] < 0.0 || m->p[P_QCooMax_eas] < 0.0) {
+        logmsg(m, fmi2Error, "the cooling capacities QCooMax_* must not be negative");
+        return fmi2Error;
+    }
+#endif
     initial_state(m);
     m->initialized = 1;
     return fmi2OK;

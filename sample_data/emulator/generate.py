@@ -1,15 +1,24 @@
 """Generate ``modelDescription.xml`` and ``emulator_vars.h`` for the sample three-zone emulator.
 
-Both outputs are committed; run this script again after changing the variable list below:
+Two variants come from the one C source ``emulator.c``:
+
+- ``ThreeZoneEmulator`` (``modelDescription.xml``, ``emulator_vars.h``): heaters only, the
+  winter emulator every study used so far, unchanged;
+- ``ThreeZoneCoolingEmulator`` (``cooling/modelDescription.xml``, ``cooling/emulator_vars.h``):
+  the same building with a cooling heat pump per zone (inputs ``conCoo_<z>``, outputs
+  ``PCoo_<z>``, ``PTot`` including cooling). Its header defines ``WITH_COOLING``.
+
+The outputs are committed; run this script again after changing the variable lists below:
 
     python sample_data/emulator/generate.py
 
-The C source (``emulator.c``) reads the value references and parameter defaults from the header,
-so the XML and the C code cannot drift apart.
+The C source reads the value references and parameter defaults from the header, so the XML and
+the C code cannot drift apart.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import escape
 
@@ -18,6 +27,8 @@ MODEL_IDENTIFIER = "ThreeZoneEmulator"
 GUID = "{7c1f3a52-5d1e-4c56-9a1e-3b0c2f1d7e01}"
 ZONES = ("wes", "hal", "eas")
 ZONE_TEXT = {"wes": "west office", "hal": "core hall", "eas": "east office"}
+COOLING_IDENTIFIER = "ThreeZoneCoolingEmulator"
+COOLING_GUID = "{7c1f3a52-5d1e-4c56-9a1e-3b0c2f1d7e02}"
 
 INPUTS = [
     ("weaTDryBul", "K", 273.15, "Outdoor dry-bulb temperature"),
@@ -97,6 +108,32 @@ PARAMETERS = [
     ("dtMax", 60.0, "s", "Largest internal RK4 step of the co-simulation solver"),
 ]
 
+# The cooling variant: everything above plus a cooling heat pump per zone, appended after the
+# winter variables (their value references stay the same). Capacities [W thermal] are sized in
+# EMULATOR.md (size_cooling.py) for a Chicago July at 24 degC.
+QCOO_MAX = {"wes": 1580.0, "hal": 290.0, "eas": 1320.0}
+COOLING_INPUTS = INPUTS + [
+    (f"conCoo_{z}", "1", 0.0, f"Cooler (heat pump) control signal 0..1, {ZONE_TEXT[z]}")
+    for z in ZONES
+]
+COOLING_OUTPUTS = OUTPUTS[:-1]
+COOLING_OUTPUTS += [(f"PCoo_{z}", "W", f"Cooler electric power, {ZONE_TEXT[z]}") for z in ZONES]
+COOLING_OUTPUTS += [("PTot", "W", "Total electric power of the three heaters and three coolers")]
+COOLING_LOCALS = LOCALS + [
+    (f"QCoo_{z}", "W", f"Heat removed by the cooler, {ZONE_TEXT[z]}") for z in ZONES
+]
+COOLING_LOCALS += [("COPCoo", "1", "Cooling COP of the heat pumps at the outdoor temperature")]
+COOLING_PARAMETERS = PARAMETERS + [
+    (f"QCooMax_{z}", QCOO_MAX[z], "W", f"Cooling capacity (heat removed), {ZONE_TEXT[z]}")
+    for z in ZONES
+]
+COOLING_PARAMETERS += [
+    ("etaCarCoo", 0.45, "1", "Cooling COP as a fraction of the Carnot COP TEvaCoo / lift"),
+    ("TEvaCoo", 283.15, "K", "Evaporating temperature of the cooling heat pumps"),
+    ("dTConCoo", 10.0, "K", "Condensing temperature above the outdoor air temperature"),
+    ("dTLifMinCoo", 10.0, "K", "Smallest temperature lift (caps the COP in mild weather)"),
+]
+
 # Thermal states in the order of emulator.c: per zone air, exterior wall (4), roof (3),
 # slab (5), furniture, humidity; then the two partitions (2 nodes each).
 STATES = []
@@ -150,23 +187,63 @@ def _real(name, vr, causality, variability, unit, description, start=None, initi
     return f"    <ScalarVariable {attrs}>\n      <Real {real.strip()}/>\n    </ScalarVariable>"
 
 
-def model_description() -> str:
-    """The XML text of the model description."""
+@dataclass(frozen=True)
+class Variant:
+    """One FMU built from ``emulator.c``: its identity and variable lists."""
+
+    identifier: str
+    guid: str
+    description: str
+    folder: Path
+    inputs: list
+    outputs: list
+    locals: list
+    parameters: list
+    defines: tuple[str, ...] = ()
+
+
+WINTER = Variant(
+    MODEL_IDENTIFIER,
+    GUID,
+    "MPC Studio sample emulator: three-zone office building like LBNL71T (see EMULATOR.md)",
+    HERE,
+    INPUTS,
+    OUTPUTS,
+    LOCALS,
+    PARAMETERS,
+)
+COOLING = Variant(
+    COOLING_IDENTIFIER,
+    COOLING_GUID,
+    "MPC Studio sample emulator: three-zone office building like LBNL71T with a cooling heat "
+    "pump per zone (see EMULATOR.md)",
+    HERE / "cooling",
+    COOLING_INPUTS,
+    COOLING_OUTPUTS,
+    COOLING_LOCALS,
+    COOLING_PARAMETERS,
+    ("WITH_COOLING",),
+)
+VARIANTS = (WINTER, COOLING)
+
+
+def model_description(v: Variant = WINTER) -> str:
+    """The XML text of the model description of variant ``v``."""
     rows, index = [], {}
 
     def add(name, text):
         rows.append(text)
         index[name] = len(rows)
 
-    for i, (name, unit, start, desc) in enumerate(INPUTS):
+    for i, (name, unit, start, desc) in enumerate(v.inputs):
         add(name, _real(name, VR_INPUT + i, "input", "continuous", unit, desc, start=start))
-    for i, (name, unit, desc) in enumerate(OUTPUTS):
+    for i, (name, unit, desc) in enumerate(v.outputs):
         add(name, _real(name, VR_OUTPUT + i, "output", "continuous", unit, desc))
-    for i, (name, unit, desc) in enumerate(LOCALS):
+    for i, (name, unit, desc) in enumerate(v.locals):
         add(
             name, _real(name, VR_LOCAL + i, "local", "continuous", unit, desc, initial="calculated")
         )
-    for i, (name, start, unit, desc) in enumerate(PARAMETERS):
+    for i, (name, start, unit, desc) in enumerate(v.parameters):
         add(
             name,
             _real(
@@ -196,27 +273,27 @@ def model_description() -> str:
         f'    <Unit name="{escape(u)}">{b}</Unit>' if b else f'    <Unit name="{escape(u)}"/>'
         for u, b in UNITS.items()
     )
-    outputs = "\n".join(f'      <Unknown index="{index[n]}"/>' for n, _, _ in OUTPUTS)
+    outputs = "\n".join(f'      <Unknown index="{index[n]}"/>' for n, _, _ in v.outputs)
     ders = "\n".join(f'      <Unknown index="{index[f"der({n})"]}"/>' for n, _, _ in STATES)
-    initial = [index[n] for n, _, _ in OUTPUTS]
+    initial = [index[n] for n, _, _ in v.outputs]
     initial += [index[n] for n, _, _ in STATES] + [index[f"der({n})"] for n, _, _ in STATES]
     inits = "\n".join(f'      <Unknown index="{i}"/>' for i in sorted(initial))
     variables = "\n".join(rows)
     return f"""<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription
   fmiVersion="2.0"
-  modelName="ThreeZoneEmulator"
-  guid="{GUID}"
-  description="MPC Studio sample emulator: three-zone office building like LBNL71T (see EMULATOR.md)"
+  modelName="{v.identifier}"
+  guid="{v.guid}"
+  description="{v.description}"
   generationTool="MPC Studio sample_data/emulator/generate.py"
   variableNamingConvention="structured"
   numberOfEventIndicators="0">
-  <ModelExchange modelIdentifier="{MODEL_IDENTIFIER}" canNotUseMemoryManagementFunctions="true">
+  <ModelExchange modelIdentifier="{v.identifier}" canNotUseMemoryManagementFunctions="true">
     <SourceFiles>
       <File name="emulator.c"/>
     </SourceFiles>
   </ModelExchange>
-  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true"
+  <CoSimulation modelIdentifier="{v.identifier}" canHandleVariableCommunicationStepSize="true"
     canNotUseMemoryManagementFunctions="true">
     <SourceFiles>
       <File name="emulator.c"/>
@@ -244,17 +321,18 @@ def model_description() -> str:
 """
 
 
-def header() -> str:
-    """The C header with value references, parameter indices and defaults."""
+def header(v: Variant = WINTER) -> str:
+    """The C header of variant ``v`` with value references, parameter indices and defaults."""
     lines = [
         "/* Generated by generate.py: do not edit. */",
         "#ifndef EMULATOR_VARS_H",
         "#define EMULATOR_VARS_H",
-        f'#define MODEL_GUID "{GUID}"',
-        f"#define NU {len(INPUTS)}",
-        f"#define NY {len(OUTPUTS)}",
-        f"#define NL {len(LOCALS)}",
-        f"#define NP {len(PARAMETERS)}",
+        *(f"#define {name} 1" for name in v.defines),
+        f'#define MODEL_GUID "{v.guid}"',
+        f"#define NU {len(v.inputs)}",
+        f"#define NY {len(v.outputs)}",
+        f"#define NL {len(v.locals)}",
+        f"#define NP {len(v.parameters)}",
         f"#define NX {len(STATES)}",
         f"#define VR_INPUT {VR_INPUT}",
         f"#define VR_OUTPUT {VR_OUTPUT}",
@@ -264,20 +342,22 @@ def header() -> str:
         f"#define VR_DER {VR_DER}",
         "enum {",
     ]
-    lines += [f"    U_{name}," for name, *_ in INPUTS]
+    lines += [f"    U_{name}," for name, *_ in v.inputs]
     lines += ["};", "enum {"]
-    lines += [f"    P_{name}," for name, *_ in PARAMETERS]
+    lines += [f"    P_{name}," for name, *_ in v.parameters]
     lines += ["};", "static const double P_DEFAULT[NP] = {"]
-    lines += [f"    {start!r}, /* {name} [{unit}] */" for name, start, unit, _ in PARAMETERS]
+    lines += [f"    {start!r}, /* {name} [{unit}] */" for name, start, unit, _ in v.parameters]
     lines += ["};", "static const double U_DEFAULT[NU] = {"]
-    lines += [f"    {start!r}, /* {name} */" for name, _, start, _ in INPUTS]
+    lines += [f"    {start!r}, /* {name} */" for name, _, start, _ in v.inputs]
     lines += ["};", "#endif", ""]
     return "\n".join(lines)
 
 
 def main() -> None:
-    (HERE / "modelDescription.xml").write_text(model_description(), encoding="utf-8")
-    (HERE / "emulator_vars.h").write_text(header(), encoding="utf-8")
+    for v in VARIANTS:
+        v.folder.mkdir(exist_ok=True)
+        (v.folder / "modelDescription.xml").write_text(model_description(v), encoding="utf-8")
+        (v.folder / "emulator_vars.h").write_text(header(v), encoding="utf-8")
 
 
 if __name__ == "__main__":
