@@ -392,7 +392,7 @@ static double get_value(Model *m, fmi2ValueReference vr, const double *dx) {
         if (k < NZ) return m->x[k * ZONE_STATES];
         if (k < 2 * NZ) return heat_input(m, k - NZ) / m->p[P_etaHea];
 #ifdef WITH_COOLING
-        if (k < 3 * NZ) return cool_power(m, k - 2 * NZ);
+        if (k > 2 * NZ) return cool_power(m, k - 2 * NZ - 1); /* PCoo after PTot */
         return (heat_input(m, 0) + heat_input(m, 1) + heat_input(m, 2)) / m->p[P_etaHea] +
                (cool_power(m, 0) + cool_power(m, 1) + cool_power(m, 2));
 #else

@@ -117,8 +117,8 @@ COOLING_INPUTS = INPUTS + [
     for z in ZONES
 ]
 COOLING_OUTPUTS = OUTPUTS[:-1]
-COOLING_OUTPUTS += [(f"PCoo_{z}", "W", f"Cooler electric power, {ZONE_TEXT[z]}") for z in ZONES]
 COOLING_OUTPUTS += [("PTot", "W", "Total electric power of the three heaters and three coolers")]
+COOLING_OUTPUTS += [(f"PCoo_{z}", "W", f"Cooler electric power, {ZONE_TEXT[z]}") for z in ZONES]
 COOLING_LOCALS = LOCALS + [
     (f"QCoo_{z}", "W", f"Heat removed by the cooler, {ZONE_TEXT[z]}") for z in ZONES
 ]

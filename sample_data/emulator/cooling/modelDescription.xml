@@ -126,16 +126,16 @@
     <ScalarVariable name="PHea_eas" valueReference="105" causality="output" variability="continuous" description="Heater electric power, east office">
       <Real unit="W"/>
     </ScalarVariable>
-    <ScalarVariable name="PCoo_wes" valueReference="106" causality="output" variability="continuous" description="Cooler electric power, west office">
+    <ScalarVariable name="PTot" valueReference="106" causality="output" variability="continuous" description="Total electric power of the three heaters and three coolers">
       <Real unit="W"/>
     </ScalarVariable>
-    <ScalarVariable name="PCoo_hal" valueReference="107" causality="output" variability="continuous" description="Cooler electric power, core hall">
+    <ScalarVariable name="PCoo_wes" valueReference="107" causality="output" variability="continuous" description="Cooler electric power, west office">
       <Real unit="W"/>
     </ScalarVariable>
-    <ScalarVariable name="PCoo_eas" valueReference="108" causality="output" variability="continuous" description="Cooler electric power, east office">
+    <ScalarVariable name="PCoo_hal" valueReference="108" causality="output" variability="continuous" description="Cooler electric power, core hall">
       <Real unit="W"/>
     </ScalarVariable>
-    <ScalarVariable name="PTot" valueReference="109" causality="output" variability="continuous" description="Total electric power of the three heaters and three coolers">
+    <ScalarVariable name="PCoo_eas" valueReference="109" causality="output" variability="continuous" description="Cooler electric power, east office">
       <Real unit="W"/>
     </ScalarVariable>
     <ScalarVariable name="XZon_wes" valueReference="200" causality="local" variability="continuous" initial="calculated" description="Air humidity ratio [kg water/kg dry air], west office">
