@@ -122,10 +122,10 @@ def inspect_fmu(path: str) -> Any:
 
 
 @st.cache_resource(show_spinner="Building the sample emulator (first time only)...")
-def sample_fmu_path() -> Path:
+def sample_fmu_path(cooling: bool = False) -> Path:
     from core.systems import sample_fmu_path as _sample
 
-    return Path(_sample())
+    return Path(_sample(cooling=cooling))
 
 
 def fmu_on_disk(sha: str, name: str) -> Path:

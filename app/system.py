@@ -21,10 +21,17 @@ def _fmu_source():
 
 
 def fmu_is_sample() -> bool:
-    from core.scenario import BUILTIN_SAMPLE_FMU
+    from core.scenario import BUILTIN_FMUS
 
     src = _fmu_source()
-    return src is not None and src.path == BUILTIN_SAMPLE_FMU
+    return src is not None and src.path in BUILTIN_FMUS
+
+
+def _sample_cooling() -> bool:
+    from core.scenario import BUILTIN_COOLING_FMU
+
+    src = _fmu_source()
+    return src is not None and src.path == BUILTIN_COOLING_FMU
 
 
 def fmu_sha() -> str | None:
@@ -34,7 +41,7 @@ def fmu_sha() -> str | None:
 
 def fmu_key() -> str:
     """A short key of the FMU in use (for widget keys that must reset with the FMU)."""
-    return (fmu_sha() or "sample")[:12]
+    return (fmu_sha() or ("sample-cooling" if _sample_cooling() else "sample"))[:14]
 
 
 def fmu_path() -> Path:
@@ -48,7 +55,7 @@ def fmu_path() -> Path:
     if src is None:
         raise ScenarioError("The study's system is measured data, not an FMU: pick an FMU above.")
     if fmu_is_sample():
-        return cached.sample_fmu_path()
+        return cached.sample_fmu_path(cooling=_sample_cooling())
     if src.sha256 is not None:
         return cached.fmu_on_disk(src.sha256, src.original_name or "system.fmu")
     return source_file(scenario(), src.path, "sources.fmu.path", cached.store())  # allowed roots

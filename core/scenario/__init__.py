@@ -10,6 +10,8 @@ change the wizard, the CLI or a notebook makes) -> :mod:`~core.scenario.inputs` 
 
 from core.scenario.runner import execute, resolve_inputs, run, run_training, train
 from core.scenario.schema import (
+    BUILTIN_COOLING_FMU,
+    BUILTIN_FMUS,
     BUILTIN_SAMPLE_FMU,
     MAX_ZONES,
     SAMPLE_DATA,
@@ -21,6 +23,8 @@ from core.scenario.schema import (
 )
 
 __all__ = [
+    "BUILTIN_COOLING_FMU",
+    "BUILTIN_FMUS",
     "BUILTIN_SAMPLE_FMU",
     "MAX_ZONES",
     "SAMPLE_DATA",

@@ -29,7 +29,7 @@ from core.datapaths import source_file
 from core.errors import MPCStudioError, ScenarioError
 from core.scenario import records, stages
 from core.scenario.progress import Progress, noop, scaled
-from core.scenario.schema import BUILTIN_SAMPLE_FMU, Scenario
+from core.scenario.schema import BUILTIN_COOLING_FMU, BUILTIN_FMUS, Scenario
 from core.store.records import CLOSED_LOOP, TRAINING, RunRecord
 
 log = logging.getLogger(__name__)
@@ -60,10 +60,11 @@ def resolve_inputs(scenario: Scenario, store=None) -> dict[str, bytes]:
                     f"{where}.sha256: no file {source.sha256[:12]}... in store {store.path}"
                 )
             out[name] = store.get_file(source.sha256)
-        elif source.path == BUILTIN_SAMPLE_FMU:
+        elif source.path in BUILTIN_FMUS:
             from core.systems import sample_fmu_path
 
-            out[name] = Path(sample_fmu_path()).read_bytes()
+            fmu = sample_fmu_path(cooling=source.path == BUILTIN_COOLING_FMU)
+            out[name] = Path(fmu).read_bytes()
         else:
             path = source_file(scenario, source.path, f"{where}.path", store)
             out[name] = path.read_bytes()

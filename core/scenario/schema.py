@@ -46,6 +46,9 @@ SCHEMA_VERSION = 1
 
 SAMPLE_DATA = Path(__file__).resolve().parents[2] / "sample_data"
 BUILTIN_SAMPLE_FMU = "builtin:sample_fmu"
+BUILTIN_COOLING_FMU = "builtin:sample_fmu_cooling"
+"""The sample emulator with a cooling heat pump per zone (``sample_fmu_path(cooling=True)``)."""
+BUILTIN_FMUS = (BUILTIN_SAMPLE_FMU, BUILTIN_COOLING_FMU)
 #: Longest duration a Scenario takes (horizon, steps) [s]: one leap year.
 MAX_DURATION_S = 366 * 86400
 #: Years a Scenario's times may fall in [year] (the EPW reader's study-year range).
@@ -190,7 +193,8 @@ class DataSource(_Model):
     kind: Literal["epw", "csv", "fmu", "parameters"]
     """What the file is."""
     path: str | None = None
-    """Relative to the scenario file (or ``sample_data/``), or ``builtin:sample_fmu``."""
+    """Relative to the scenario file (or ``sample_data/``), or ``builtin:sample_fmu`` (or
+    ``builtin:sample_fmu_cooling``, the sample emulator with cooling)."""
     sha256: str | None = None
     """SHA-256 of a file kept in the store."""
     original_name: str | None = None
@@ -216,8 +220,8 @@ class DataSource(_Model):
             raise ValueError(f"sha256 must be 64 lowercase hex digits, found {self.sha256!r}")
         if self.kind == "csv" and not self.column_map:
             raise ValueError("a CSV source needs a column_map")
-        if self.path == BUILTIN_SAMPLE_FMU and self.kind != "fmu":
-            raise ValueError(f"'{BUILTIN_SAMPLE_FMU}' is an FMU, but kind is {self.kind!r}")
+        if self.path in BUILTIN_FMUS and self.kind != "fmu":
+            raise ValueError(f"'{self.path}' is an FMU, but kind is {self.kind!r}")
         return self
 
 
