@@ -43,6 +43,32 @@ def _cop(p: dict, tout):
     return p["etaCarCoo"] * p["TEvaCoo"] / lift
 
 
+def test_cooling_fmu_passes_fmpy_validation_and_its_files_are_generated(cooling_fmu):
+    """fmpy's validator accepts the cooling variant, and the committed model descriptions and
+    headers of both variants are what generate.py writes (no hand edits, no stale files)."""
+    import importlib.util
+    import sys
+
+    from fmpy.validation import validate_fmu
+
+    from core.systems.sample import EMULATOR_DIR
+
+    assert validate_fmu(str(cooling_fmu)) == []
+    name = "_sample_emulator_generate"
+    spec = importlib.util.spec_from_file_location(name, EMULATOR_DIR / "generate.py")
+    generate = importlib.util.module_from_spec(spec)
+    sys.modules[name] = generate  # dataclasses look their module up there
+    try:
+        spec.loader.exec_module(generate)
+    finally:
+        del sys.modules[name]
+    for variant in generate.VARIANTS:
+        xml = (variant.folder / "modelDescription.xml").read_text(encoding="utf-8")
+        assert xml == generate.model_description(variant), variant.identifier
+        header = (variant.folder / "emulator_vars.h").read_text(encoding="utf-8")
+        assert header == generate.header(variant), variant.identifier
+
+
 def test_interface_extends_the_winter_emulator(emulator_fmu, cooling_fmu):
     """Every winter variable keeps its name, causality and value reference; the cooling
     variant adds conCoo_<z> inputs, PCoo_<z> outputs and QCoo_<z> locals."""

@@ -1,0 +1,92 @@
+"""The summer sample study in Chromium: reopen it from the store's preload, run one day of the
+closed loop (emulated training, fit, MPC and thermostat on the cooling emulator) and see cooling
+in the plots and the KPIs. One screenshot goes to test-output/browser/."""
+
+from __future__ import annotations
+
+import re
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+SHOTS = Path(__file__).resolve().parents[2] / "test-output" / "browser"
+RUN_TIMEOUT_MS = 150_000
+
+
+def _idle(page, timeout_ms: int = 60_000) -> None:
+    """Wait until Streamlit has finished the current script run."""
+    page.wait_for_timeout(300)
+    page.wait_for_function(
+        "() => !document.querySelector('[data-testid=\"stStatusWidget\"]')"
+        " || !document.querySelector('[data-testid=\"stStatusWidget\"]').innerText"
+        ".includes('Running')",
+        timeout=timeout_ms,
+    )
+    page.wait_for_timeout(200)
+
+
+def _goto(page, title: str) -> None:
+    page.locator('[data-testid="stSidebarNav"] a').filter(has_text=title).first.click()
+    page.get_by_role("heading", name=title).first.wait_for()
+    _idle(page)
+
+
+def _no_errors(page, where: str) -> None:
+    errors = page.locator('[data-testid="stAlertContentError"]')
+    texts = [errors.nth(i).inner_text() for i in range(errors.count())]
+    assert not texts, f"error boxes on {where}: {texts}"
+    assert page.locator('[data-testid="stException"]').count() == 0, where
+
+
+def _wait_text(page, pattern, timeout_ms: int = RUN_TIMEOUT_MS) -> None:
+    """Wait for ``pattern`` on the page; fail at once with the text of an error box instead."""
+    target = page.get_by_text(pattern).first
+    error = page.locator('[data-testid="stAlertContentError"]').first
+    target.or_(error).wait_for(timeout=timeout_ms)
+    if not target.is_visible():
+        raise AssertionError(f"error box instead of {pattern!r}: {error.inner_text()}")
+    _idle(page)
+
+
+def test_summer_sample_study_runs_and_shows_cooling(page, app_url):
+    t0 = time.time()
+    page.goto(app_url)
+    page.get_by_role("heading", name="Reopen a saved study").wait_for()
+    _idle(page)
+    box = page.get_by_role("combobox", name="Study", exact=True).first
+    box.click()
+    page.get_by_role("option", name="Summer sample study", exact=True).first.click()
+    _idle(page)
+    page.get_by_role("button", name="Reopen", exact=True).click()
+    page.get_by_text("Study 'Summer sample study' reopened").wait_for()
+    _no_errors(page, "Start")
+
+    _goto(page, "Control")
+    page.get_by_text("Least cost with demand charges", exact=False).first.wait_for()
+    field = page.get_by_label("Closed loop: days", exact=True)
+    field.fill("1")
+    field.press("Enter")
+    _idle(page)
+    page.get_by_role("button", name="Apply the settings").click()
+    _idle(page)
+    name = page.get_by_label("Run name", exact=True)
+    name.fill("browser summer 1 day")
+    name.press("Enter")
+    _idle(page)
+    page.get_by_role("button", name="Run closed loop for the period").click()
+    _wait_text(page, re.compile(r"Closed loop: browser summer 1 day: finished"))
+    page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
+    page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
+    # cooling in the plots: the coolers' power traces of the three zones, in the legend
+    for zone in ("wes", "hal", "eas"):
+        assert page.locator("g.legend text").filter(has_text=f"PCoo_{zone}").count() >= 1, zone
+    # and in the KPIs: the demand charge the summer tariff bills
+    kpis = page.locator('[data-testid="stDataFrame"]').filter(has_text="cost_dem")
+    assert kpis.count() >= 1
+    _no_errors(page, "Control (summer)")
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / "summer_control.png"), full_page=True)
+    print(f"\nsummer sample study, one day: {time.time() - t0:.0f} s")  # not a timed test
