@@ -116,7 +116,10 @@ def execute(scenario: Scenario, inputs: dict[str, bytes], progress: Progress | N
 
     report(0.97, "computing the KPIs")
     prices = experiment.exogenous[["price"]] if "price" in experiment.exogenous else None
-    kpis = {name: r.kpis(prep.band, prices, area) for name, r in loops.results.items()}
+    # every controller is billed the tariff's demand charges (the baseline has no problem)
+    charges = stages.tariff_demand_charges(scenario, prep.tz)
+    kpis = {name: r.kpis(prep.band, prices, area, demand_charges=charges)
+            for name, r in loops.results.items()}  # fmt: skip
     kpis.update(evaluated)  # the trade-off and forecast-uncertainty runs, by controller name
     kpis = {c: {k: v for k, v in values.items() if v is not None} for c, values in kpis.items()}
     record = records.study_record(scenario, prep, experiment, training, loops, kpis,

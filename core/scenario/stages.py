@@ -373,6 +373,11 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
     return ClosedLoops(results, stats, float(getattr(ocp, "build_time", float("nan"))))
 
 
+def tariff_demand_charges(scenario: Scenario, tz) -> list:
+    """The tariff's demand charges (none without a tariff): what every controller is billed."""
+    return ins.demand_charges(scenario, tz) if scenario.control.prices is not None else []
+
+
 def evaluate(scenario, prepared, training, experiment, progress=None, *, system=None) -> dict:
     """KPIs of the extra closed loops of ``control.evaluation`` (:class:`core.control.Evaluation`):
     ``{controller name: KPIs}``, on the same plant, period and start as :func:`closed_loop`."""
@@ -391,6 +396,7 @@ def evaluate(scenario, prepared, training, experiment, progress=None, *, system=
     model = training.model
     area = sum(scenario.loads.zone_areas.values())
     prices = exo[["price"]]
+    charges = tariff_demand_charges(scenario, tz)
     if experiment.is_measured:
         from core.scenario import measured as recorded
 
@@ -414,12 +420,12 @@ def evaluate(scenario, prepared, training, experiment, progress=None, *, system=
                        estimator, forecast_noise=ctl.forecast_noise if seed is None else noise,
                        seed=0 if seed is None else seed, x_init=x_init, noise_tau=settings.tau,
                        hedge=hedge)  # fmt: skip
-        return res.kpis(band, prices, area)
+        return res.kpis(band, prices, area, demand_charges=charges)
 
     def run_base(offset):
         res = baseline_loop(plant, thermostat(scenario, band, model, offset=offset), exo, c0, c1,
                             gcd(round(ctl.step), round(THERMOSTAT_STEP)), x_init=x_init)  # fmt: skip
-        return res.kpis(band, prices, area)
+        return res.kpis(band, prices, area, demand_charges=charges)
 
     return evaluate(settings, run_mpc, run_base, progress)
 

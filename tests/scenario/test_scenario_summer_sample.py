@@ -40,15 +40,16 @@ def test_the_stored_summer_study_is_the_shipped_one(summer_run):
 
 def test_summer_mpc_cools_cheaper_than_the_thermostat_at_equal_comfort(summer_run):
     """Cost plus the on-peak demand charge: the MPC pays less in total and in demand charge,
-    with no more discomfort than the thermostat (0.05 K.h/zone of slack for the model error
-    a fitted RC model leaves against the 49-state emulator)."""
+    with no more discomfort than the thermostat (0.01 K.h/zone of slack over the 3 days: a few
+    minutes at a hundredth of a kelvin, below what the KPI's 1-minute record resolves as
+    different controllers)."""
     store, run_id, _ = summer_run
     info = store.run_info(run_id)
     assert info["status"] == "succeeded", info["error"]
     k = _kpis(store, run_id)
     assert k["mpc"]["cost_tot"] <= k["baseline"]["cost_tot"], k
     assert k["mpc"]["cost_dem"] < k["baseline"]["cost_dem"], k
-    assert k["mpc"]["tdis_tot"] <= k["baseline"]["tdis_tot"] + 0.05, k
+    assert k["mpc"]["tdis_tot"] <= k["baseline"]["tdis_tot"] + 0.01, k
     # the fitted model predicts the held-out day to within 1 K RMSE
     metrics = store.metrics(run_id)
     rmse = metrics[metrics["metric"] == "RMSE"].set_index("output")["value"]
@@ -59,7 +60,8 @@ def test_cooling_shows_in_the_records_and_the_mpc_precools(summer_run):
     """Both controllers cool (PCoo > 0 in the records, PTot = heaters + coolers); before the
     expensive window the MPC cools the offices further than the thermostat: at 12:00 local
     (the x3 tariff and the demand window start) its offices are colder, on average over the
-    three weekdays, by more than 0.3 K."""
+    three weekdays, by more than 1 K (the thermostat holds them near its 25.5 degC set point,
+    the MPC brings them toward the 23.5 degC floor of its margin)."""
     store, run_id, scenario = summer_run
     tz = scenario.site.tz
     noon = {}
@@ -75,5 +77,5 @@ def test_cooling_shows_in_the_records_and_the_mpc_precools(summer_run):
         at_noon = local[(local.index.hour == 12) & (local.index.minute == 0)]
         assert len(at_noon) == 3
         noon[controller] = float(at_noon.mean().mean())
-    assert noon["mpc"] < noon["baseline"] - 0.3, noon
+    assert noon["mpc"] < noon["baseline"] - 1.0, noon
 
