@@ -10,6 +10,8 @@ from core.scenario import SAMPLE_DATA, Scenario, run
 from core.store import Store
 from core.store.sample import SUMMER_PROJECT
 
+pytestmark = pytest.mark.slow  # one run of the shipped study, ~30 s (CI runs slow tests)
+
 OFFICES = ["TZon_wes", "TZon_eas"]
 
 
