@@ -66,26 +66,37 @@ def test_summer_sample_study_runs_and_shows_cooling(page, app_url):
 
     _goto(page, "Control")
     page.get_by_text("Least cost with demand charges", exact=False).first.wait_for()
+    # one day at hourly steps with a 12 h horizon: the browser walk, not the study's figures
     field = page.get_by_label("Closed loop: days", exact=True)
     field.fill("1")
     field.press("Enter")
     _idle(page)
+    page.get_by_label("Horizon [h]", exact=True).fill("12")
+    step = page.get_by_role("combobox", name="Step [min]", exact=True).first
+    step.click()
+    page.get_by_role("option", name="60", exact=True).first.click()
     page.get_by_role("button", name="Apply the settings").click()
     _idle(page)
     name = page.get_by_label("Run name", exact=True)
     name.fill("browser summer 1 day")
     name.press("Enter")
     _idle(page)
+    t_run = time.time()
     page.get_by_role("button", name="Run closed loop for the period").click()
     _wait_text(page, re.compile(r"Closed loop: browser summer 1 day: finished"))
+    print(f"\nclosed loop in the browser: {time.time() - t_run:.0f} s")  # not a timed test
     page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
     page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
     # cooling in the plots: the coolers' power traces of the three zones, in the legend
     for zone in ("wes", "hal", "eas"):
-        assert page.locator("g.legend text").filter(has_text=f"PCoo_{zone}").count() >= 1, zone
-    # and in the KPIs: the demand charge the summer tariff bills
-    kpis = page.locator('[data-testid="stDataFrame"]').filter(has_text="cost_dem")
-    assert kpis.count() >= 1
+        legend = page.locator("text.legendtext").filter(has_text=f"Cooling power ({zone})")
+        assert legend.count() >= 1, zone
+    # and in the KPIs (the grid's accessible cells, hidden behind its canvas): the on-peak
+    # demand charge the summer tariff bills
+    page.get_by_text("KPIs (BOPTEST definitions)").scroll_into_view_if_needed()
+    cells = page.locator('[data-testid="stDataFrame"] [role="gridcell"]')
+    cells.filter(has_text="Demand charges (in the cost)").first.wait_for(state="attached")
+    assert cells.filter(has_text="cost_dem").count() >= 1
     _no_errors(page, "Control (summer)")
     SHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SHOTS / "summer_control.png"), full_page=True)

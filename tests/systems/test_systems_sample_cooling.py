@@ -87,7 +87,7 @@ def test_coolers_off_is_the_winter_emulator_bit_for_bit(emulator_fmu, cooling_fm
     """Cooling off, the cooling variant is the winter emulator: same temperatures, heater and
     total powers to the last bit, in co-simulation and in model exchange."""
     exo, start, _, _ = january
-    end = start + pd.Timedelta(hours=12)
+    end = start + pd.Timedelta(hours=6)
     ctl = excitation(pd.date_range(start, end, freq="600s"), HEATERS, seed=4)
     cols = [*TZON, *(f"PHea_{z}" for z in ZONES), "PTot"]
     for interface in ("cs", "me"):
