@@ -63,10 +63,11 @@ def test_cooling_shows_in_the_records_and_the_mpc_precools(summer_run):
     expensive window the MPC cools the offices further than the thermostat: at 12:00 local
     (the x3 tariff and the demand window start) its offices are colder, on average over the
     three weekdays, by more than 1 K (the thermostat holds them near its 25.5 degC set point,
-    the MPC brings them toward the 23.5 degC floor of its margin)."""
+    the MPC brings them toward the 23.5 degC floor of its margin), and from 08:00 to 12:00 they
+    fall by 0.2 K more than the thermostat's."""
     store, run_id, scenario = summer_run
     tz = scenario.site.tz
-    noon = {}
+    noon, drop = {}, {}
     for controller in ("mpc", "baseline"):
         frame = store.timeseries(run_id, controller)
         coolers = [c for c in frame.columns if c.startswith("PCoo_")]
@@ -76,8 +77,11 @@ def test_cooling_shows_in_the_records_and_the_mpc_precools(summer_run):
         both = frame[[*heaters, *coolers, "PTot"]].dropna()
         np.testing.assert_allclose(both["PTot"], both[heaters + coolers].sum(axis=1), rtol=1e-9)
         local = frame[OFFICES].dropna().tz_convert(tz)
-        at_noon = local[(local.index.hour == 12) & (local.index.minute == 0)]
-        assert len(at_noon) == 3
-        noon[controller] = float(at_noon.mean().mean())
+        at = {h: local[(local.index.hour == h) & (local.index.minute == 0)] for h in (8, 12)}
+        assert len(at[8]) == len(at[12]) == 3
+        noon[controller] = float(at[12].mean().mean())
+        drop[controller] = float(at[8].mean().mean()) - noon[controller]
     assert noon["mpc"] < noon["baseline"] - 1.0, noon
+    # and the MPC's offices fall through the occupied morning, the thermostat's do not
+    assert drop["mpc"] > drop["baseline"] + 0.2, drop
 
