@@ -66,15 +66,13 @@ def test_summer_sample_study_runs_and_shows_cooling(page, app_url):
 
     _goto(page, "Control")
     page.get_by_text("Least cost with demand charges", exact=False).first.wait_for()
-    # one day at hourly steps with a 12 h horizon: the browser walk, not the study's figures
+    # one day (the study's hourly steps) with a 12 h horizon: the browser walk, not the
+    # study's figures
     field = page.get_by_label("Closed loop: days", exact=True)
     field.fill("1")
     field.press("Enter")
     _idle(page)
     page.get_by_label("Horizon [h]", exact=True).fill("12")
-    step = page.get_by_role("combobox", name="Step [min]", exact=True).first
-    step.click()
-    page.get_by_role("option", name="60", exact=True).first.click()
     page.get_by_role("button", name="Apply the settings").click()
     _idle(page)
     name = page.get_by_label("Run name", exact=True)
