@@ -41,7 +41,8 @@ def fmu_sha() -> str | None:
 
 def fmu_key() -> str:
     """A short key of the FMU in use (for widget keys that must reset with the FMU)."""
-    return (fmu_sha() or ("sample-cooling" if _sample_cooling() else "sample"))[:14]
+    sha = fmu_sha()
+    return sha[:12] if sha else ("sample-cooling" if _sample_cooling() else "sample")
 
 
 def fmu_path() -> Path:
