@@ -106,6 +106,7 @@ class Linearization:
         self.free_idx = list(free_idx)
         names = list(model.parameters.index)
         self.cap_idx = [names.index(n.capacitance) for n in model.network.nodes]
+        self.n_states = len(model.states)
         # scatter plans: casadi returns sparse matrices; only their nonzeros are copied
         self._mat_nz = [m.sparsity().get_triplet() for m in mats]
         self._jac_nz = []
@@ -113,6 +114,11 @@ class Linearization:
             vec_i, par_j = jac.sparsity().get_triplet()
             vec_i = np.asarray(vec_i, dtype=int)
             self._jac_nz.append((np.asarray(par_j, dtype=int), vec_i % rows, vec_i // rows))
+
+    def caps(self, p: np.ndarray) -> np.ndarray:
+        """Node capacitances for :func:`modal`; ones for a model with no network nodes (a
+        Modelica model: ``modal`` then checks ``A`` itself for symmetry, else uses ``eig``)."""
+        return p[self.cap_idx] if self.cap_idx else np.ones(self.n_states)
 
     def __call__(self, p: np.ndarray, derivatives: bool = True):
         """``(mats, dmats)``: six matrices and, per matrix, ``(nz, rows, cols)`` derivatives

@@ -81,7 +81,7 @@ class Shooting:
         p = self.pfull(z)
         mats, dmats = self.lin(p, derivatives)
         A, B, E = mats[:3]
-        lam, V, Vi = modal(A, p[self.lin.cap_idx])
+        lam, V, Vi = modal(A, self.lin.caps(p))
         per_dt = {}
         for dt in {g.dt for g in self.grids}:
             x = lam * dt
