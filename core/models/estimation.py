@@ -327,6 +327,11 @@ def estimate(
     The dense linear algebra here is small (a few thousand rows, tens of columns): it runs on
     one BLAS thread, which is faster than several, and much faster on a busy machine.
     """
+    if getattr(model, "path", "lp") == "nlp":  # a nonlinear Modelica model (no exact FOH)
+        from core.models.nonlinear import estimate_nonlinear
+
+        return estimate_nonlinear(model, measurements, exogenous, period, outputs, controls,
+                                  x0=x0, max_iter=max_iter, max_rmse=max_rmse, progress=progress)  # fmt: skip
     kw = {k: v for k, v in locals().items() if k not in ("model", "measurements", "exogenous")}
     with threadpool_limits(limits=1):
         return _estimate(model, measurements, exogenous, **kw)

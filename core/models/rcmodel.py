@@ -383,6 +383,10 @@ def simulate(
     Exact for held controls and disturbances linear between the samples (first-order hold): no
     discretisation error beyond floating point.
     """
+    if getattr(model, "path", "lp") == "nlp":  # a nonlinear Modelica model: RK4
+        from core.models.nonlinear import simulate_nonlinear
+
+        return simulate_nonlinear(model, exogenous, controls, x0, p)
     dts = _step_seconds(exogenous.index)
     U, D = signals(model, exogenous, controls)
     X, Y = simulate_arrays(model, dts, U, D, initial_state(model, x0), p)

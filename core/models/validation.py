@@ -90,6 +90,11 @@ def validate(
     others at their zone's air temperature (a note says so). q, r: Kalman filter noise variances
     [K^2] for the state at each 24-hour-ahead origin.
     """
+    if getattr(model, "path", "lp") == "nlp":  # a nonlinear Modelica model (no exact FOH)
+        from core.models.nonlinear import validate_nonlinear
+
+        return validate_nonlinear(model, measurements, exogenous, period, outputs, x0, controls,
+                                  ahead_every=ahead_every, horizon=horizon, q=q, r=r)  # fmt: skip
     grid = grid_for(model, measurements, exogenous, period, outputs, controls)
     notes: list[str] = []
     if x0 is None:

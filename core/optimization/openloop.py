@@ -35,7 +35,12 @@ def solve(
     cannot hold and when (unless ``on_infeasible='soften'``).
     """
     steps = step_times(start, end, step)
-    problem = Problem(
+    build = Problem
+    if getattr(model, "path", "lp") == "nlp":  # a nonlinear Modelica model: IPOPT
+        from core.optimization.nlp import NLPProblem
+
+        build = NLPProblem
+    problem = build(
         model,
         kind,
         len(steps),
