@@ -308,6 +308,17 @@ def scan(text: str, file: str = "model.mo", model: str | None = None) -> Modelic
         if decl.name in declarations:
             raise _error(file, decl.line, f"'{decl.name}' is declared twice")
         declarations[decl.name] = decl
+    for decl in declarations.values():
+        if decl.is_parameter and decl.binding is not None:
+            names = re.findall(rf"(?<![0-9.eE]){_IDENT}", _mask(decl.binding))
+            names = [n for n in names if not re.fullmatch(r"[eE]\d*", n)]
+            if names:
+                raise _error(
+                    file,
+                    decl.line,
+                    f"parameter '{decl.name}' = {decl.binding} depends on {names[0]}: rumoca's "
+                    "casadi target cannot initialise a parameter from others; give it a number",
+                )
     edits: list[tuple[int, int, str]] = []  # (start, end, replacement) in text positions
     states: list[str] = []
     aliases: list[str] = []
