@@ -421,3 +421,13 @@ def steady_state(model, zone_temps: dict[str, float], d) -> dict[str, float]:
         solver = ca.rootfinder("ss", "newton", ca.Function("g", [z], [rhs]))
         x[free] = np.array(solver(np.full(len(free), fill)).full()).ravel()
     return dict(zip(states, map(float, x), strict=True))
+
+
+def kalman_for(model, dt: float, **kw):
+    """The state estimator of a model: :class:`core.models.KalmanFilter` (linear) or
+    :class:`ExtendedKalmanFilter` (``model.path == "nlp"``)."""
+    if getattr(model, "path", "lp") == "nlp":
+        return ExtendedKalmanFilter(model, dt, **kw)
+    from core.models.kalman import KalmanFilter
+
+    return KalmanFilter(model, dt, **kw)

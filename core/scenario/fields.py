@@ -15,6 +15,7 @@ PAGE_FIELDS = {
     "system.source": "Emulator > System",
     "loads.zone_areas": "Building data > Zones > Floor area",
     "model.template": "Model > Template",
+    "model.source": "Model > Modelica file",
     "model.zones": "Model > Zones",
     "estimation.period": "Model > Periods > Training period",
     "estimation.outputs": "Model > Fitted outputs",

@@ -500,7 +500,33 @@ def zone_properties(scenario: Scenario) -> dict:
 ZONED_TEMPLATES = ("1R1C", "2R2C", "envelope", "multizone")
 
 
-def template_model(scenario: Scenario):
+MODELICA = "modelica"
+"""``model.template`` of a study whose model is the user's ``.mo`` (``model.source``)."""
+
+
+def modelica_model_of(scenario: Scenario, inputs: dict[str, bytes]):
+    """The study's Modelica model (:func:`core.models.modelica_model.modelica_model`) from the
+    ``model.source`` file, wired by ``model.mapping``; errors name the page and the line."""
+    from core.errors import ModelError
+    from core.models.modelica_model import modelica_model
+
+    spec = scenario.model
+    if not spec.source:
+        raise ScenarioError(
+            f"{where('model.source')}: the Modelica template needs a .mo file; upload one"
+        )
+    if spec.source not in inputs:
+        raise ScenarioError(f"{where('model.source')}: the Modelica file '{spec.source}' was "
+                            "not given (keep it in the study's sources)")  # fmt: skip
+    src = scenario.sources[spec.source]
+    name = src.original_name or (src.path.rsplit("/", 1)[-1] if src.path else spec.source)
+    try:
+        return modelica_model(inputs[spec.source], mapping=spec.mapping, file=name)
+    except ModelError as err:
+        raise ScenarioError(f"{where('model.source')}: {err}") from None
+
+
+def template_model(scenario: Scenario, inputs: dict[str, bytes] | None = None):
     """The RC model of the template, before the parameter overrides: built for the study's
     zones and their properties (:func:`core.models.templates.from_zones`), or, for a template
     that fixes its own zones (or a ``multizone`` whose options name its ``zones``), from its
@@ -510,6 +536,8 @@ def template_model(scenario: Scenario):
     from core.models.templates import from_zones
 
     spec = scenario.model
+    if spec.template == MODELICA:
+        return modelica_model_of(scenario, inputs or {})
     if spec.template not in TEMPLATES:
         raise ScenarioError(
             f"{where('model.template')}: unknown template {spec.template!r} "
@@ -541,7 +569,7 @@ def build_model(scenario: Scenario, inputs: dict[str, bytes]):
     from core.units import convert
 
     spec = scenario.model
-    model = template_model(scenario)
+    model = template_model(scenario, inputs)
     table = model.parameters.copy()
     if spec.parameters_source:
         from core.exodata import read_parameters
@@ -626,6 +654,8 @@ def model_zones(scenario: Scenario) -> list[str]:
 
     spec = scenario.model
     options = spec.options
+    if spec.template == MODELICA:  # its zones are the study's (the .mo is read by build_model)
+        return list(scenario.zones())
     if spec.template == "multizone":
         return list(options.get("zones") or scenario.zones())
     if spec.template in ZONED_TEMPLATES:

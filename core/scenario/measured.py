@@ -247,6 +247,10 @@ def plant_state(model, zone_temps: dict[str, float], d: np.ndarray) -> dict[str,
     """A full state of ``model`` [K]: the given zone air temperatures [K], every other node in
     steady state with them under the disturbances ``d`` (model order, base units) and the
     controls at zero."""
+    if getattr(model, "path", "lp") == "nlp":  # a nonlinear Modelica model: Newton on f
+        from core.models.nonlinear import steady_state
+
+        return steady_state(model, zone_temps, d)
     A, _B, E, *_ = model.linear()
     states = list(model.states)
     fixed = [i for i, s in enumerate(states) if s in zone_temps]

@@ -50,6 +50,7 @@ def estimation_stats(fit) -> dict:
         "objective": float(fit.objective),
         "time_s": float(fit.time_s),
         "warnings": [str(w) for w in fit.warnings],
+        "path": str(getattr(fit.model, "path", "lp")),  # "nlp": a nonlinear Modelica model
     }
     for key in ("x0", "x_end"):
         value = getattr(fit, key, None)
@@ -141,6 +142,7 @@ def study_record(scenario: Scenario, prepared, experiment, training, loops, kpis
         "estimation": estimation_stats(fit),
         "validation": {"notes": [str(n) for n in getattr(check, "notes", [])]},
         "problem_build_s": loops.build_s,
+        "path": str(getattr(fit.model, "path", "lp")),  # "lp" (HiGHS) or "nlp" (IPOPT)
         "timings_s": dict(timings or {}),
         "total_s": total_s,
     }

@@ -186,7 +186,7 @@ class ColumnSpec(_Model):
 class DataSource(_Model):
     """One input file: stored (``sha256``) or on disk (``path``)."""
 
-    kind: Literal["epw", "csv", "fmu", "parameters"]
+    kind: Literal["epw", "csv", "fmu", "parameters", "modelica"]
     """What the file is."""
     path: str | None = None
     """Relative to the scenario file (or ``sample_data/``), or ``builtin:sample_fmu``."""
@@ -347,6 +347,11 @@ class ModelSpec(_Model):
     """Overrides of the template's parameter table."""
     parameters_source: str | None = None
     """Name of a ``parameters`` source (MPCPy CSV) applied before ``parameters``."""
+    source: str | None = None
+    """Template ``modelica``: name of the ``modelica`` source (the user's ``.mo``)."""
+    mapping: dict[str, str] = Field(default_factory=dict)
+    """Template ``modelica``: {Modelica name: glossary name} for names that are not glossary
+    names (inputs, states, outputs)."""
 
 
 class Excitation(_Model):
@@ -580,6 +585,7 @@ class Scenario(_Model):
         need(self.loads.source, ("csv",), "loads")
         need(self.system.source, ("fmu",) if self.system.kind == "fmu" else ("csv",), "system")
         need(self.model.parameters_source, ("parameters",), "model")
+        need(self.model.source, ("modelica",), "model")
         if self.control.prices is not None:
             need(self.control.prices.source, ("csv",), "control.prices")
         need(self.control.comfort.source, ("csv",), "control.comfort")

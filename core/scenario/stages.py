@@ -265,10 +265,10 @@ def train(scenario: Scenario, prepared: Prepared, experiment: Experiment, progre
 
 def problem(scenario: Scenario, prepared: Prepared, model):
     """The MPC problem (:class:`core.optimization.Problem`) on ``model``, built once."""
-    from core.optimization import Problem
+    from core.optimization.nlp import problem_for  # IPOPT for a nonlinear Modelica model
 
     n_horizon = round(scenario.control.horizon / scenario.control.step)
-    return with_options(Problem, "control.options")(
+    return with_options(problem_for, "control.options")(
         model, scenario.control.problem, n_horizon, scenario.control.step,
         ins.constraints(scenario, prepared.band), ins.demand_charges(scenario, prepared.tz),
         **scenario.control.options,
@@ -310,9 +310,9 @@ def closed_loop(scenario, prepared, training, experiment, progress=None, *, syst
     ocp = problem(scenario, prepared, model)
     estimator = None
     if scenario.control.estimator == "kalman":
-        from core.models import KalmanFilter
+        from core.models.nonlinear import kalman_for
 
-        estimator = KalmanFilter(model, ctl_step)
+        estimator = kalman_for(model, ctl_step)
     stats: dict = {}
     with ExitStack() as stack:
         if experiment.is_measured:
@@ -394,9 +394,9 @@ def evaluate(scenario, prepared, training, experiment, progress=None, *, system=
         )  # fmt: skip
         estimator = None
         if ctl.estimator == "kalman":
-            from core.models import KalmanFilter
+            from core.models.nonlinear import kalman_for
 
-            estimator = KalmanFilter(model, ctl.step)
+            estimator = kalman_for(model, ctl.step)
         res = mpc_loop(plant, model, problem(sc, prepared, model), exo, c0, c1, ctl.step,
                        estimator, forecast_noise=ctl.forecast_noise if seed is None else noise,
                        seed=0 if seed is None else seed, x_init=x_init, noise_tau=settings.tau,
