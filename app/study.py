@@ -364,7 +364,9 @@ def provenance() -> dict[str, str]:
 def parameter_table() -> pd.DataFrame:
     """The template's parameter table with the study's overrides (base units)."""
     sc = scenario()
-    return cached.parameter_table(sc.to_json(), source_keys(sc.model.parameters_source))
+    return cached.parameter_table(
+        sc.to_json(), source_keys(sc.model.parameters_source, sc.model.source)
+    )
 
 
 def set_parameters(edited: pd.DataFrame, original: pd.DataFrame) -> None:

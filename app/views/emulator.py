@@ -26,7 +26,8 @@ def measured_view() -> None:
     with ui.guard("checking the measured data"):
         now = studies.scenario()
         data = cached.measured_data(
-            now.to_json(), studies.source_keys(now.system.source, now.model.parameters_source)
+            now.to_json(), studies.source_keys(now.system.source, now.model.parameters_source,
+                                              now.model.source)
         )
         frame = data.frame
         c1, c2, c3 = st.columns(3)

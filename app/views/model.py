@@ -6,6 +6,8 @@ import streamlit as st
 
 from app import cached, charts, results, state, steps, ui
 from app import study as studies
+from app.views.modelica import TITLE as MODELICA_TITLE
+from app.views.modelica import modelica_ui
 from app.zones import zones_ui
 from core.models import TEMPLATES
 from core.variables import plain_label, zone_label
@@ -25,18 +27,23 @@ sc = studies.scenario()
 zones = list(studies.zones())
 
 st.subheader("Template")
-names = list(TEMPLATES)
+names = [*TEMPLATES, "modelica"]  # the templates, or the user's own Modelica model
 pick = st.selectbox(
     "RC template",
     names,
     index=names.index(sc.model.template) if sc.model.template in names else 0,
-    format_func=lambda n: f"{n}: {TEMPLATES[n].title}",
+    format_func=lambda n: MODELICA_TITLE if n == "modelica" else f"{n}: {TEMPLATES[n].title}",
     key=state.widget_key(PAGE, "template"),
 )
-template = TEMPLATES[pick]
-st.markdown(f"**When to use it.** {template.when_to_use}")
-st.code(template.diagram, language=None)
-st.caption(f"Options: {template.options}")
+if pick == "modelica":
+    if not modelica_ui(PAGE):
+        st.stop()
+    sc = studies.scenario()
+else:
+    template = TEMPLATES[pick]
+    st.markdown(f"**When to use it.** {template.when_to_use}")
+    st.code(template.diagram, language=None)
+    st.caption(f"Options: {template.options}")
 
 if not zones:
     st.stop()  # the sentence above says where the zones come from
@@ -60,9 +67,9 @@ else:
             model_zones = studies.model_zones()
         st.caption("Zones: " + ", ".join(zone_label(z) for z in model_zones) + ".")
 
-if pick != sc.model.template or (
+if pick != "modelica" and (pick != sc.model.template or (
     pick in ONE_ZONE and [sc.model.options.get("zone")] != model_zones
-):
+)):
     with ui.guard("switching the template"):
         studies.set_template(pick, model_zones)
         st.rerun()
