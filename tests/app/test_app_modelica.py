@@ -1,5 +1,6 @@
-"""The Model page takes a Modelica .mo beside the templates: what it shows, the wiring, the
-errors with their line."""
+"""The Model page takes a Modelica .mo beside the templates: an unsupported construct shows
+its line; a good file shows its states, inputs, outputs and the path it takes. (The upload of
+the sample's .mo through to MPC is walked in tests/browser/test_browser_modelica.py.)"""
 
 from __future__ import annotations
 
@@ -11,33 +12,12 @@ MODELS = Path(__file__).resolve().parents[2] / "sample_data" / "models"
 HEAT_PUMP = Path(__file__).resolve().parents[1] / "data" / "modelica" / "heat_pump.mo"
 
 
-def test_uploading_the_sample_mo_makes_it_the_model(app, h, tmp_path):
+def test_the_model_page_reads_a_mo_and_names_the_line_of_what_it_refuses(app, h, tmp_path):
     at = app
     at.button(key="start.sample").click().run()
     at.switch_page("views/model.py").run()
     at.selectbox(key="model.template").set_value("modelica").run()
     assert "Upload a .mo file" in h.texts(at)
-    h.upload(at, "model.mo", MODELS / "lbnl71t.mo")
-    h.upload(at, "model.mo_params", MODELS / "lbnl71t_parameters.csv")
-    assert not h.errors(at), h.errors(at)
-    sc = at.session_state[state.SCENARIO]
-    assert sc.model.template == "modelica" and sc.sources["modelica"].original_name == "lbnl71t.mo"
-    assert sc.model.parameters_source == "modelica_parameters"
-    text = h.texts(at)
-    assert "linear in its states and inputs" in text and "`TWal_wes`" in text
-    assert "`conHea_hal`" in text and "`PTot`" in text
-    wiring = at.dataframe[0].value
-    assert set(wiring["Role"]) >= {"state", "control", "disturbance", "output", "parameter"}
-    # a nonlinear model is said to run through IPOPT
-    h.upload(at, "model.mo", HEAT_PUMP)
-    assert "nonlinear" in h.texts(at)
-
-
-def test_an_unsupported_construct_shows_its_line(app, h, tmp_path):
-    at = app
-    at.button(key="start.sample").click().run()
-    at.switch_page("views/model.py").run()
-    at.selectbox(key="model.template").set_value("modelica").run()
     bad = tmp_path / "bad.mo"
     text = (MODELS / "lbnl71t.mo").read_text().replace(
         "equation\n", "equation\n  when time > 100 then\n  end when;\n"
@@ -46,3 +26,14 @@ def test_an_unsupported_construct_shows_its_line(app, h, tmp_path):
     h.upload(at, "model.mo", bad)
     line = text.splitlines().index("  when time > 100 then") + 1
     assert any(f"bad.mo, line {line}: a 'when'" in e for e in h.errors(at)), h.errors(at)
+    # a good (nonlinear) model: what it has, how it is wired, the path it takes
+    h.upload(at, "model.mo", HEAT_PUMP)
+    assert not h.errors(at), h.errors(at)
+    sc = at.session_state[state.SCENARIO]
+    assert sc.model.template == "modelica" and sc.model.source == "modelica"
+    assert sc.sources["modelica"].original_name == "heat_pump.mo"
+    text = h.texts(at)
+    assert "The model is nonlinear" in text and "IPOPT" in text
+    assert "`conHea_z1`" in text and "`weaTDryBul`" in text and "`PHea_z1`" in text
+    wiring = at.dataframe[0].value.set_index("Modelica")
+    assert wiring.at["COP", "Role"] == "variable" and wiring.at["PHea_z1", "Line"] == 11

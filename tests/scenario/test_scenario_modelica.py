@@ -3,39 +3,54 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from core.errors import ScenarioError
-from core.scenario import SAMPLE_DATA, Scenario, execute, resolve_inputs
+from core.exodata import read_parameters, write_parameters
+from core.scenario import SAMPLE_DATA, Scenario, records, resolve_inputs, stages
 from core.scenario import inputs as ins
 
 MO = SAMPLE_DATA / "models" / "lbnl71t.mo"
 CSV = SAMPLE_DATA / "models" / "lbnl71t_parameters.csv"
 
 
-def _modelica(data: dict) -> dict:
+def _modelica(data: dict, csv=CSV) -> dict:
     data = dict(data)
     data["sources"] = {**data["sources"], "mo": {"kind": "modelica", "path": str(MO)},
-                       "mo_parameters": {"kind": "parameters", "path": str(CSV)}}  # fmt: skip
+                       "mo_parameters": {"kind": "parameters", "path": str(csv)}}  # fmt: skip
     data["model"] = {"template": "modelica", "source": "mo", "parameters_source": "mo_parameters"}
     return data
 
 
-def test_the_modelica_study_trains_and_controls_as_the_template(measured_dict):
+def test_the_modelica_study_trains_as_the_template(measured_dict, tmp_path):
+    """The measured demo study (cut down) trained with the template and with its .mo: the
+    same fitted parameters and validation metrics (the closed loop on the same model is the
+    LP of both: its objective is compared in tests/models/test_modelica_lbnl71t.py). The
+    zone air capacities and infiltration are free, the rest fixed (a short fit)."""
+    table = read_parameters(CSV)
+    table["Free"] = table.index.str.match(r"(CAir|RInf)_")
+    csv = tmp_path / "params.csv"
+    write_parameters(table, csv)
     template = Scenario.from_json(measured_dict)
-    template = template.with_changes({"sources.p": {"kind": "parameters", "path": str(CSV)},
+    template = template.with_changes({"sources.p": {"kind": "parameters", "path": str(csv)},
                                       "model.parameters_source": "p"})  # fmt: skip
-    ours = Scenario.from_json(_modelica(measured_dict))
-    a = execute(template, resolve_inputs(template))
-    b = execute(ours, resolve_inputs(ours))
-    assert b.solver_stats["path"] == "lp" and b.solver_stats["estimation"]["path"] == "lp"
-    pa, pb = a.parameters["Value"], b.parameters["Value"].loc[a.parameters.index]
+    ours = Scenario.from_json(_modelica(measured_dict, csv))
+    prep = stages.prepare(template, resolve_inputs(template))
+    experiment = stages.emulate(template, prep)
+    a = stages.train(template, prep, experiment)
+    # the same inputs on the same grid; only the model differs (prepare's build_model)
+    mine = dataclasses.replace(prep, model=ins.build_model(ours, resolve_inputs(ours)))
+    b = stages.train(ours, mine, experiment)
+    assert b.model.path == "lp" and b.model.template == "modelica"
+    pa = a.fit.parameters["Value"]
+    pb = b.fit.parameters["Value"].loc[pa.index]
     # eig (no node capacitances) vs eigh of the same matrices: rounding through the optimiser
     assert ((pb - pa).abs() <= 1e-6 * pa.abs()).all(), (pb - pa).abs().max()
-    ka = a.kpis.set_index(["controller", "kpi"])["value"]
-    kb = b.kpis.set_index(["controller", "kpi"])["value"].loc[ka.index]
-    energy = [k for k in ka.index if k[1] in ("tdis_tot", "ener_tot", "cost_tot", "pele_tot")]
-    assert kb.loc[energy].to_numpy() == pytest.approx(ka.loc[energy].to_numpy(), rel=1e-6)
+    ma, mb = a.check.metrics, b.check.metrics.loc[a.check.metrics.index]
+    assert mb["RMSE"].to_numpy() == pytest.approx(ma["RMSE"].to_numpy(), rel=1e-6)
+    assert records.estimation_stats(b.fit)["path"] == "lp"
 
 
 def test_the_scenario_round_trips_and_the_sample_loads():

@@ -1,0 +1,65 @@
+"""The sample study with the building's model uploaded as a Modelica file, in Chromium: the
+Model page shows the .mo's states and wiring, trains it, and the Control page runs MPC on it."""
+
+from __future__ import annotations
+
+import re
+import time
+from pathlib import Path
+
+import pytest
+from test_browser_study import _goto, _idle, _no_errors, _number, _select, _shot, _upload, _wait_text
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+MODELS = Path(__file__).resolve().parents[2] / "sample_data" / "models"
+
+
+def test_upload_a_modelica_model_and_run_mpc(page, app_url):
+    t0 = time.time()
+    page.goto(app_url)
+    page.get_by_role("heading", name="MPC Studio").wait_for()
+    _idle(page)
+    page.get_by_role("button", name="Open the sample study").click()
+    page.get_by_text("The sample study is open").wait_for()
+
+    print(f"\nstart {time.time() - t0:.0f} s")
+    _goto(page, "Model")
+    _select(page, "RC template", "modelica: your own model (a Modelica .mo file)")
+    _upload(page, "Upload a Modelica model (.mo)", MODELS / "lbnl71t.mo")
+    _upload(page, "Upload its parameter table", MODELS / "lbnl71t_parameters.csv")
+    page.get_by_text(re.compile("The model is linear in its states and inputs")).wait_for()
+    page.get_by_text("Model file: lbnl71t.mo; parameters: lbnl71t_parameters.csv").wait_for()
+    page.get_by_text("TWal_eas").first.wait_for()  # a state of the .mo
+    _no_errors(page, "Model (Modelica)")
+    _number(page, "Training: days", "1")
+    _number(page, "Validation: days", "1")
+    day = page.get_by_role("spinbutton", name="day, Validation: first day (local)")
+    day.click()
+    day.press_sequentially("06")
+    day.press("Tab")
+    _idle(page)
+    print(f"model page {time.time() - t0:.0f} s")
+    page.get_by_role("button", name="Train the model").click()
+    _wait_text(page, re.compile("ready for MPC|not good enough for control"))
+    page.get_by_text("Fitted parameters").wait_for()
+    _no_errors(page, "Model (trained)")
+    _shot(page, "modelica_1_model")
+
+    print(f"trained {time.time() - t0:.0f} s")
+    _goto(page, "Control")
+    _number(page, "Closed loop: days", "1")
+    page.get_by_role("button", name="Apply the settings").click()
+    _idle(page)
+    name = page.get_by_label("Run name", exact=True)
+    name.fill("modelica 1 day")
+    name.press("Enter")
+    _idle(page)
+    print(f"control page {time.time() - t0:.0f} s")
+    page.get_by_role("button", name="Run closed loop for the period").click()
+    _wait_text(page, re.compile(r"Closed loop: modelica 1 day: finished"))
+    page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
+    page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
+    _no_errors(page, "Control (Modelica)")
+    _shot(page, "modelica_2_control")
+    print(f"\nModelica model to MPC in the browser: {time.time() - t0:.0f} s")
