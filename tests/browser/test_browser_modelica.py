@@ -8,7 +8,16 @@ import time
 from pathlib import Path
 
 import pytest
-from test_browser_study import _goto, _idle, _no_errors, _number, _select, _shot, _upload, _wait_text
+from test_browser_study import (
+    _goto,
+    _idle,
+    _no_errors,
+    _number,
+    _select,
+    _shot,
+    _upload,
+    _wait_text,
+)
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -23,7 +32,6 @@ def test_upload_a_modelica_model_and_run_mpc(page, app_url):
     page.get_by_role("button", name="Open the sample study").click()
     page.get_by_text("The sample study is open").wait_for()
 
-    print(f"\nstart {time.time() - t0:.0f} s")
     _goto(page, "Model")
     _select(page, "RC template", "modelica: your own model (a Modelica .mo file)")
     _upload(page, "Upload a Modelica model (.mo)", MODELS / "lbnl71t.mo")
@@ -39,14 +47,12 @@ def test_upload_a_modelica_model_and_run_mpc(page, app_url):
     day.press_sequentially("06")
     day.press("Tab")
     _idle(page)
-    print(f"model page {time.time() - t0:.0f} s")
     page.get_by_role("button", name="Train the model").click()
     _wait_text(page, re.compile("ready for MPC|not good enough for control"))
     page.get_by_text("Fitted parameters").wait_for()
     _no_errors(page, "Model (trained)")
     _shot(page, "modelica_1_model")
 
-    print(f"trained {time.time() - t0:.0f} s")
     _goto(page, "Control")
     _number(page, "Closed loop: days", "1")
     page.get_by_role("button", name="Apply the settings").click()
@@ -55,7 +61,6 @@ def test_upload_a_modelica_model_and_run_mpc(page, app_url):
     name.fill("modelica 1 day")
     name.press("Enter")
     _idle(page)
-    print(f"control page {time.time() - t0:.0f} s")
     page.get_by_role("button", name="Run closed loop for the period").click()
     _wait_text(page, re.compile(r"Closed loop: modelica 1 day: finished"))
     page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
