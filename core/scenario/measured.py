@@ -275,4 +275,8 @@ def model_plant(model, scenario: Scenario, exo: pd.DataFrame, start: pd.Timestam
     # temperatures, without sun or internal gains (as the emulator starts its walls)
     d0 = np.where([lookup(n).quantity == "temperature" for n in model.disturbances], d0, 0.0)
     x_init = plant_state(model, ins.initial_state(scenario), d0)
+    if getattr(model, "path", "lp") == "nlp":  # a nonlinear Modelica model: RK4 plant
+        from core.models.nonlinear import model_system
+
+        return model_system(model, x0=x_init, output_step=step), x_init
     return ModelSystem(model, x0=x_init, output_step=step), x_init

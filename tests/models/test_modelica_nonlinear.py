@@ -179,3 +179,29 @@ def test_estimation_recovers_the_parameters_and_the_ekf_tracks(hp):
         x = ekf.update([meas["TZon_z1"].iloc[k]], [u["conHea_z1"].iloc[max(k - 1, 0)]],
                        [exo["weaTDryBul"].iloc[max(k - 1, 0)]], [exo["weaTDryBul"].iloc[k]])  # fmt: skip
     assert x[0] == pytest.approx(meas["TZon_z1"].iloc[-1], abs=0.05)
+
+
+def test_closed_loop_mpc_on_the_nonlinear_plant(hp):
+    """Receding-horizon IPOPT MPC with the extended Kalman filter on the heat-pump room as
+    the plant (RK4): the room stays on the comfort bound and the loop's power is what the
+    plant's COP needs to hold it there (the hand-derived signals of the first hours)."""
+    from core.control import run_closed_loop
+    from core.models.nonlinear import kalman_for, model_system
+
+    exo = _exo(12)
+    start = exo.index[0]
+    cons = [Constraint("TZon_z1", "GTE", T_MIN)]
+    problem = NLPProblem(hp, "energy", 4, 3600.0, cons, n_sub=16)
+    plant = model_system(hp, x0={"TZon_z1": T_MIN}, output_step=600.0)
+    res = run_closed_loop(plant, hp, problem, exo, start, start + pd.Timedelta("4h"), 3600.0,
+                          kalman_for(hp, 3600.0), x_init={"TZon_z1": T_MIN})  # fmt: skip
+    frame = res.to_frame()
+    assert frame["TZon_z1"].min() >= T_MIN - 0.01  # the plant (RK4, 10-min output) stays warm
+    u = res.controls["conHea_z1"].to_numpy()
+    assert len(u) == 4
+    hand = [brentq(lambda v, k=k: _hour(hp, T_MIN, v, 3600.0 * k, exo) - T_MIN, 0.0, 1.0,
+                   xtol=1e-12) for k in range(4)]  # fmt: skip
+    # the plant's RK4 (h ~ 0.2 tau) and the filter's estimate shift the start of each plan
+    # by up to ~1e-3 K from the bound: a few 1e-3 of the signal
+    np.testing.assert_allclose(u, hand, atol=5e-3)
+    assert set(res.steps["status"]) == {"Solve_Succeeded"}
