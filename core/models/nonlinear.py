@@ -40,6 +40,7 @@ from core.variables import lookup
 
 ACCURACY = 0.2  # sub-step over the fastest time constant at the nominal point
 X_NOMINAL = 293.15  # [K]
+X0_SPAN = 5.0  # [K] an unmeasured initial state is fitted within this of its zone's air
 
 
 def _nominal(model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -205,9 +206,11 @@ def estimate_nonlinear(
     Y = model.h.map(N + 1)(X, grid.U.T, grid.D.T, ca.repmat(p_sym, 1, N + 1))[out_idx, :]
     res = ca.vec((Y.T - ca.DM(grid.Y)) * ca.DM(grid.mask))
     fun = ca.Function("r", [z], [res, ca.jacobian(res, z)])
+    # an unmeasured initial state within X0_SPAN of its guess (the zone air at the start):
+    # free, it would absorb misfit at unphysical temperatures
     lo = np.concatenate([np.log(np.maximum(table["Minimum"].to_numpy()[free], 1e-300)),
-                         np.full(len(free_x), 200.0)])  # fmt: skip
-    hi = np.concatenate([np.log(table["Maximum"].to_numpy()[free]), np.full(len(free_x), 400.0)])
+                         x_guess[free_x] - X0_SPAN])  # fmt: skip
+    hi = np.concatenate([np.log(table["Maximum"].to_numpy()[free]), x_guess[free_x] + X0_SPAN])
     if np.any(table["Value"].to_numpy()[free] <= 0):
         raise EstimationError("the nonlinear estimator fits positive parameters only (log scale)")
     zg = np.concatenate([np.log(pv[free]), x_guess[free_x]])
@@ -501,3 +504,22 @@ class NonlinearModelSystem(_plant_base()):
         frame = frame.loc[:, ~frame.columns.duplicated()]
         keep = list(dict.fromkeys([*self.measured, *self.model.states]))
         return frame.loc[:, [c for c in keep if c in frame.columns]]
+
+
+def output_rows(model) -> tuple[np.ndarray, np.ndarray]:
+    """``(C, D)``: the Jacobians of the outputs wrt the states and the controls for the
+    outputs that are linear in (x, u, d) (a power ``PHea_<z> = QHeaMax_<z> conHea_<z>`` of a
+    nonlinear model), NaN rows for the others."""
+    s = model._sym
+    xud = ca.vertcat(s["x"], s["u"], s["d"])
+    C = np.full((len(model.outputs), len(model.states)), np.nan)
+    D = np.full((len(model.outputs), len(model.controls)), np.nan)
+    jx, ju = ca.jacobian(s["y"], s["x"]), ca.jacobian(s["y"], s["u"])
+    f = ca.Function("rows", [s["p"]], [ca.substitute(jx, xud, ca.DM.zeros(xud.shape)),
+                                       ca.substitute(ju, xud, ca.DM.zeros(xud.shape))])  # fmt: skip
+    cx, cu = (np.array(m.full(), dtype=float) for m in f(model.p))
+    for i in range(len(model.outputs)):
+        row = s["y"][i]
+        if not ca.depends_on(ca.jacobian(row, xud), xud):
+            C[i], D[i] = cx[i], cu[i]
+    return C, D

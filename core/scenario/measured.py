@@ -147,7 +147,12 @@ def model_controls(model, frame: pd.DataFrame, label: str = "the measured data")
     A control is its own column when mapped, else the power output that depends on it alone
     divided by its factor (``conHea_<z> = PHea_<z> / QHeaMax_<z>``) [1 or W].
     """
-    _, _, _, C, D, _F = model.linear()
+    if getattr(model, "path", "lp") == "nlp":  # a nonlinear Modelica model: its linear rows
+        from core.models.nonlinear import output_rows
+
+        C, D = output_rows(model)
+    else:
+        _, _, _, C, D, _F = model.linear()
     out, notes = {}, []
     for j, control in enumerate(model.controls):
         if control in frame.columns:
