@@ -333,7 +333,7 @@ class ModelSpec(_Model):
 
     template: str = "multizone"
     """Name in :data:`core.models.TEMPLATES` (``1R1C``, ``2R2C``, ``envelope``, ``multizone``,
-    or the sample building's ``lbnl71t``)."""
+    or the sample building's ``lbnl71t``), or ``modelica``: the user's ``.mo`` (``source``)."""
     zones: dict[str, ZoneSpec] = Field(default_factory=dict)
     """Per-zone properties (facades, neighbours, heater capacity) of the study's zones; a zone
     left out is not described (see :class:`ZoneSpec`)."""

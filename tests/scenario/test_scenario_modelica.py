@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import pytest
 
@@ -14,6 +15,7 @@ from core.scenario import inputs as ins
 
 MO = SAMPLE_DATA / "models" / "lbnl71t.mo"
 CSV = SAMPLE_DATA / "models" / "lbnl71t_parameters.csv"
+HEAT_PUMP = Path(__file__).resolve().parents[1] / "data" / "modelica" / "heat_pump.mo"
 
 
 def _modelica(data: dict, csv=CSV) -> dict:
@@ -78,3 +80,23 @@ def test_errors_name_the_page_and_the_line(measured_dict):
     bad = dict(data, model={"template": "modelica", "source": "weather"})
     with pytest.raises(ScenarioError, match="must be of kind modelica"):
         Scenario.from_json(bad)
+
+
+def test_names_outside_the_glossary_are_wired_by_the_mapping(measured_dict):
+    from core.scenario import modelica as mo
+
+    text = HEAT_PUMP.read_text().replace("conHea_z1", "yComp").replace("weaTDryBul", "TOut")
+    sc = mo.set_modelica(Scenario.from_json(measured_dict), "0" * 64, "hp.mo")
+    inputs = {"modelica": text.encode()}
+    names = mo.declared_names(text, "hp.mo").set_index("Modelica")
+    assert names.loc["yComp", ["Role", "Line"]].tolist() == ["input", 7]
+    assert names.loc["TZon_z1", "Role"] == "state" and names.loc["PHea_z1", "Role"] == "output"
+    with pytest.raises(ScenarioError, match=r"hp\.mo, line 7: the input 'yComp' is not wired"):
+        mo.summary(sc, inputs)
+    wired = mo.set_mapping(sc, {"yComp": "conHea_z1", "TOut": " weaTDryBul ", "TZon_z1": ""})
+    assert wired.model.mapping == {"yComp": "conHea_z1", "TOut": "weaTDryBul"}
+    info = mo.summary(wired, inputs)
+    assert info["controls"] == ["conHea_z1"] and info["disturbances"] == ["weaTDryBul"]
+    assert info["path"] == "nlp" and "IPOPT" in info["path_note"]
+    wiring = info["wiring"].set_index("Modelica")
+    assert wiring.at["yComp", "Glossary"] == "conHea_z1" and wiring.at["yComp", "Role"] == "control"
