@@ -205,7 +205,8 @@ def estimate_nonlinear(
     out_idx = [model.outputs.index(o) for o in grid.outputs]
     Y = model.h.map(N + 1)(X, grid.U.T, grid.D.T, ca.repmat(p_sym, 1, N + 1))[out_idx, :]
     res = ca.vec((Y.T - ca.DM(grid.Y)) * ca.DM(grid.mask))
-    fun = ca.Function("r", [z], [res, ca.jacobian(res, z)])
+    r_fn = ca.Function("r", [z], [res])
+    j_fn = ca.Function("J", [z], [ca.jacobian(res, z)])
     # an unmeasured initial state within X0_SPAN of its guess (the zone air at the start):
     # free, it would absorb misfit at unphysical temperatures
     lo = np.concatenate([np.log(np.maximum(table["Minimum"].to_numpy()[free], 1e-300)),
@@ -217,10 +218,10 @@ def estimate_nonlinear(
     zg = np.clip(zg, lo + 1e-9 * np.abs(lo), hi - 1e-9 * np.abs(hi))
 
     def r(zz):
-        return np.array(fun(zz)[0].full(), dtype=float).ravel()
+        return np.array(r_fn(zz).full(), dtype=float).ravel()
 
     def jac(zz):
-        return np.array(fun(zz)[1].full(), dtype=float)
+        return np.array(j_fn(zz).full(), dtype=float)
 
     if progress is not None:
         progress(0.0, "fitting the nonlinear model")
