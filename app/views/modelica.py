@@ -96,6 +96,8 @@ def modelica_ui(page: str) -> bool:
         _mapping_ui(page, sc)
         return False
     st.success(info["path_note"])
+    if info.get("zones_note"):
+        st.warning(info["zones_note"])
     cols = st.columns(4)
     for col, (title, key) in zip(cols, (("States", "states"), ("Controls", "controls"),
                                         ("Disturbances", "disturbances"), ("Outputs", "outputs")),

@@ -108,8 +108,8 @@ def declared_names(text: str | bytes, file: str = "model.mo") -> pd.DataFrame:
 def summary(scenario: Scenario, inputs: dict[str, bytes]) -> dict:
     """What the Model page shows of the study's Modelica model: ``states controls
     disturbances outputs`` (glossary names), ``parameters`` (the table with descriptions),
-    ``wiring`` (:meth:`ModelicaModel.wiring_table`), ``path`` (``lp`` or ``nlp``) and a
-    sentence ``path_note``."""
+    ``wiring`` (:meth:`ModelicaModel.wiring_table`), ``path`` (``lp`` or ``nlp``), a
+    sentence ``path_note``, and ``zones_note`` when the model's zones are not the study's."""
     model = build_model(scenario, inputs)
     note = (
         "linear in its states and inputs: the exact discretisation and the LP (HiGHS), as "
@@ -117,7 +117,16 @@ def summary(scenario: Scenario, inputs: dict[str, bytes]) -> dict:
         "nonlinear: RK4 on the same grid, fitted by least squares and controlled by IPOPT "
         "(multiple shooting)"
     )  # fmt: skip
+    study, own = list(scenario.zones()), list(model.zones)
+    zones_note = None
+    if study and set(own) != set(study):
+        zones_note = (
+            f"The model's zones ({', '.join(own) or 'none'}: its TZon_<zone> states) are not "
+            f"the study's ({', '.join(study)}): map its states to TZon_<zone> names, or set the "
+            "study's zones to the model's, before training."
+        )
     return {
+        "zones_note": zones_note,
         "states": list(model.states),
         "controls": list(model.controls),
         "disturbances": list(model.disturbances),

@@ -35,5 +35,6 @@ def test_the_model_page_reads_a_mo_and_names_the_line_of_what_it_refuses(app, h,
     text = h.texts(at)
     assert "The model is nonlinear" in text and "IPOPT" in text
     assert "`conHea_z1`" in text and "`weaTDryBul`" in text and "`PHea_z1`" in text
+    assert "The model's zones (z1: its TZon_<zone> states) are not the study's" in text
     wiring = at.dataframe[0].value.set_index("Modelica")
     assert wiring.at["COP", "Role"] == "variable" and wiring.at["PHea_z1", "Line"] == 11
