@@ -313,6 +313,12 @@ class ExtendedKalmanFilter:
     def x_hat(self) -> dict[str, float]:
         return dict(zip(self.model.states, map(float, self.x), strict=True))
 
+    def with_model(self, model) -> ExtendedKalmanFilter:
+        """The same filter (noise, current estimate) for a re-estimated model (adaptive MPC)."""
+        new = ExtendedKalmanFilter(model, self.dt, q=self.Q, r=self.R, outputs=self.outputs)
+        new.x, new.P, new._fresh = self.x.copy(), self.P.copy(), self._fresh
+        return new
+
     def reset(self, x0, P0=None) -> None:
         self.x = initial_state(self.model, x0).copy()
         self.P = self._p0.copy() if P0 is None else _diag(P0, self.model.states, "P0")

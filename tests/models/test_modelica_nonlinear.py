@@ -179,6 +179,8 @@ def test_estimation_recovers_the_parameters_and_the_ekf_tracks(hp):
         x = ekf.update([meas["TZon_z1"].iloc[k]], [u["conHea_z1"].iloc[max(k - 1, 0)]],
                        [exo["weaTDryBul"].iloc[max(k - 1, 0)]], [exo["weaTDryBul"].iloc[k]])  # fmt: skip
     assert x[0] == pytest.approx(meas["TZon_z1"].iloc[-1], abs=0.05)
+    again = ekf.with_model(truth)  # adaptive MPC: the same estimate on a re-fitted model
+    assert again.x_hat == ekf.x_hat and np.array_equal(again.P, ekf.P)
 
 
 def test_closed_loop_mpc_on_the_nonlinear_plant(hp):
