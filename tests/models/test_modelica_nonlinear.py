@@ -207,3 +207,31 @@ def test_closed_loop_mpc_on_the_nonlinear_plant(hp):
     # by up to ~1e-3 K from the bound: a few 1e-3 of the signal
     np.testing.assert_allclose(u, hand, atol=5e-3)
     assert set(res.steps["status"]) == {"Solve_Succeeded"}
+
+
+def test_nlp_infeasible_rate_and_peak_problems(hp):
+    """The NLP path's other kinds: an unreachable bound is named (and softened on request), a
+    rate limit holds between steps and against the previous control, a peak problem levels
+    the power."""
+    from core.errors import InfeasibleError
+
+    exo = _exo(6)
+    x0 = {"TZon_z1": T_MIN}
+    hot = [Constraint("TZon_z1", "GTE", T_MIN + 8.0)]  # 8 K in an hour: beyond the heat pump
+    with pytest.raises(InfeasibleError, match="'TZon_z1 GTE' .*cannot hold"):
+        NLPProblem(hp, "energy", 3, 3600.0, hot).solve(x0, exo)
+    # softened at 1e6 J per K.s short: a kelvin short costs more than the heat pump's energy
+    soft = NLPProblem(hp, "energy", 3, 3600.0, hot, on_infeasible="soften",
+                      soften_weight=1e6).solve(x0, exo)  # fmt: skip
+    assert soft.softened and soft.slack["TZon_z1 GTE"].iloc[1] > 1.0
+    assert soft.controls["conHea_z1"].iloc[0] == pytest.approx(1.0, abs=1e-6)  # full power
+    limit = 0.05 / 3600.0  # [1/s]: 0.05 per hour
+    cons = [Constraint("TZon_z1", "GTE", T_MIN), Constraint("conHea_z1", "dLTE", limit),
+            Constraint("conHea_z1", "dGTE", -limit)]  # fmt: skip
+    sol = NLPProblem(hp, "energy", 4, 3600.0, cons).solve(x0, exo, previous={"conHea_z1": 0.6})
+    u = sol.controls["conHea_z1"].to_numpy()
+    assert np.all(np.abs(np.diff(np.concatenate([[0.6], u]))) <= 0.05 + 1e-7)
+    peak = NLPProblem(hp, "peak", 4, 3600.0, [Constraint("TZon_z1", "GTE", T_MIN)]).solve(x0, exo)
+    energy = NLPProblem(hp, "energy", 4, 3600.0, [Constraint("TZon_z1", "GTE", T_MIN)]).solve(x0, exo)
+    assert peak.stats["success"] and peak.objective <= energy.outputs["PTot"].iloc[:4].max() + 1e-3
+    assert peak.objective == pytest.approx(peak.outputs["PTot"].iloc[:4].max(), rel=1e-6)
