@@ -218,7 +218,7 @@ def test_nlp_infeasible_rate_and_peak_problems(hp):
     exo = _exo(6)
     x0 = {"TZon_z1": T_MIN}
     hot = [Constraint("TZon_z1", "GTE", T_MIN + 8.0)]  # 8 K in an hour: beyond the heat pump
-    with pytest.raises(InfeasibleError, match="'TZon_z1 GTE' .*cannot hold"):
+    with pytest.raises(InfeasibleError, match=r"'TZon_z1 GTE' .*cannot hold"):
         NLPProblem(hp, "energy", 3, 3600.0, hot).solve(x0, exo)
     # softened at 1e6 J per K.s short: a kelvin short costs more than the heat pump's energy
     soft = NLPProblem(hp, "energy", 3, 3600.0, hot, on_infeasible="soften",
