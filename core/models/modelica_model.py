@@ -118,27 +118,30 @@ def _compile(source: ModelicaSource, roots: tuple[str, ...] = ()) -> CompiledMod
 
 
 def _bounds(source: ModelicaSource, name: str, glossary: str) -> tuple[float, float]:
+    """``(lo, hi)`` of a control input: its ``min``/``max`` modifiers, else the glossary's."""
     decl = source.declarations[name]
     entry = lookup(glossary)
-    lo = entry.minimum if entry.minimum is not None else -np.inf
-    hi = entry.maximum if entry.maximum is not None else np.inf
-    for key, default in (("min", lo), ("max", hi)):
+    bounds = {
+        "min": entry.minimum if entry.minimum is not None else -np.inf,
+        "max": entry.maximum if entry.maximum is not None else np.inf,
+    }
+    for key in ("min", "max"):
         text = decl.modifiers.get(key)
         if text is None:
             continue
         try:
-            value = float(text)
+            bounds[key] = float(text)
         except ValueError:
             raise ModelError(
                 f"{source.where(decl.line)}: the {key} of input '{name}' must be a number, "
                 f"found '{text}'"
             ) from None
-        if key == "min":
-            lo = value
-        else:
-            hi = value
-        del default
-    return float(lo), float(hi)
+    lo, hi = float(bounds["min"]), float(bounds["max"])
+    if not lo <= hi:
+        raise ModelError(
+            f"{source.where(decl.line)}: input '{name}' has min {lo:g} above max {hi:g}"
+        )
+    return lo, hi
 
 
 def _glossary_name(source: ModelicaSource, name: str, mapping: Mapping[str, str], what: str) -> str:
