@@ -137,6 +137,32 @@ def _mask(text: str) -> str:
     return "".join(out)
 
 
+def _strip_annotations(text: str) -> str:
+    """``text`` with every ``annotation(...)`` blanked (newlines kept): tools write them after
+    declarations, equations and classes; they hold no equations."""
+    mask = _mask(text)
+    out = list(text)
+    for m in re.finditer(r"\bannotation\s*\(", mask):
+        depth, j = 0, m.end() - 1
+        while j < len(mask):
+            if mask[j] == "(":
+                depth += 1
+            elif mask[j] == ")":
+                depth -= 1
+                if depth == 0:
+                    break
+            j += 1
+        end = j + 1
+        before = mask[: m.start()].rstrip()
+        after = re.match(r"\s*;", mask[end:])
+        if after and (not before or before.endswith(";") or before.endswith("equation")):
+            end += after.end()  # a statement of its own (a class annotation): its ';' too
+        for k in range(m.start(), min(end, len(out))):
+            if out[k] != "\n":
+                out[k] = " "
+    return "".join(out)
+
+
 def _line(text: str, pos: int) -> int:
     return text.count("\n", 0, pos) + 1
 
@@ -209,12 +235,15 @@ def _declaration(text: str, mask: str, a: int, b: int, file: str) -> Declaration
         raise _error(file, line, f"a declaration without a type: '{' '.join(body.split())}'")
     typ = words[k]
     if typ not in _TYPES:
-        what = f"'{typ}'"
+        hint = (
+            f" (write Real with a unit modifier, e.g. Real x(unit=\"K\"), instead of {typ})"
+            if ".SI" in typ or "SIunits" in typ else ""
+        )  # fmt: skip
         raise _error(
             file,
             line,
-            f"the declaration of type {what} is not supported: only Real, Integer and Boolean "
-            "variables and parameters (component models, records and arrays are not)",
+            f"the declaration of type '{typ}' is not supported: only Real, Integer and Boolean "
+            f"variables and parameters (component models, records and arrays are not){hint}",
         )
     rest_start = a + body.index(typ) + len(typ)
     rest = mask[rest_start:b]
@@ -288,6 +317,7 @@ def scan(text: str, file: str = "model.mo", model: str | None = None) -> Modelic
     rewrite the algebraic equations for rumoca. Raises :class:`ModelError` naming the line."""
     if "\t" in text:
         text = text.replace("\t", "    ")
+    text = _strip_annotations(text)
     mask = _mask(text)
     name, body, end = _find_class(mask, model, file)
     _check_words(mask, body, end, file)

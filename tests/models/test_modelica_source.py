@@ -84,3 +84,16 @@ def test_a_mapping_wires_other_names_and_a_parameter_csv_sets_free_values(tmp_pa
                    "Cx,True,1,0.5,2,,1\n")  # fmt: skip
     with pytest.raises(ModelError, match=r"parameter table, line 3: 'Cx' is not a parameter"):
         modelica_model(text, bad, {"y_hp": "conHea_z1", "Tout": "weaTDryBul"})
+
+
+def test_annotations_are_ignored_and_si_types_get_a_hint():
+    text = (
+        BASE.replace('"air";', '"air" annotation (Dialog(group="Room (air)"));')
+        .replace("EXTRA", "")
+        .replace("end Room;", "  annotation (experiment(StopTime=86400));\nend Room;")
+    )
+    m = modelica_model(text)
+    assert m.parameters.at["C_z1", "Value"] == 1e6 and m.descriptions["C_z1"] == "air"
+    si = BASE.replace("Real TZon_z1(start=293.15);", "Modelica.Units.SI.Temperature TZon_z1;")
+    with pytest.raises(ModelError, match=r"line 7: .*write Real with a unit modifier"):
+        modelica_model(si.replace("EXTRA", ""))
