@@ -356,10 +356,13 @@ def _table(comp: CompiledModelica, parameters) -> pd.DataFrame:
         from core.exodata import read_parameters
 
         given = parameters if isinstance(parameters, pd.DataFrame) else read_parameters(parameters)
+        label = Path(str(getattr(parameters, "name", "") or "parameter table")).name
+        if isinstance(parameters, str | Path):
+            label = Path(parameters).name
         for i, name in enumerate(given.index):
             if name not in table.index:
                 raise ModelError(
-                    f"parameter table, line {i + 2}: '{name}' is not a parameter of "
+                    f"{label}, line {i + 2}: '{name}' is not a parameter of "
                     f"{src.file} (it has {', '.join(table.index) or 'none'})"
                 )
             for col in ("Free", "Value", "Minimum", "Maximum", "Unit"):

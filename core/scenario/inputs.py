@@ -520,8 +520,12 @@ def modelica_model_of(scenario: Scenario, inputs: dict[str, bytes]):
                             "not given (keep it in the study's sources)")  # fmt: skip
     src = scenario.sources[spec.source]
     name = src.original_name or (src.path.rsplit("/", 1)[-1] if src.path else spec.source)
+    table = None
+    if spec.parameters_source in inputs:  # a row naming no parameter of the .mo is refused
+        table = io.BytesIO(inputs[spec.parameters_source])
+        table.name = scenario.sources[spec.parameters_source].original_name or spec.parameters_source
     try:
-        return modelica_model(inputs[spec.source], mapping=spec.mapping, file=name)
+        return modelica_model(inputs[spec.source], table, mapping=spec.mapping, file=name)
     except ModelError as err:
         raise ScenarioError(f"{where('model.source')}: {err}") from None
 

@@ -82,7 +82,7 @@ def test_a_mapping_wires_other_names_and_a_parameter_csv_sets_free_values(tmp_pa
     bad = tmp_path / "bad.csv"
     bad.write_text("Name,Free,Value,Minimum,Maximum,Covariance,Unit\nC_z1,True,2,1,3,,MJ/K\n"
                    "Cx,True,1,0.5,2,,1\n")  # fmt: skip
-    with pytest.raises(ModelError, match=r"parameter table, line 3: 'Cx' is not a parameter"):
+    with pytest.raises(ModelError, match=r"bad\.csv, line 3: 'Cx' is not a parameter"):
         modelica_model(text, bad, {"y_hp": "conHea_z1", "Tout": "weaTDryBul"})
 
 
