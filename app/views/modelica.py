@@ -64,19 +64,24 @@ def modelica_ui(page: str) -> bool:
             studies.apply(mo.set_modelica_sample)
             state.flash("The sample building's Modelica model is now the study's model.")
             st.rerun()
+    # an upload is applied once (the widget keeps its file over reruns: the sample button or
+    # another page's change must not be undone by it)
+    applied = state.widget_key(page, "mo_applied")
+    applied_p = state.widget_key(page, "mo_params_applied")
     if upload is not None:
         with ui.guard(f"reading {upload.name}"):
             sha, name = cached.put_upload(upload, "modelica")
-            current = sc.sources.get(mo.SOURCE)
-            if sc.model.template != "modelica" or current is None or current.sha256 != sha:
+            if st.session_state.get(applied) != ("mo", sha):
+                st.session_state[applied] = ("mo", sha)
+                st.session_state.pop(applied_p, None)  # a table in its uploader goes with it
                 studies.apply(mo.set_modelica, sha, name)
                 state.flash(f"{name} is now the study's model.")
                 st.rerun()
     if params is not None and sc.model.template == "modelica":
         with ui.guard(f"reading {params.name}"):
             sha, name = cached.put_upload(params, "parameters")
-            current = sc.sources.get(mo.PARAMETERS)
-            if current is None or current.sha256 != sha:
+            if st.session_state.get(applied_p) != sha:
+                st.session_state[applied_p] = sha
                 studies.apply(mo.set_modelica_parameters, sha, name)
                 state.flash(f"{name} is now the table of the model's parameters.")
                 st.rerun()
