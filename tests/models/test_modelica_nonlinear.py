@@ -235,3 +235,24 @@ def test_nlp_infeasible_rate_and_peak_problems(hp):
     energy = NLPProblem(hp, "energy", 4, 3600.0, [Constraint("TZon_z1", "GTE", T_MIN)]).solve(x0, exo)
     assert peak.stats["success"] and peak.objective <= energy.outputs["PTot"].iloc[:4].max() + 1e-3
     assert peak.objective == pytest.approx(peak.outputs["PTot"].iloc[:4].max(), rel=1e-6)
+
+
+def test_nlp_cost_with_a_demand_charge(hp):
+    """cost_demand: the demand term is the price times the highest power of the window (at
+    least the peak already reached this billing period), on top of the energy cost."""
+    from core.exodata import DemandCharge
+
+    exo = _exo(6)
+    exo["price"] = 2e-7
+    charge = DemandCharge(0.01, name="all day")  # [$/W]
+    cons = [Constraint("TZon_z1", "GTE", T_MIN)]
+    prob = NLPProblem(hp, "cost_demand", 4, 3600.0, cons, demand_charges=[charge])
+    sol = prob.solve({"TZon_z1": T_MIN}, exo)
+    power = sol.outputs["PTot"].iloc[:4]
+    assert sol.terms["demand:all day"] == pytest.approx(0.01 * power.max(), rel=1e-6)
+    energy_cost = float((power * 2e-7 * 3600.0).sum())
+    assert sol.terms["cost"] == pytest.approx(energy_cost, rel=1e-6)
+    assert sol.objective == pytest.approx(sol.terms["cost"] + sol.terms["demand:all day"])
+    # a peak already reached this period is paid anyway: the plan is free to use up to it
+    high = prob.solve({"TZon_z1": T_MIN}, exo, peaks={"all day": 1400.0})
+    assert high.terms["demand:all day"] == pytest.approx(0.01 * 1400.0, rel=1e-6)
