@@ -226,7 +226,7 @@ def estimate_nonlinear(
     if progress is not None:
         progress(0.0, "fitting the nonlinear model")
     sol = least_squares(r, zg, jac=jac, bounds=(lo, hi), method="trf", max_nfev=max_iter,
-                        x_scale="jac", xtol=1e-10, ftol=1e-12, gtol=1e-10)  # fmt: skip
+                        x_scale="jac", xtol=1e-8, ftol=1e-10, gtol=1e-8)  # fmt: skip
     status = "converged" if sol.status > 0 else "maximum number of iterations reached"
     fitted_p = pv.copy()
     fitted_p[free] = np.exp(sol.x[: len(free)])
