@@ -3,6 +3,7 @@
 from core.models.estimation import EstimationResult, EstimationWarning, estimate
 from core.models.kalman import KalmanFilter, filter_states
 from core.models.modelica import ModelicaODE, modelica_ode
+from core.models.modelica_model import ModelicaModel, modelica_model
 from core.models.network import Gain, Link, Network, Node, PowerOutput
 from core.models.rcmodel import RCModel, parameter_table, rk4_substeps, simulate
 from core.models.templates import (
@@ -23,6 +24,7 @@ __all__ = [
     "Gain",
     "KalmanFilter",
     "Link",
+    "ModelicaModel",
     "ModelicaODE",
     "Network",
     "Node",
@@ -35,6 +37,7 @@ __all__ = [
     "estimate",
     "filter_states",
     "lbnl71t",
+    "modelica_model",
     "modelica_ode",
     "multizone",
     "one_r_one_c",
