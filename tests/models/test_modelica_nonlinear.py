@@ -1,4 +1,5 @@
-"""A nonlinear Modelica model (a room heated by a heat pump whose COP falls as the room warms)
+"""A nonlinear Modelica model (a room heated by a heat pump whose COP falls as the room warms:
+``COP = cop0 (1 - (T - 20 degC) / dTCop)``, 3.5 at 20 degC, 0.15 less per kelvin)
 through estimation, state estimation and IPOPT MPC, against independent answers."""
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ def _rhs(model, u, t_out):
     p = model.parameters["Value"]
 
     def f(t, x):
-        cop = p["cop0"] - p["copSlope"] * (x[0] - 293.15)
+        cop = p["cop0"] * (1.0 - (x[0] - 293.15) / p["dTCop"])
         return [((t_out(t) - x[0]) / p["R_z1"] + cop * p["PMax_z1"] * u) / p["C_z1"]]
 
     return f
@@ -99,12 +100,12 @@ def _hour_vec(model, x0, u, k, exo, n=100):
     """:func:`_hour` for arrays of starts and signals at once: plain RK4 with 100 steps of 36 s
     (h/tau ~ 0.004: error ~1e-14 relative), the outdoor temperature linear over the hour."""
     p = {k: float(v) for k, v in model.parameters["Value"].items()}
-    cop0, slope, r, c, q = p["cop0"], p["copSlope"], p["R_z1"], p["C_z1"], p["PMax_z1"] * u
+    cop0, dtc, r, c, q = p["cop0"], p["dTCop"], p["R_z1"], p["C_z1"], p["PMax_z1"] * u
     a, b = float(exo["weaTDryBul"].iloc[k]), float(exo["weaTDryBul"].iloc[k + 1])
     h = 3600.0 / n
 
     def f(t, x):
-        return ((a + (b - a) * t / 3600.0 - x) / r + (cop0 - slope * (x - 293.15)) * q) / c
+        return ((a + (b - a) * t / 3600.0 - x) / r + cop0 * (1.0 - (x - 293.15) / dtc) * q) / c
 
     x = np.asarray(x0, dtype=float)
     for i in range(n):
@@ -146,7 +147,7 @@ def test_ipopt_mpc_equals_a_brute_force_search(hp):
 
 
 def test_estimation_recovers_the_parameters_and_the_ekf_tracks(hp):
-    truth = hp.with_parameters({"C_z1": 2.0e6, "R_z1": 0.01, "copSlope": 0.15})
+    truth = hp.with_parameters({"C_z1": 2.0e6, "R_z1": 0.01, "dTCop": 3.5 / 0.15})
     exo = _exo(48, 600.0)
     rng = np.random.default_rng(4)
     u = pd.DataFrame({"conHea_z1": np.repeat(rng.choice([0.1, 0.9], 49), 6)[: len(exo)]},
@@ -155,8 +156,8 @@ def test_estimation_recovers_the_parameters_and_the_ekf_tracks(hp):
     meas = simulate(truth, exo, u, 292.0)
     meas["TZon_z1"] += rng.normal(0, 0.01, len(meas))
     table = hp.parameters.copy()
-    table.loc[["C_z1", "R_z1", "copSlope"], "Free"] = True
-    table.loc[["C_z1", "R_z1", "copSlope"], "Value"] = [3.0e6, 0.015, 0.08]
+    table.loc[["C_z1", "R_z1", "dTCop"], "Free"] = True
+    table.loc[["C_z1", "R_z1", "dTCop"], "Value"] = [3.0e6, 0.015, 40.0]
     table["Minimum"] = table["Value"] / 20
     table["Maximum"] = table["Value"] * 20
     guess = hp.with_table(table)
@@ -168,7 +169,7 @@ def test_estimation_recovers_the_parameters_and_the_ekf_tracks(hp):
     # 0.01 K noise on 289 samples: the standard errors are well under 1 %
     assert got["C_z1"] == pytest.approx(2.0e6, rel=0.01)
     assert got["R_z1"] == pytest.approx(0.01, rel=0.01)
-    assert got["copSlope"] == pytest.approx(0.15, rel=0.05)
+    assert got["dTCop"] == pytest.approx(3.5 / 0.15, rel=0.05)
     assert fit.rmse["TZon_z1"] < 0.015
     check = validate(fit.model, meas, data, period, ["TZon_z1"], x0=fit.x0)
     assert check.metrics.at["TZon_z1", "RMSE"] < 0.015

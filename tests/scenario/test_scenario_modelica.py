@@ -10,7 +10,7 @@ import pytest
 
 from core.errors import ScenarioError
 from core.exodata import read_parameters, write_parameters
-from core.scenario import SAMPLE_DATA, Scenario, records, resolve_inputs, stages
+from core.scenario import SAMPLE_DATA, Scenario, execute, records, resolve_inputs, stages
 from core.scenario import inputs as ins
 
 MO = SAMPLE_DATA / "models" / "lbnl71t.mo"
@@ -100,3 +100,69 @@ def test_names_outside_the_glossary_are_wired_by_the_mapping(measured_dict):
     assert info["path"] == "nlp" and "IPOPT" in info["path_note"]
     wiring = info["wiring"].set_index("Modelica")
     assert wiring.at["yComp", "Glossary"] == "conHea_z1" and wiring.at["yComp", "Role"] == "control"
+
+
+def test_a_nonlinear_modelica_study_runs_through_ipopt(measured_dict, tmp_path):
+    """A one-zone building heated by a heat pump whose COP falls as the room warms: its BMS
+    export (made here from the .mo itself, with the truth's parameters) trains the nonlinear
+    model, then MPC (IPOPT, EKF) and the thermostat run on the fitted model; the record says
+    the NLP path."""
+    import numpy as np
+    import pandas as pd
+
+    from core.models import simulate
+    from core.models.modelica_model import modelica_model
+
+    truth = modelica_model(HEAT_PUMP)
+    local = pd.date_range("2026-01-05 00:00", "2026-01-06 12:00", freq="10min",
+                          tz="America/Chicago")  # fmt: skip
+    idx = local.tz_convert("UTC")
+    hours = np.arange(len(idx)) / 6.0
+    t_out = 268.0 + 4.0 * np.sin(2 * np.pi * hours / 24.0)
+    rng = np.random.default_rng(2)
+    cmd = np.repeat(rng.choice([0.15, 0.85], len(idx) // 12 + 1), 12)[: len(idx)]
+    exo = pd.DataFrame({"weaTDryBul": t_out}, index=idx)
+    sim = simulate(truth, exo, pd.DataFrame({"conHea_z1": cmd}, index=idx), 293.0)
+    csv = tmp_path / "bms_hp.csv"
+    pd.DataFrame({
+        "time": local.strftime("%m/%d/%Y %H:%M"),
+        "Room [degC]": np.round(sim["TZon_z1"].to_numpy() - 273.15, 3),
+        "Compressor %": cmd * 100.0,
+        "OA [degC]": np.round(t_out - 273.15, 3),
+    }).to_csv(csv, index=False)  # fmt: skip
+    table = truth.parameters.copy()
+    table.loc[["C_z1", "R_z1", "dTCop"], "Free"] = True
+    table.loc[["C_z1", "R_z1", "dTCop"], "Value"] = [3.0e6, 0.015, 40.0]
+    table["Minimum"], table["Maximum"] = table["Value"] / 20, table["Value"] * 20
+    params = tmp_path / "hp.csv"
+    write_parameters(table, params)
+    data = dict(measured_dict)
+    data["sources"] = {
+        "weather": measured_dict["sources"]["weather"],
+        "bms": {"kind": "csv", "path": str(csv), "time_column": "time",
+                "time_format": "%m/%d/%Y %H:%M", "tz": "America/Chicago",
+                "column_map": {"Room [degC]": {"variable": "TZon_z1", "unit": "degC"},
+                               "Compressor %": {"variable": "conHea_z1", "unit": "percent"},
+                               "OA [degC]": {"variable": "weaTDryBul", "unit": "degC"}}},
+        "mo": {"kind": "modelica", "path": str(HEAT_PUMP)},
+        "mo_parameters": {"kind": "parameters", "path": str(params)},
+    }  # fmt: skip
+    data["system"] = {**measured_dict["system"], "zones": ["z1"]}
+    data["loads"] = {"kind": "none", "zone_areas": {"z1": 20.0}}
+    data["model"] = {"template": "modelica", "source": "mo", "parameters_source": "mo_parameters"}
+    data["estimation"] = {"period": {"start": "2026-01-05T00:00", "end": "2026-01-06T00:00"},
+                          "outputs": ["TZon_z1"]}  # fmt: skip
+    data["validation"] = {"period": {"start": "2026-01-06T00:00", "end": "2026-01-06T06:00"}}
+    data["control"] = {**measured_dict["control"], "initial_temperature": 21.5,
+                       "period": {"start": "2026-01-06T12:00", "end": "2026-01-06T16:00"}}  # fmt: skip
+    sc = Scenario.from_json(data)
+    rec = execute(sc, resolve_inputs(sc))
+    assert rec.solver_stats["path"] == "nlp" and rec.solver_stats["estimation"]["path"] == "nlp"
+    fitted = rec.parameters["Value"]
+    # noise-free data from the same equations: the fit finds the truth
+    assert fitted["C_z1"] == pytest.approx(2.0e6, rel=0.01)
+    assert fitted["R_z1"] == pytest.approx(0.01, rel=0.01)
+    assert fitted["dTCop"] == pytest.approx(3.5 / 0.15, rel=0.05)
+    assert rec.solver_stats["mpc"]["statuses"] == {"Solve_Succeeded": 8}
+    kpis = rec.kpis.set_index(["controller", "kpi"])["value"]
+    assert kpis[("mpc", "ener_tot")] > 0 and kpis[("baseline", "ener_tot")] > 0
