@@ -281,7 +281,7 @@ def model_plant(model, scenario: Scenario, exo: pd.DataFrame, start: pd.Timestam
     d0 = np.where([lookup(n).quantity == "temperature" for n in model.disturbances], d0, 0.0)
     x_init = plant_state(model, ins.initial_state(scenario), d0)
     if getattr(model, "path", "lp") == "nlp":  # a nonlinear Modelica model: RK4 plant
-        from core.models.nonlinear import model_system
+        from core.control.nonlinear_plant import model_system
 
         return model_system(model, x0=x_init, output_step=step), x_init
     return ModelSystem(model, x0=x_init, output_step=step), x_init

@@ -189,7 +189,8 @@ def test_closed_loop_mpc_on_the_nonlinear_plant(hp):
     the plant (RK4): the room stays on the comfort bound and the loop's power is what the
     plant's COP needs to hold it there (the hand-derived signals of the first hours)."""
     from core.control import run_closed_loop
-    from core.models.nonlinear import kalman_for, model_system
+    from core.control.nonlinear_plant import model_system
+    from core.models.nonlinear import kalman_for
 
     exo = _exo(12)
     start = exo.index[0]
