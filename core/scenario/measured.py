@@ -139,7 +139,12 @@ def model_controls(model, frame: pd.DataFrame, label: str = "the measured data")
     divided by its factor (``conHea_<z> = PHea_<z> / QHeaMax_<z>``, ``conCoo_<z> = PCoo_<z> /
     QCooMax_<z>``; a heat pump's times its COP at the measured outdoor temperature) [1 or W].
     """
-    _, _, _, C, D, _F = model.linear()
+    if getattr(model, "path", "lp") == "nlp":  # a nonlinear Modelica model: its linear rows
+        from core.models.nonlinear import output_rows
+
+        C, D = output_rows(model)
+    else:
+        _, _, _, C, D, _F = model.linear()
     out, notes = {}, []
     for j, control in enumerate(model.controls):
         if control in frame.columns:
@@ -251,6 +256,10 @@ def plant_state(model, zone_temps: dict[str, float], d: np.ndarray) -> dict[str,
     """A full state of ``model`` [K]: the given zone air temperatures [K], every other node in
     steady state with them under the disturbances ``d`` (model order, base units) and the
     controls at zero."""
+    if getattr(model, "path", "lp") == "nlp":  # a nonlinear Modelica model: Newton on f
+        from core.models.nonlinear import steady_state
+
+        return steady_state(model, zone_temps, d)
     A, _B, E, *_ = model.linear()
     states = list(model.states)
     fixed = [i for i, s in enumerate(states) if s in zone_temps]
@@ -275,4 +284,8 @@ def model_plant(model, scenario: Scenario, exo: pd.DataFrame, start: pd.Timestam
     # temperatures, without sun or internal gains (as the emulator starts its walls)
     d0 = np.where([lookup(n).quantity == "temperature" for n in model.disturbances], d0, 0.0)
     x_init = plant_state(model, ins.initial_state(scenario), d0)
+    if getattr(model, "path", "lp") == "nlp":  # a nonlinear Modelica model: RK4 plant
+        from core.control.nonlinear_plant import model_system
+
+        return model_system(model, x0=x_init, output_step=step), x_init
     return ModelSystem(model, x0=x_init, output_step=step), x_init

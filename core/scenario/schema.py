@@ -190,7 +190,7 @@ class ColumnSpec(_Model):
 class DataSource(_Model):
     """One input file: stored (``sha256``) or on disk (``path``)."""
 
-    kind: Literal["epw", "csv", "fmu", "parameters"]
+    kind: Literal["epw", "csv", "fmu", "parameters", "modelica"]
     """What the file is."""
     path: str | None = None
     """Relative to the scenario file (or ``sample_data/``), or ``builtin:sample_fmu`` (or
@@ -420,7 +420,7 @@ class ModelSpec(_Model):
 
     template: str = "multizone"
     """Name in :data:`core.models.TEMPLATES` (``1R1C``, ``2R2C``, ``envelope``, ``multizone``,
-    or the sample building's ``lbnl71t``)."""
+    or the sample building's ``lbnl71t``), or ``modelica``: the user's ``.mo`` (``source``)."""
     zones: dict[str, ZoneSpec] = Field(default_factory=dict)
     """Per-zone properties (facades, neighbours, heater capacity) of the study's zones; a zone
     left out is not described (see :class:`ZoneSpec`)."""
@@ -434,6 +434,11 @@ class ModelSpec(_Model):
     """Overrides of the template's parameter table."""
     parameters_source: str | None = None
     """Name of a ``parameters`` source (MPCPy CSV) applied before ``parameters``."""
+    source: str | None = None
+    """Template ``modelica``: name of the ``modelica`` source (the user's ``.mo``)."""
+    mapping: dict[str, str] = Field(default_factory=dict)
+    """Template ``modelica``: {Modelica name: glossary name} for names that are not glossary
+    names (inputs, states, outputs)."""
 
 
 class Excitation(_Model):
@@ -702,6 +707,7 @@ class Scenario(_Model):
         need(self.loads.source, ("csv",), "loads")
         need(self.system.source, ("fmu",) if self.system.kind == "fmu" else ("csv",), "system")
         need(self.model.parameters_source, ("parameters",), "model")
+        need(self.model.source, ("modelica",), "model")
         if self.control.prices is not None:
             need(self.control.prices.source, ("csv",), "control.prices")
         need(self.control.comfort.source, ("csv",), "control.comfort")
