@@ -296,9 +296,11 @@ with ui.guard("showing the control results"):
             width="stretch", key=state.widget_key(PAGE, "fig13"),
         )  # fmt: skip
         powers = [c for c in frame.columns if c.startswith(("PHea_", "PCoo_"))]
+        cooled = any(c.startswith("PCoo_") for c in powers)
+        what = "Heating and cooling power" if cooled else "Heater power"
         st.plotly_chart(
             charts.timeseries(frame, [*powers, "price"], tz=tz, power_unit=p_unit,
-                              title="Heating and cooling power and energy price (MPC)",
+                              title=f"{what} and energy price (MPC)",
                               step_columns=["price"]),
             width="stretch", key=state.widget_key(PAGE, "fig14"),
         )  # fmt: skip
@@ -322,9 +324,11 @@ with ui.guard("showing the control results"):
         )  # fmt: skip
         controls = [c for c in plan.columns
                     if c.startswith(("conHea_", "PHea_", "conCoo_", "PCoo_"))]  # fmt: skip
+        cooled = any(c.startswith(("conCoo_", "PCoo_")) for c in controls)
         st.plotly_chart(
             charts.timeseries(plan, [*controls, "price"], tz=tz, power_unit=p_unit,
-                              title="Open-loop plan: heating, cooling and price",
+                              title="Open-loop plan: " + ("heating, cooling and price" if cooled
+                                                          else "heaters and price"),
                               step_columns=[*controls, "price"]),
             width="stretch", key=state.widget_key(PAGE, "plan_u"),
         )  # fmt: skip
