@@ -24,7 +24,8 @@ if not ui.need_study():
 tz = studies.site_tz()
 
 zones_ui(PAGE)
-plants_ui(PAGE)
+if studies.scenario().model.template != "modelica":  # a Modelica model brings its own plants
+    plants_ui(PAGE)
 sc = studies.scenario()
 zones = list(studies.zones())
 
