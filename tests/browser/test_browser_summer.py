@@ -88,7 +88,7 @@ def test_summer_sample_study_runs_and_shows_cooling(page, app_url):
     # cooling in the plots: the coolers' power traces of the three zones, in the legend
     for zone in ("wes", "hal", "eas"):
         legend = page.locator("text.legendtext").filter(has_text=f"Cooling power ({zone})")
-        assert legend.count() >= 1, zone
+        legend.first.wait_for(state="attached")  # plotly draws the figures after the text
     # and in the KPIs (the grid's accessible cells, hidden behind its canvas): the on-peak
     # demand charge the summer tariff bills
     page.get_by_text("KPIs (BOPTEST definitions)").scroll_into_view_if_needed()
