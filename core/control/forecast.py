@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from core.errors import DataError
-from core.optimization.series import horizon_nodes, interpolate
+from core.optimization.series import horizon_nodes, interpolate, utc_timestamp
 
 DAY = 86400.0
 DEFAULT_TAU = DAY
@@ -91,6 +91,70 @@ def _matches(spec: Mapping[str, float], columns) -> dict[str, float]:
     return out
 
 
+def _add_noise(values: np.ndarray, columns, noise, n_steps, dt, tau, rng) -> np.ndarray:
+    """``values`` (nodes x columns) with the AR(1) errors of ``noise`` added in place."""
+    for name, std in _matches(noise or {}, columns).items():
+        if rng is None:
+            raise DataError("a noisy forecast needs a random generator", expected="rng")
+        j = columns.index(name)
+        values[:, j] = values[:, j] + ar1_error(n_steps, std, dt, tau, rng)
+        if not name.startswith("weaT"):
+            values[:, j] = np.maximum(values[:, j], 0.0)
+    return values
+
+
+class Forecaster:
+    """:func:`forecast` for a closed loop: the exogenous frame read once, each call only numpy.
+
+    exogenous: the frame (UTC index); columns: the variables to forecast. Calling it with
+    ``(start, dt, n_steps, noise, rng, tau)`` returns the array (nodes x columns) that
+    :func:`forecast` would hold, value for value (the same interpolation, the same errors
+    drawn from ``rng``). Data that :func:`forecast` would refuse (a short frame, a gap, a NaN
+    where it is read) go to it, so the error is the same.
+    """
+
+    def __init__(self, exogenous: pd.DataFrame, columns) -> None:
+        self.exogenous = exogenous
+        self.columns = list(dict.fromkeys(columns))
+        self._t = self._v = None
+        index = exogenous.index
+        if (
+            isinstance(index, pd.DatetimeIndex)
+            and index.tz is not None
+            and index.is_monotonic_increasing
+            and all(c in exogenous.columns for c in self.columns)
+        ):
+            try:
+                values = exogenous[self.columns].to_numpy(dtype=float)
+            except (TypeError, ValueError):
+                values = None
+            if values is not None:
+                self._t = index.as_unit("ns").asi8
+                self._tf = self._t.astype(float)
+                self._v = values
+
+    def __call__(self, start, dt, n_steps, noise=None, rng=None, tau=DEFAULT_TAU) -> np.ndarray:
+        values = None
+        if self._v is not None and self.columns:
+            t0 = utc_timestamp(start, "start").as_unit("ns").value
+            step = pd.Timedelta(seconds=float(dt)).value  # [ns] as horizon_nodes' grid
+            dst = t0 + step * np.arange(n_steps + 1, dtype=np.int64)
+            src = self._t
+            if src.size and src[0] <= dst[0] and dst[-1] <= src[-1]:
+                i0 = max(int(np.searchsorted(src, dst[0], side="right")) - 1, 0)
+                i1 = int(np.searchsorted(src, dst[-1], side="left")) + 1
+                sub = self._v[i0:i1]
+                if np.isfinite(sub).all():
+                    x, xp = dst.astype(float), self._tf[i0:i1]
+                    values = np.empty((dst.size, len(self.columns)))
+                    for j in range(len(self.columns)):
+                        values[:, j] = np.interp(x, xp, sub[:, j])
+        if values is None:  # the general path (or its error)
+            nodes = horizon_nodes(start, dt, n_steps)
+            values = interpolate(self.exogenous, nodes, self.columns, "exogenous data")
+        return _add_noise(values, self.columns, noise, n_steps, dt, tau, rng)
+
+
 def forecast(
     exogenous: pd.DataFrame,
     start,
@@ -110,11 +174,5 @@ def forecast(
     nodes = horizon_nodes(start, dt, n_steps)
     columns = list(dict.fromkeys(columns))
     values = interpolate(exogenous, nodes, columns, "exogenous data")
-    frame = pd.DataFrame(values, index=nodes, columns=columns)
-    for name, std in _matches(noise or {}, frame.columns).items():
-        if rng is None:
-            raise DataError("a noisy forecast needs a random generator", expected="rng")
-        frame[name] = frame[name] + ar1_error(n_steps, std, dt, tau, rng)
-        if not name.startswith("weaT"):
-            frame[name] = frame[name].clip(lower=0.0)
-    return frame
+    values = _add_noise(values, columns, noise, n_steps, dt, tau, rng)
+    return pd.DataFrame(values, index=nodes, columns=columns)

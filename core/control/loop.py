@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from core.control.forecast import DEFAULT_TAU, error_growth, forecast, noise_spec
+from core.control.forecast import DEFAULT_TAU, Forecaster, error_growth, noise_spec
 from core.control.kpis import electric_power
 from core.control.kpis import kpis as _kpis
 from core.errors import DataError, InfeasibleError, MPCStudioError, OptimizationError
@@ -131,19 +131,84 @@ def _first_measurement(init, x_init, system) -> pd.Series:
 
 
 class _Record:
-    """What the loop has seen so far (for adaptive re-estimation)."""
+    """What the loop has seen so far: measurements kept as the system returned them (arrays
+    from a system with ``advance_values``, else frames), one group per control step, made
+    into frames only when asked (adaptive re-estimation, demand charges, the result)."""
 
     def __init__(self) -> None:
-        self.frames: list = []
-        self.controls: list = []
-        self.errors: list = []
+        self.steps: list = []  # per control step: a list of chunks, (ns, values, columns) or frames
+        self.control_times: list = []
+        self.control_rows: list = []  # {control: value} applied from each step start
+
+    def add_step(self, chunks: list) -> None:
+        self.steps.append(chunks)
+
+    @staticmethod
+    def _frames(chunks) -> list:
+        """The chunks as frames, consecutive array chunks of the same columns in one frame
+        (what concatenating their frames one by one would give)."""
+        out, run = [], []
+
+        def flush():
+            if run:
+                ns = np.concatenate([c[0] for c in run])
+                index = pd.DatetimeIndex(ns.view("M8[ns]"), name="time").tz_localize("UTC")
+                out.append(pd.DataFrame(np.vstack([c[1] for c in run]), index=index,
+                                        columns=run[0][2]))  # fmt: skip
+                run.clear()
+
+        for c in chunks:
+            if isinstance(c, tuple) and (not run or c[2] is run[0][2] or c[2].equals(run[0][2])):
+                run.append(c)
+                continue
+            flush()
+            if isinstance(c, tuple):
+                run.append(c)
+            else:
+                out.append(c)
+        flush()
+        return out
+
+    def last_step(self) -> pd.DataFrame:
+        """The measurements of the last control step (one frame)."""
+        frames = self._frames(self.steps[-1])
+        return frames[0] if len(frames) == 1 else pd.concat(frames)
 
     def measurements(self) -> pd.DataFrame:
-        out = pd.concat(self.frames)
+        out = pd.concat(self._frames([c for step in self.steps for c in step]))
         return out[~out.index.duplicated(keep="last")].sort_index()
 
     def control_frame(self) -> pd.DataFrame:
-        return pd.DataFrame(self.controls)
+        return _rows_frame(self.control_rows, self.control_times)
+
+
+def _rows_frame(rows: list, names: list) -> pd.DataFrame:
+    """``pd.DataFrame([pd.Series(row, name=n) for ...])`` built at once: rows of the same keys
+    (the usual case) go in one constructor call; anything else takes the Series path."""
+    if not rows:
+        return pd.DataFrame([])
+    keys = list(rows[0])
+    if keys and all(len(r) == len(keys) and list(r) == keys for r in rows):
+        index = pd.Index(names)
+        return pd.DataFrame(rows, index=index, columns=keys)
+    return pd.DataFrame([pd.Series(r, name=n) for r, n in zip(rows, names, strict=True)])
+
+
+class _Exogenous:
+    """The exogenous frame's time stamps read once, for the per-step window (:func:`window`)."""
+
+    def __init__(self, frame: pd.DataFrame) -> None:
+        self.frame = frame
+        index = frame.index
+        self.ns = index.as_unit("ns").asi8 if isinstance(index, pd.DatetimeIndex) else None
+
+    def window(self, t0: pd.Timestamp, t1: pd.Timestamp, margin_h: float = 3.0):
+        if self.ns is None or t0.tz is None:
+            return window(self.frame, t0, t1, margin_h)
+        margin = round(margin_h * 3600e9)
+        i0 = max(int(np.searchsorted(self.ns, t0.value - margin, side="left")) - 1, 0)
+        i1 = int(np.searchsorted(self.ns, t1.value + margin, side="right")) + 1
+        return self.frame.iloc[i0:i1]
 
 
 def _chunks(t: pd.Timestamp, step: float, record_step: float | None) -> list[pd.Timestamp]:
@@ -172,50 +237,66 @@ def _check_record_step(step: float, record_step: float | None) -> float | None:
 def _run(
     system, controller, exogenous, start, end, step, progress, x_init, name, record_step=None
 ) -> ClosedLoopResult:
-    report = progress or (lambda f, m: None)
     record_step = _check_record_step(float(step), record_step)
     times = step_times(start, end, step)
     init = system.reset(times[0], x_init=x_init)
     meas = _first_measurement(init, x_init, system)
     rec = _Record()
-    rec.frames.append(pd.DataFrame([meas.to_numpy()], index=[times[0]], columns=meas.index))
+    rec.add_step([pd.DataFrame([meas.to_numpy()], index=[times[0]], columns=meas.index)])
     stats, preds, ests = [], [], []
+    pred_times, est_times = [], []
+    exo = _Exogenous(exogenous)
+    fast = getattr(system, "advance_values", None)  # arrays, controls as {name: value}
+    period = pd.Timedelta(seconds=step)
     for k, t in enumerate(times):
         t0 = time.perf_counter()
         u, info = controller(t, meas, float(step), rec)
         info["timCon"] = time.perf_counter() - t0
-        until = t + pd.Timedelta(seconds=step)
-        held = pd.DataFrame([u], index=[t])  # the controls, held over the whole step
+        until = t + period
+        ex = exo.window(t, until)
+        held = u if fast is not None else pd.DataFrame([u], index=[t])  # held over the step
         parts = []
         for chunk_end in _chunks(t, float(step), record_step):
-            part = system.advance(chunk_end, window(exogenous, t, until), held)
-            if part is None or len(part) == 0:
+            if fast is not None:
+                part = fast(chunk_end, ex, held)
+                n = len(part[0])
+            else:
+                part = system.advance(chunk_end, ex, held)
+                n = 0 if part is None else len(part)
+            if n == 0:
                 raise DataError(f"the system returned no measurement for {t} to {chunk_end}")
             parts.append(part)
-        out = parts[0] if len(parts) == 1 else pd.concat(parts)
-        rec.frames.append(out)
-        meas = out.iloc[-1]
-        rec.controls.append(pd.Series(u, name=t))
+        rec.add_step(parts)
+        last = parts[-1]
+        if fast is not None:
+            meas = pd.Series(last[1][-1], index=last[2], name=pd.Timestamp(int(last[0][-1]), tz="UTC"))
+        else:
+            meas = last.iloc[-1]
+        rec.control_times.append(t)
+        rec.control_rows.append(dict(u))
         pred = info.pop("pred", None)
         x_hat = info.pop("x_hat", None)
         if pred is not None:
-            preds.append(pd.Series(pred, name=until))
+            preds.append(pred)
+            pred_times.append(until)
             for c, v in pred.items():
                 if c in meas.index:
                     info[f"err:{c}"] = float(meas[c]) - v
         if x_hat is not None:
-            ests.append(pd.Series(x_hat, name=t))
-        stats.append(pd.Series(info, name=t))
-        report((k + 1) / len(times), f"{name}: step {k + 1} of {len(times)} ({t:%Y-%m-%d %H:%M})")
+            ests.append(x_hat)
+            est_times.append(t)
+        stats.append(info)
+        if progress is not None:
+            progress((k + 1) / len(times), f"{name}: step {k + 1} of {len(times)} ({t:%Y-%m-%d %H:%M})")
     measured = rec.measurements()
     spacing = (measured.index[1:] - measured.index[:-1]).total_seconds().to_numpy()
     spacing = spacing if len(spacing) else np.array([np.nan])
     return ClosedLoopResult(
         measurements=measured,
         controls=rec.control_frame(),
-        steps=pd.DataFrame(stats),
-        predictions=pd.DataFrame(preds),
-        estimates=pd.DataFrame(ests),
+        steps=_rows_frame(stats, list(times)),
+        predictions=_rows_frame(preds, pred_times),
+        estimates=_rows_frame(ests, est_times),
         parameters=getattr(controller, "history", pd.DataFrame()),
         step=float(step),
         controller=name,
@@ -265,6 +346,41 @@ class _MPC:
         self.start: pd.Timestamp | None = None
         self.next_fit: pd.Timestamp | None = None
         self.errors: list = []
+        self._prices = prices
+        if prices is None and "price" in exogenous.columns:
+            self._prices = {"price": exogenous["price"]}
+        self._forecaster = None
+        self._kf_foh: tuple | None = None  # (estimator, whether update takes d_next)
+        self._y_pos: tuple | None = None  # (measurement index, outputs, their positions)
+
+    def _forecast(self, t) -> np.ndarray:
+        """The disturbances on the horizon nodes from ``t`` (model order), with the errors."""
+        names = list(self.model.disturbances)
+        fc = self._forecaster
+        if fc is None or fc.columns != list(dict.fromkeys(names)):
+            fc = self._forecaster = Forecaster(self.exogenous, names)
+        p = self.problem
+        values = fc(t, p.dt, p.N, self.noise, self.rng, self.noise_tau)
+        if len(fc.columns) != len(names):  # a name listed twice
+            values = values[:, [fc.columns.index(n) for n in names]]
+        return values
+
+    def _measured(self, meas: pd.Series, outputs) -> np.ndarray:
+        """``meas[outputs]`` as floats (positions looked up once per measurement layout)."""
+        key = self._y_pos
+        if key is None or key[0] is not meas.index or key[1] != outputs:
+            missing = [o for o in outputs if o not in meas.index]
+            if missing:
+                raise DataError(
+                    "the system does not report a measured output the estimator needs",
+                    column=missing[0],
+                    expected=str(list(outputs)),
+                    found=str(list(meas.index)),
+                )
+            if not meas.index.is_unique:
+                return meas[list(outputs)].to_numpy(dtype=float)
+            key = self._y_pos = (meas.index, list(outputs), meas.index.get_indexer(outputs))
+        return meas.to_numpy(dtype=float)[key[2]]
 
     def _estimate(self, t, meas: pd.Series, d_now: np.ndarray) -> dict:
         """State estimate at ``t`` from the latest measurement ``meas`` (``d_now``: the
@@ -281,15 +397,7 @@ class _MPC:
         outputs = getattr(kf, "outputs", None) or [
             o for o in self.model.outputs if o.startswith("TZon_")
         ]
-        missing = [o for o in outputs if o not in meas.index]
-        if missing:
-            raise DataError(
-                "the system does not report a measured output the estimator needs",
-                column=missing[0],
-                expected=str(list(outputs)),
-                found=str(list(meas.index)),
-            )
-        y = meas[list(outputs)].to_numpy(dtype=float)
+        y = self._measured(meas, list(outputs))
         if self.last_u is None:
             if hasattr(kf, "reset"):
                 kf.reset(self.x_hat if self.x_hat is not None else _guess_state(self.model, meas))
@@ -298,10 +406,10 @@ class _MPC:
         else:
             u = np.array([self.last_u[c] for c in self.model.controls])
             d = self.last_d
-        if "d_next" in inspect.signature(kf.update).parameters:  # disturbances linear over
-            x = kf.update(y, u, d, d_next=d_now)  # the step, as the model discretises them
-        else:
-            x = kf.update(y, u, d)
+        if self._kf_foh is None or self._kf_foh[0] is not kf:
+            self._kf_foh = (kf, "d_next" in inspect.signature(kf.update).parameters)
+        # disturbances linear over the step, as the model discretises them
+        x = kf.update(y, u, d, d_next=d_now) if self._kf_foh[1] else kf.update(y, u, d)
         self.last_d = d_now
         return dict(zip(self.model.states, np.asarray(x, dtype=float).ravel(), strict=True))
 
@@ -314,22 +422,11 @@ class _MPC:
             self.errors += [
                 (t, float(meas[c]) - v) for c, v in self.last_pred.items() if c in meas.index
             ]
-        fc = forecast(
-            window(self.exogenous, t, t + pd.Timedelta(seconds=self.problem.dt * self.problem.N)),
-            t,
-            self.problem.dt,
-            self.problem.N,
-            self.model.disturbances,
-            self.noise,
-            self.rng,
-            self.noise_tau,
-        )
-        x = self._estimate(t, meas, fc.iloc[0].to_numpy(dtype=float))
-        prices = self.prices
-        if prices is None and "price" in self.exogenous.columns:
-            prices = {"price": self.exogenous["price"]}
+        fc = self._forecast(t)
+        x = self._estimate(t, meas, fc[0])
+        prices = self._prices
         if self.last_t is not None:
-            self._measured_peaks(self.last_t, rec.frames[-1])
+            self._measured_peaks(self.last_t, rec)
         self._billing_peaks(t)
         bounds = self._hedged_bounds(t) if self.hedge else None
         try:
@@ -342,29 +439,27 @@ class _MPC:
             new = InfeasibleError(f"MPC step at {t}: {err}")
             new.violations = getattr(err, "violations", [])
             raise new from err
-        u = {c: float(v) for c, v in sol.controls.iloc[0].items()}
+        model = self.model  # arrays in the model's order: no frame on the hot path
+        u = dict(zip(model.controls, sol.values("controls")[0].tolist(), strict=True))
         self.last_u, self.last_t, self.x_hat = u, t, x
         if sol.softened:
             self.warnings.extend(sol.warnings)
-        pred = {
-            f"{c}": float(sol.outputs[c].iloc[1])
-            for c in sol.outputs.columns
-            if c.startswith("TZon_")
-        }
+        y1 = sol.values("outputs")[1].tolist()
+        pred = {c: y for c, y in zip(model.outputs, y1, strict=True) if c.startswith("TZon_")}
         self.last_pred = pred
-        self.last_pred_state = {c: float(sol.states[c].iloc[1]) for c in self.model.states}
+        self.last_pred_state = dict(zip(model.states, sol.values("states")[1].tolist(), strict=True))
         info = dict(sol.stats)
         info.update(objective=sol.objective, softened=sol.softened, pred=pred, x_hat=x)
         info.update({f"peak:{name}": value for name, value in self.peaks.items()})
         return u, info
 
-    def _measured_peaks(self, t_prev: pd.Timestamp, measured: pd.DataFrame) -> None:
+    def _measured_peaks(self, t_prev: pd.Timestamp, rec: _Record) -> None:
         """Raise each demand charge's running peak [W] to the measured mean electric power of
         the step that began at ``t_prev`` (if that step lies in the charge's window).
 
-        ``measured`` holds the samples in ``(t_prev, t]``; each is the power held just before
-        its time stamp, so their mean is the step's mean power: what the problem's peak
-        variable bounds, measured on the system instead of predicted by the model.
+        The record's last step holds the samples in ``(t_prev, t]``; each is the power held
+        just before its time stamp, so their mean is the step's mean power: what the problem's
+        peak variable bounds, measured on the system instead of predicted by the model.
         """
         charges = [
             ch
@@ -373,6 +468,7 @@ class _MPC:
         ]
         if not charges:
             return
+        measured = rec.last_step()
         power = electric_power(measured).dropna()
         if power.empty:
             raise DataError(

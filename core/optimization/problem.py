@@ -363,7 +363,7 @@ class Problem:
             prices = {c: prices[c] for c in prices.columns}
         elif isinstance(prices, pd.Series):
             prices = {"price": prices}
-        if prices is None and "price" in forecasts.columns:
+        if prices is None and isinstance(forecasts, pd.DataFrame) and "price" in forecasts.columns:
             prices = {"price": forecasts["price"]}
         return SolveContext(
             nodes,
@@ -394,6 +394,16 @@ class Problem:
         if not names:
             return np.zeros((self.N + 1, 0))
         what = "forecast"
+        if isinstance(forecasts, np.ndarray):  # already on the nodes, in the model's order
+            D = np.asarray(forecasts, dtype=float)
+            if D.shape != (self.N + 1, len(names)) or not np.isfinite(D).all():
+                raise DataError(
+                    "a forecast array must hold the disturbances at the horizon nodes",
+                    expected=f"finite values, shape {(self.N + 1, len(names))} ({names})",
+                    found=f"shape {D.shape}"
+                    + ("" if not D.size or np.isfinite(D).all() else ", non-finite values"),
+                )
+            return D
         if isinstance(forecasts, pd.DataFrame):
             columns = forecasts.columns  # an Index is immutable: cache positions per object
             if self._columns is None or self._columns[0] is not columns:
@@ -451,7 +461,9 @@ class Problem:
 
         x0: ``{state: K}``, an array in state order (NaN = free, allowed for cyclic states) or
         None; forecasts: disturbances on a UTC index covering the horizon (interpolated at the
-        nodes; a ``price`` column is used if ``prices`` is None); prices: ``{'price': Series
+        nodes; a ``price`` column is used if ``prices`` is None), or an array (N + 1 nodes x
+        the model's disturbances, in ``model.disturbances`` order) already on the nodes (then
+        ``start`` is required); prices: ``{'price': Series
         [$/J]}`` or a DataFrame; start: first node (default: the forecast's first time);
         peaks: ``{charge name: peak so far [W]}``; bounds: ``{constraint label: value}``
         overrides for this solve; previous: ``{control: value}`` applied over the step before
@@ -459,7 +471,10 @@ class Problem:
         (None: the first move is free). Raises :class:`InfeasibleError` (or softens, see
         ``on_infeasible``).
         """
-        start = forecasts.index[0] if start is None else start
+        if start is None:
+            if not isinstance(forecasts, pd.DataFrame):
+                raise OptimizationError("a forecast given as an array needs start= (its first node)")
+            start = forecasts.index[0]
         ctx = self.context(start, x0, forecasts, prices, peaks, bounds, previous)
         sol = self._run(self._hard, ctx, warm=warm)
         status = sol.stats["status"]
@@ -584,9 +599,19 @@ class Problem:
             terms["peak"] = float(w[first] * W_PER_KW)
         terms["penalty"] = float(comp.penalty @ w) * self._to_base
         objective = sum(v for k, v in terms.items() if k != "penalty")
-        return Solution(objective, terms, stats, lambda: self._frames(comp, ctx, w))
+        cache: dict = {}
 
-    def _frames(self, comp: _Compiled, ctx: SolveContext, w: np.ndarray) -> dict:
+        def arrays() -> dict:
+            if not cache:
+                cache.update(self._arrays(ctx, w))
+            return cache
+
+        return Solution(
+            objective, terms, stats, lambda: self._frames(comp, ctx, w, arrays()), arrays=arrays
+        )
+
+    def _arrays(self, ctx: SolveContext, w: np.ndarray) -> dict:
+        """States [K], outputs and controls [base units] of the solution ``w`` as arrays."""
         model, N = self.model, self.N
         nx, nu = len(model.states), len(model.controls)
         X = w[: nx * (N + 1)].reshape(N + 1, nx) + X_REF
@@ -594,6 +619,11 @@ class Problem:
         _, _, _, C, Dm, F = self._lin
         Uh = np.vstack([U, U[-1:]]) if N else U
         Y = X @ C.T + Uh @ Dm.T + ctx.disturbances @ F.T
+        return {"states": X, "outputs": Y, "controls": U}
+
+    def _frames(self, comp: _Compiled, ctx: SolveContext, w: np.ndarray, arrays: dict) -> dict:
+        model, N = self.model, self.N
+        X, Y, U = (arrays[k].copy() for k in ("states", "outputs", "controls"))
         slack_cols = {}
         for g, up, down in comp.slacks:
             values = np.zeros(len(g.nodes))

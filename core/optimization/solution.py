@@ -7,6 +7,8 @@ from functools import cached_property
 
 import pandas as pd
 
+_ARRAYS = ("states", "outputs", "controls")
+
 
 class Solution:
     """One solve of a :class:`core.optimization.Problem`.
@@ -23,6 +25,9 @@ class Solution:
 
     The four frames are built on first access (``frames`` is a function returning them as a
     dict, or the dict itself), so a re-solve whose caller reads one control costs no pandas.
+    :meth:`values` gives the states, outputs and controls as plain arrays (``arrays``: a
+    function returning ``{name: array}``, or the dict), for a closed loop that reads a few
+    numbers per step.
     """
 
     def __init__(
@@ -33,6 +38,7 @@ class Solution:
         frames: Callable[[], dict] | dict,
         softened: bool = False,
         warnings: tuple = (),
+        arrays: Callable[[], dict] | dict | None = None,
     ) -> None:
         self.objective = float(objective)
         self.terms = terms
@@ -40,10 +46,26 @@ class Solution:
         self.softened = bool(softened)
         self.warnings = tuple(warnings)
         self._make = frames
+        self._make_arrays = arrays
 
     @cached_property
     def _frames(self) -> dict:
         return self._make() if callable(self._make) else dict(self._make)
+
+    @cached_property
+    def _arrays(self) -> dict:
+        make = self._make_arrays
+        if make is None:  # from the frames
+            return {k: self._frames[k].to_numpy(dtype=float) for k in _ARRAYS}
+        return make() if callable(make) else dict(make)
+
+    def values(self, name: str):
+        """``states`` (N + 1 x states) [K], ``outputs`` (N + 1 x outputs) or ``controls``
+        (N x controls) [base units] as a float array, columns in the model's order (the
+        frames' values, without pandas). Do not modify it."""
+        if name not in _ARRAYS:
+            raise KeyError(f"values() takes one of {_ARRAYS}, found {name!r}")
+        return self._arrays[name]
 
     @property
     def controls(self) -> pd.DataFrame:
@@ -62,8 +84,9 @@ class Solution:
         return self._frames["slack"]
 
     def __getstate__(self) -> dict:  # pickled (to a worker, a cache) with its frames built
-        state = {k: v for k, v in self.__dict__.items() if k != "_frames"}
+        state = {k: v for k, v in self.__dict__.items() if k not in ("_frames", "_arrays")}
         state["_make"] = self._frames
+        state["_make_arrays"] = self._arrays
         return state
 
     def replace(self, **changes) -> Solution:
@@ -75,6 +98,7 @@ class Solution:
             frames=self._make,
             softened=self.softened,
             warnings=self.warnings,
+            arrays=self._make_arrays,
         )
         kw.update(changes)
         return Solution(**kw)

@@ -25,6 +25,7 @@ from __future__ import annotations
 import logging
 import math
 import weakref
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -474,7 +475,10 @@ class FMUSystem:
         if len(plan.exo_cols):
             U[:, plan.exo_cols] = plan.exo(exogenous, tg)
         if len(plan.ctl_cols):
-            U[:, plan.ctl_cols] = plan.ctl(controls, tg)
+            if isinstance(controls, Mapping):  # values held over the whole advance
+                U[:, plan.ctl_cols] = np.array([controls[c] for c in plan.ctl.columns], float)
+            else:
+                U[:, plan.ctl_cols] = plan.ctl(controls, tg)
         U *= plan.scale
         U += plan.offset
         checks = plan.checked
@@ -505,8 +509,20 @@ class FMUSystem:
 
         The first call after ``reset`` also returns the initial outputs at ``start``. When the
         FMU asks to stop, the rows up to the stop come back (the last one at the stop time),
-        ``.stopped`` and ``.notes`` say when and why, and the next call raises.
+        ``.stopped`` and ``.notes`` say when and why, and the next call raises. controls: a
+        frame (held: the last row at or before each communication point), or ``{column:
+        value}`` held over the whole interval.
         """
+        return self._frame(*self._advance(until, exogenous, controls))
+
+    def advance_values(self, until, exogenous=None, controls=None):
+        """:meth:`advance` without the frame: ``(times, values, columns)``, times as int64 UTC
+        nanoseconds, values (rows x columns) in base units, columns a pandas Index (the frame's
+        index, values and columns), for a loop that keeps its record in arrays."""
+        t, Y = self._advance(until, exogenous, controls)
+        return self._rows(t, Y)
+
+    def _advance(self, until, exogenous, controls):
         if self._pending is None and self._t is None:
             raise FMUError(f"{self.label}: call reset(start) before advance(until)")
         if self.stopped is not None:
@@ -527,7 +543,12 @@ class FMUSystem:
                 found=str(until),
             )
         exo_cols = tuple(exogenous.columns.tolist()) if exogenous is not None else ()
-        ctl_cols = tuple(controls.columns.tolist()) if controls is not None else ()
+        if controls is None:
+            ctl_cols = ()
+        elif isinstance(controls, Mapping):
+            ctl_cols = tuple(controls)
+        else:
+            ctl_cols = tuple(controls.columns.tolist())
         plan = self._plan_inputs(exo_cols, ctl_cols)
         U = self._input_matrix(plan, n, now_ns, exogenous, controls)
         out = self._out_plan
@@ -542,7 +563,7 @@ class FMUSystem:
         if self._t is None:
             worker, first = self._initialize(plan, U[:1], out)
             if self.stopped is not None:
-                return self._frame(np.array([self._t]), first[None, :])
+                return np.array([self._t]), first[None, :]
         cmd = {"op": "run", "t0": self._t, "h": h, "n": n, "io": plan.io}
         if plan.io not in self._sent_io:
             cmd.update(inputs=plan.groups, outputs=out.groups)
@@ -571,7 +592,7 @@ class FMUSystem:
         if first is not None:
             t_new = np.concatenate([[t_now], t_new])
             Y = np.vstack([first[None, :], Y])
-        return self._frame(t_new, Y)
+        return t_new, Y
 
     def _stop(self, t: float, reason: str) -> None:
         when = self._clock(t)
@@ -616,10 +637,11 @@ class FMUSystem:
             self._stop(t0, str(reply["stop"]["reason"]))
         return worker, arrays[0][0]
 
-    def _frame(self, t: np.ndarray, Y: np.ndarray) -> pd.DataFrame:
+    def _rows(self, t: np.ndarray, Y: np.ndarray):
+        """``(ns, values, labels)`` of the outputs at FMU times ``t`` (rows whose every output
+        is off its sample period left out)."""
         out = self._out_plan
         ns = self._epoch_ns + np.round(np.asarray(t) * 1e9).astype(np.int64)
-        index = pd.DatetimeIndex(ns.view("M8[ns]"), name="time").tz_localize("UTC")
         values = Y[:, out.select] * out.scale + out.offset if len(Y) else Y[:, out.select]
         if any(p is not None for p in out.periods):
             t_rel = np.asarray(t) - self._start_s
@@ -627,10 +649,14 @@ class FMUSystem:
                 if period is not None:
                     keep = np.isclose(np.mod(t_rel + 1e-6, period), 0.0, atol=1e-3)
                     values[~keep, j] = np.nan
-            frame = pd.DataFrame(values, index=index, columns=out.labels)
-            frame = frame.dropna(how="all")
-        else:
-            frame = pd.DataFrame(values, index=index, columns=out.labels, copy=False)
+            some = ~np.isnan(values).all(axis=1)
+            ns, values = ns[some], values[some]
+        return ns, values, out.labels
+
+    def _frame(self, t: np.ndarray, Y: np.ndarray) -> pd.DataFrame:
+        ns, values, labels = self._rows(t, Y)
+        index = pd.DatetimeIndex(ns.view("M8[ns]"), name="time").tz_localize("UTC")
+        frame = pd.DataFrame(values, index=index, columns=labels, copy=False)
         if self.notes:
             frame.attrs["notes"] = list(self.notes)
         return frame
