@@ -8,7 +8,8 @@ is the peer measured in the same run. The RC model is first fitted on 1-4 Januar
 The plant records at 1-minute resolution (communication step 60 s, finer than the control
 step), as the KPIs need. The breakdown splits each loop's wall time into the FMU call (the
 sandbox request: worker compute and the socket round trip), the rest of
-``FMUSystem.advance`` (wiring, sampling, unit factors, the result frame), the controller
+``FMUSystem.advance`` or ``advance_values`` (wiring, sampling, unit factors, the result
+rows), the controller
 (MPC solve or thermostat) and the loop's own bookkeeping.
 
 Run: ``python bench/bench_closed_loop.py [--days 14]``. The Chicago TMY3 file is read from
@@ -78,15 +79,18 @@ def setup():
 def timers():
     """Accumulate the wall time of ``FMUSystem.advance`` and of the sandbox requests."""
     acc = {"advance": 0.0, "fmu call": 0.0, "advances": 0}
-    advance, request = FMUSystem.advance, SandboxWorker.request
+    advance, values, request = FMUSystem.advance, FMUSystem.advance_values, SandboxWorker.request
 
-    def timed_advance(self, *a, **k):
-        t0 = time.perf_counter()
-        try:
-            return advance(self, *a, **k)
-        finally:
-            acc["advance"] += time.perf_counter() - t0
-            acc["advances"] += 1
+    def timer(method):
+        def timed(self, *a, **k):
+            t0 = time.perf_counter()
+            try:
+                return method(self, *a, **k)
+            finally:
+                acc["advance"] += time.perf_counter() - t0
+                acc["advances"] += 1
+
+        return timed
 
     def timed_request(self, *a, **k):
         t0 = time.perf_counter()
@@ -95,11 +99,13 @@ def timers():
         finally:
             acc["fmu call"] += time.perf_counter() - t0
 
-    FMUSystem.advance, SandboxWorker.request = timed_advance, timed_request
+    FMUSystem.advance, FMUSystem.advance_values = timer(advance), timer(values)
+    SandboxWorker.request = timed_request
     try:
         yield acc
     finally:
-        FMUSystem.advance, SandboxWorker.request = advance, request
+        FMUSystem.advance, FMUSystem.advance_values = advance, values
+        SandboxWorker.request = request
 
 
 def breakdown(wall: float, acc: dict, result) -> str:

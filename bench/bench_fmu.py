@@ -12,10 +12,13 @@ signals, 10-minute communication steps. Every case runs ours and the peer in tur
 - model exchange over ``--me-days``: the same, by CVode (rtol 1e-6 both). Inputs are held
   over each step in both (fmpy gets a repeated time stamp at every step, an input event), so
   both restart CVode at every input change and at no other time. Aim: ratio <= 1.5.
-- per ``advance`` (the closed loop): 15-minute advances with a 60 s communication step
-  (1-minute records) over ``--loop-days``, each given a window of the exogenous data and a
-  one-row control frame, against fmpy's ``FMU2Slave`` stepped in this process by a careful
-  user (inputs interpolated once with numpy, ``setReal``/``doStep``/``getReal``).
+- per ``advance`` (the closed loop), co-simulation and model exchange: 15-minute advances
+  with a 60 s communication step (1-minute records) over ``--loop-days``, each given a window
+  of the exogenous data and the held controls, as the closed loop calls it
+  (``advance_values``), against fmpy in the same run: ``simulate_fmu`` over the whole period
+  with the same inputs (per 15 minutes simulated), and for co-simulation also ``FMU2Slave``
+  stepped in this process by a careful user (inputs interpolated once with numpy,
+  ``setReal``/``doStep``/``getReal``).
 """
 
 from __future__ import annotations
@@ -119,8 +122,17 @@ def bulk(interface: str, days: float, repeat: int) -> None:
           f"max |TZon_wes - fmpy| = {diff:.1e} K")  # fmt: skip
 
 
-def stepping(days: float, repeat: int) -> None:
-    """The closed-loop pattern: 15-minute advances at a 60 s communication step."""
+def stepping(days: float, repeat: int, interface: str = "cs") -> None:
+    """The closed-loop pattern: 15-minute advances at a 60 s communication step.
+
+    Ours: ``FMUSystem.advance_values`` (what the closed loop calls), one advance per 15-minute
+    control step, a window of the exogenous data and the controls as ``{name: value}``.
+    Peers in the same run, interleaved: for co-simulation fmpy's ``FMU2Slave`` instantiated
+    once and stepped in this process (inputs interpolated once with numpy, then
+    ``setReal``/``doStep``/``getReal``); for both interfaces ``fmpy.simulate_fmu`` over the
+    whole period with the same inputs and 60 s outputs (one instantiation, one solver: its
+    best case, without the controller's round trip), divided by the number of advances.
+    """
     from fmpy.fmi2 import FMU2Slave
 
     from core.control.loop import window
@@ -132,16 +144,18 @@ def stepping(days: float, repeat: int) -> None:
     advances = pd.date_range(start, end, freq="15min")[:-1]
     ctl = controls.reindex(advances, method="ffill")
     h, per = 60.0, 15
+    rtol = {"rtol": 1e-6} if interface == "me" else {}
 
     def ours():
         """Seconds for the advances after the first (which starts the worker)."""
-        with FMUSystem(fmu, step=h) as system:
+        with FMUSystem(fmu, step=h, interface=interface, **rtol) as system:
             system.reset(start)
             for k, t in enumerate(advances):
                 if k == 1:
                     t0 = time.perf_counter()
                 until = t + pd.Timedelta(minutes=15)
-                system.advance(until, window(exo, t, until), ctl.loc[[t]])
+                held = {c: float(ctl.at[t, c]) for c in HEATERS}
+                system.advance_values(until, window(exo, t, until), held)
             return time.perf_counter() - t0
 
     md = read_model_description(str(fmu))
@@ -154,7 +168,7 @@ def stepping(days: float, repeat: int) -> None:
         probe.reset(start)
         epoch = probe.epoch
 
-    def peer():
+    def slave():
         # a careful in-process user: inputs interpolated once, then set/step/get per step
         s = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName="peer")  # fmt: skip
@@ -183,20 +197,41 @@ def stepping(days: float, repeat: int) -> None:
                 s.doStep(t, h)
                 t += h
                 block.append(s.getReal(out_vr))
-            rows.append(pd.DataFrame(block, columns=OUTPUTS))
+            rows.append(np.array(block))
         loop = time.perf_counter() - t0
         s.terminate()
         s.freeInstance()
         return loop
 
-    res = _interleaved({"sandbox": ours, "fmpy": peer}, repeat)
+    # simulate_fmu's inputs on the 60 s grid, held over each step as FMUSystem holds them
+    grid = pd.date_range(advances[0], advances[-1] + pd.Timedelta(minutes=15), freq="60s")
+    signals = _fmpy_signals(fmu, exo, ctl.reindex(grid, method="ffill"), epoch, held=True)
+    t_start = (advances[0] - epoch).total_seconds()
+    t_stop = t_start + len(advances) * per * h
+    fmi_type = "ModelExchange" if interface == "me" else "CoSimulation"
+
+    def bulk_peer():
+        kw = {"relative_tolerance": 1e-6, "record_events": False} if interface == "me" else {}
+        t0 = time.perf_counter()
+        simulate_fmu(str(fmu), start_time=t_start, stop_time=t_stop, output_interval=h,
+                     fmi_type=fmi_type, input=signals, output=OUTPUTS, **kw)  # fmt: skip
+        return (time.perf_counter() - t0) * (len(advances) - 1) / len(advances)
+
+    cases = {"sandbox": ours, "simulate_fmu": bulk_peer}
+    if interface == "cs":
+        cases["FMU2Slave"] = slave
+    res = _interleaved(cases, repeat)
     n = len(advances) - 1
     ms = {k: [v / n * 1e3 for v in res[k][2]] for k in res}  # the loops' own times
-    ratio = statistics.median(ms["sandbox"]) / statistics.median(ms["fmpy"])
-    print(f"advance {days:g} d: {n} advances of 15 min at a 60 s step (after the first, "
-          "which starts the worker); per advance sandbox "
-          f"{_stats(ms['sandbox'])} ms, fmpy in-process {_stats(ms['fmpy'])} ms, "
-          f"ratio {ratio:.2f}")  # fmt: skip
+    peers = ", ".join(
+        f"fmpy {k} {_stats(ms[k])} ms (ratio "
+        f"{statistics.median(ms['sandbox']) / statistics.median(ms[k]):.2f})"
+        for k in cases
+        if k != "sandbox"
+    )
+    print(f"{interface.upper():>4} advance {days:g} d: {n} advances of 15 min at a 60 s step "
+          "(after the first, which starts the worker); per advance sandbox "
+          f"{_stats(ms['sandbox'])} ms; {peers}")  # fmt: skip
 
 
 def main() -> None:
@@ -209,7 +244,8 @@ def main() -> None:
     print("times: median [min-max] of interleaved repetitions")
     bulk("cs", args.days, args.repeat)
     bulk("me", args.me_days, args.repeat)
-    stepping(args.loop_days, args.repeat)
+    stepping(args.loop_days, args.repeat, "cs")
+    stepping(args.loop_days, args.repeat, "me")
 
 
 if __name__ == "__main__":
