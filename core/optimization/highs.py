@@ -48,6 +48,13 @@ _STATUS = (
 )  # HighsBasisStatus by value
 
 
+# A cold solve (no basis yet) of an LP with at least this many rows runs HiGHS's interior
+# point method with crossover, which ends on an optimal basis that later re-solves hot-start
+# from: on the 30-zone LP it takes 19 IPM iterations where the dual simplex takes 7,400 (2 to
+# 3 times faster); on small LPs the simplex is faster from cold too.
+IPM_MIN_ROWS = 2000
+
+
 def available() -> bool:
     """True when the ``highspy`` bindings are importable."""
     return highspy is not None
@@ -167,11 +174,20 @@ class HighsLP:
         if basis is not None:
             h.setBasis(basis)
         t0 = time.perf_counter()
-        h.run()
+        ipm = self.m >= IPM_MIN_ROWS and not h.getBasis().valid
+        if ipm:
+            h.setOptionValue("solver", "ipm")
+        try:
+            h.run()
+        finally:
+            if ipm:
+                h.setOptionValue("solver", "choose")
         status = h.getModelStatus()
         iterations = _iterations(h.getInfo())
         cold = False
-        if status not in _DEFINITE:  # a hot start can stall (status Unknown): solve afresh
+        # a hot start can stall (status Unknown), and the interior point method may stop short
+        # of a definite optimum: then the dual simplex solves afresh (and decides infeasibility)
+        if status not in _DEFINITE or (ipm and status != highspy.HighsModelStatus.kOptimal):
             h.clearSolver()
             h.run()
             status = h.getModelStatus()

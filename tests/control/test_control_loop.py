@@ -303,3 +303,62 @@ def test_loop_step_must_match_the_problem_step():
             estimator="plant",
             x_init=x0,
         )
+
+
+def test_forecaster_gives_forecasts_values_value_for_value():
+    """The loop's numpy forecaster against :func:`forecast` (the frame path): exactly equal,
+    noise drawn from the same seed included, at starts on and off the data's samples."""
+    from core.control.forecast import Forecaster
+
+    _, ex, _, _ = _setup(days=1.0)
+    ex = ex.iloc[::2]  # 30-min samples: the 15-min nodes fall on and between them
+    cols = ["weaTDryBul", "intConGai_zon", "weaTDryBul"]  # a repeated name is dropped
+    fc = Forecaster(ex, cols)
+    noise = {"weaTDryBul": 1.5, "intCon*": 30.0}
+    for start in (START, START + pd.Timedelta("7min")):
+        ref = forecast(ex, start, 900.0, 24, cols, noise, np.random.default_rng(5))
+        got = fc(start, 900.0, 24, noise, np.random.default_rng(5))
+        assert list(ref.columns) == fc.columns
+        np.testing.assert_array_equal(got, ref.to_numpy())
+        assert (got[:, 1] >= 0).all()  # gains clipped at 0 after the noise
+    # data it cannot read take forecast's path, so the error is forecast's
+    holed = ex.copy()
+    holed.iloc[3, 0] = np.nan
+    with pytest.raises(DataError) as want:
+        forecast(holed, START, 900.0, 24, cols)
+    with pytest.raises(DataError) as got:
+        Forecaster(holed, cols)(START, 900.0, 24)
+    assert str(got.value) == str(want.value)
+
+
+def test_solution_values_and_forecast_arrays_match_the_frames():
+    m, ex, band, x0 = _setup(days=1.0)
+    problem = Problem(m, "cost", 24, 900.0, comfort_constraints(band, soft_weight=1e-4))
+    sol = problem.solve(x0, ex, start=START)
+    for name in ("states", "outputs", "controls"):
+        np.testing.assert_array_equal(sol.values(name), getattr(sol, name).to_numpy())
+    with pytest.raises(KeyError):
+        sol.values("slack")
+    # the same problem from the disturbances already on the nodes: the same optimum, exactly
+    nodes = pd.date_range(START, periods=25, freq="15min")
+    D = ex[list(m.disturbances)].reindex(nodes).to_numpy()
+    again = Problem(m, "cost", 24, 900.0, comfort_constraints(band, soft_weight=1e-4))
+    arr = again.solve(x0, D, prices={"price": ex["price"]}, start=START)
+    assert arr.objective == sol.objective
+    np.testing.assert_array_equal(arr.values("controls"), sol.values("controls"))
+    with pytest.raises(DataError, match="shape"):
+        again.solve(x0, D[:-1], prices={"price": ex["price"]}, start=START)
+    with pytest.raises(OptimizationError, match="start"):
+        again.solve(x0, D, prices={"price": ex["price"]})
+
+
+def test_step_rows_are_framed_as_the_series_would_be():
+    from core.control.loop import _rows_frame
+
+    t = list(pd.date_range(START, periods=3, freq="15min"))
+    same = [{"status": "ok", "success": True, "iterations": k, "x": 0.5 * k} for k in range(3)]
+    ragged = [{"a": 1.0}, {"a": 2.0, "b": 3.0}, {"b": 4.0}]
+    for rows in (same, ragged):
+        want = pd.DataFrame([pd.Series(r, name=n) for r, n in zip(rows, t, strict=True)])
+        pd.testing.assert_frame_equal(_rows_frame(rows, t), want)
+    assert _rows_frame([], []).empty
