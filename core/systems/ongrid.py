@@ -106,14 +106,22 @@ class Sampler:
             if self.hold.any():
                 out[:, self.hold] = V[np.searchsorted(t, tg, side="right") - 1][:, self.hold]
             return out
+        # columns sampled at the same times (the same missing rows, e.g. hourly weather joined
+        # to 10-minute loads) share one coverage check and one lookup, in the order of their
+        # first column, so the first column that fails is the one named
+        groups: dict = {}
         for j in range(len(self.columns)):
+            groups.setdefault((nan[:, j].tobytes(), bool(self.hold[j])), []).append(j)
+        for cols in groups.values():
+            j = cols[0]
             ok = ~nan[:, j]
-            ts, s = t[ok], V[ok, j]
+            ts = t[ok]
             self._coverage(ts, tg, j)
             if self.hold[j]:
-                out[:, j] = s[np.searchsorted(ts, tg, side="right") - 1]
+                out[:, cols] = V[ok][:, cols][np.searchsorted(ts, tg, side="right") - 1]
             else:
-                out[:, j] = np.interp(tg, ts, s)
+                for c in cols:
+                    out[:, c] = np.interp(tg, ts, V[ok, c])
         return out
 
     def _coverage(self, ts: np.ndarray, tg: np.ndarray, j: int | None) -> bool:

@@ -77,3 +77,41 @@ def test_closed_loop_fast_path_records_what_the_frame_path_records(emulator_fmu,
                                   frames.steps.drop(columns=timing))  # fmt: skip
     assert len(fast.steps) == 8 and fast.record_step == 60.0  # the emulator samples every 60 s
     assert (fast.measurements.index.to_series().diff().dropna() == pd.Timedelta("60s")).all()
+
+
+def test_sampler_on_holed_frames_matches_column_by_column_interpolation():
+    """Columns on different grids (hourly weather joined to 10-min loads): sampled in groups of
+    the same missing rows, each equal to np.interp on its own samples (held ones: the last
+    sample at or before), and a short column is named."""
+    import pytest
+
+    from core.errors import DataError
+    from core.systems.ongrid import Sampler
+
+    t0 = pd.Timestamp("2017-01-09", tz="UTC")
+    fine = pd.date_range(t0, periods=13, freq="10min")
+    hourly = pd.Series([270.0, 272.0, 271.0], index=fine[::6])
+    rng = np.random.default_rng(0)
+    frame = pd.DataFrame(
+        {"a": hourly, "b": rng.random(13), "c": hourly * 2, "d": rng.random(13)}, index=fine
+    )
+    frame.loc[fine[::6], "a"] = hourly.to_numpy()  # a and c share the hourly rows
+    cols = ["a", "b", "c", "d"]
+    hold = np.array([False, False, False, True])
+    sampler = Sampler(cols, hold, "exogenous data")
+    sampler.positions = np.arange(4)
+    tg = t0.value + np.arange(0, 7200, 60, dtype=np.int64) * 10**9
+    got = sampler(frame, tg)
+    for j, c in enumerate(cols):
+        s = frame[c].dropna()
+        ts = s.index.as_unit("ns").asi8
+        if hold[j]:
+            want = s.to_numpy()[np.searchsorted(ts, tg, side="right") - 1]
+        else:
+            want = np.interp(tg, ts, s.to_numpy())
+        np.testing.assert_array_equal(got[:, j], want)
+    short = frame.copy()
+    short.loc[fine[-1], "c"] = np.nan  # c no longer reaches the end; a still does
+    short.loc[fine[-1], "a"] = 272.0
+    with pytest.raises(DataError, match="'c'"):
+        sampler(short, tg)
