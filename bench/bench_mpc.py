@@ -17,8 +17,12 @@ Each peer and ours solve from the same successive start times, interleaved (one 
 per round), so all see the same machine load; medians and [min, max] are printed. The aims are
 those of issue 15.
 
-Run: ``python bench/bench_mpc.py [--repeats 20] [--skip-100]`` (from the repository root, with
-the root on ``PYTHONPATH``).
+The cold first solve of a large LP runs HiGHS's interior point method with crossover; for the
+zone counts of ``--first-peer`` it is also timed by the dual simplex (the earlier path), with
+both objectives.
+
+Run: ``python bench/bench_mpc.py [--repeats 20] [--skip-100] [--first-peer 30 100]`` (from the
+repository root, with the root on ``PYTHONPATH``).
 """
 
 from __future__ import annotations
@@ -112,6 +116,26 @@ def zone_case(model, repeats: int, horizon: int = N) -> dict:
         "solver": solver,
         "iters": iters,
     }
+
+
+def first_solve_peer(model) -> dict:
+    """The cold first solve by HiGHS's dual simplex (the path before IPM with crossover) and by
+    our default path, interleaved in one process: times, objectives and iterations."""
+    from core.optimization import highs
+
+    ex = exogenous(model, days=3.0)
+    x0 = dict.fromkeys(model.states, 295.0)
+    out = {}
+    for name, rows in (("dual simplex", 10**12), ("IPM + crossover", highs.IPM_MIN_ROWS)):
+        default, highs.IPM_MIN_ROWS = highs.IPM_MIN_ROWS, rows
+        try:
+            problem = Problem(model, "cost", N, DT, band(model))
+            t0 = time.perf_counter()
+            sol = problem.solve(x0, ex, start=START)
+            out[name] = (time.perf_counter() - t0, sol.objective, sol.stats["iterations"])
+        finally:
+            highs.IPM_MIN_ROWS = default
+    return out
 
 
 def growth(xs, ys) -> float:
@@ -255,6 +279,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20)
     ap.add_argument("--skip-100", action="store_true", help="leave out the 100-zone case")
+    ap.add_argument("--first-peer", type=int, nargs="*", default=[30],
+                    help="zone counts whose cold first solve is also timed by the dual simplex "
+                    "(100 takes about a minute more)")  # fmt: skip
     args = ap.parse_args()
     r = args.repeats
     cases = [
@@ -281,6 +308,12 @@ def main() -> None:
         builds = [table[z]["build"] for z in zs]
         print(f"growth with zones ({', '.join(map(str, zs))}): re-solve ~ zones^"
               f"{growth(zs, med):.2f}, build ~ zones^{growth(zs, builds):.2f}")  # fmt: skip
+    for zones in args.first_peer:
+        fp = first_solve_peer(many_zones(zones))
+        (ts, fs, its), (ti, fi, iti) = fp["dual simplex"], fp["IPM + crossover"]
+        print(f"first solve, {zones} zones: dual simplex {ts:.2f} s ({its} iterations), IPM + "
+              f"crossover {ti:.2f} s ({iti}): {ts / ti:.1f}x; objectives {fs:.9f} and {fi:.9f} "
+              f"(relative difference {abs(fs - fi) / abs(fs):.1e})")  # fmt: skip
     horizons = (48, 96, 192)
     hres = [zone_case(lbnl71t(), r, horizon=h) for h in horizons]
     hmed = [statistics.median(h["times"]) for h in hres]
