@@ -337,15 +337,29 @@ class NLPProblem:
         return x
 
     def _context(self, x0, forecasts, prices, start, peaks, bounds, previous) -> dict:
+        on_nodes = isinstance(forecasts, np.ndarray)  # the closed loop's forecast on the nodes
+        if on_nodes and start is None:
+            raise OptimizationError("a forecast array on the horizon nodes needs start=")
         t0 = utc_timestamp(forecasts.index[0] if start is None else start, "start")
         nodes = t0 + self._offsets
         names = list(self.model.disturbances)
-        D = interpolate(forecasts, nodes, names, "forecast") if names else np.zeros((self.N + 1, 0))
+        if on_nodes:
+            D = np.asarray(forecasts, dtype=float)
+            if D.shape != (self.N + 1, len(names)) or not np.isfinite(D).all():
+                raise DataError(
+                    "a forecast array must hold the disturbances at the horizon nodes",
+                    expected=f"finite values, shape {(self.N + 1, len(names))} ({names})",
+                    found=f"shape {D.shape}",
+                )
+        elif names:
+            D = interpolate(forecasts, nodes, names, "forecast")
+        else:
+            D = np.zeros((self.N + 1, 0))
         if isinstance(prices, pd.DataFrame):
             prices = {c: prices[c] for c in prices.columns}
         elif isinstance(prices, pd.Series):
             prices = {"price": prices}
-        if prices is None and "price" in forecasts.columns:
+        if prices is None and not on_nodes and "price" in forecasts.columns:
             prices = {"price": forecasts["price"]}
         prev = {k: float(v) for k, v in (previous or {}).items() if v is not None}
         unknown = [k for k in prev if k not in self.model.controls]
