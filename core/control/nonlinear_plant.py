@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from core.control.plant import ModelSystem
+from core.control.plant import ModelSystem, advance_nodes
 from core.errors import ModelError
 from core.models.nonlinear import foh_step, substeps
 from core.models.series import hold_columns, interpolate, utc_timestamp
@@ -52,12 +52,7 @@ class NonlinearModelSystem(ModelSystem):
         until = utc_timestamp(until, "until")
         if until <= self._t:
             raise ModelError(f"advance must move forward: from {self._t} to {until}")
-        times = list(pd.date_range(self._t, until, freq=pd.Timedelta(seconds=self.output_step)))
-        if times[-1] != until:
-            times.append(until)
-        inner = exogenous.index[(exogenous.index > self._t) & (exogenous.index < until)]
-        sample = set(times)
-        times = pd.DatetimeIndex(sorted(sample | set(inner)))
+        times, sample = advance_nodes(self._t, until, exogenous.index, self.output_step)
         d = interpolate(exogenous, times, self.model.disturbances, "exogenous data")
         U = hold_columns(controls, self.model.controls, times[:-1], "controls", open_end=True)
         rows, stamps = [], []

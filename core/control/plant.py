@@ -20,6 +20,19 @@ from core.models.plants import electric_outputs
 from core.models.series import hold_columns, interpolate, utc_timestamp
 
 
+def advance_nodes(t0, until, exogenous_index, output_step: float):
+    """``(times, sample)`` of an advance from ``t0`` to ``until``: the output times every
+    ``output_step`` [s] (and ``until``), which are recorded (``sample``, a set), and between them
+    the exogenous samples, so the inputs stay exactly piecewise linear between them however
+    coarse the output step is."""
+    times = list(pd.date_range(t0, until, freq=pd.Timedelta(seconds=output_step)))
+    if times[-1] != until:
+        times.append(until)
+    inner = exogenous_index[(exogenous_index > t0) & (exogenous_index < until)]
+    sample = set(times)
+    return pd.DatetimeIndex(sorted(sample | set(inner))), sample
+
+
 class ModelSystem:
     """An :class:`core.models.RCModel` simulated exactly (controls held, exogenous inputs
     linear between samples) as a plant.
@@ -78,14 +91,7 @@ class ModelSystem:
             raise DataError(
                 "advance must move forward", expected=f"after {self._t}", found=str(until)
             )
-        times = list(pd.date_range(self._t, until, freq=pd.Timedelta(seconds=self.output_step)))
-        if times[-1] != until:
-            times.append(until)
-        # the exogenous samples inside the interval are nodes too, so the inputs stay exactly
-        # piecewise linear between them however coarse the output step is
-        inner = exogenous.index[(exogenous.index > self._t) & (exogenous.index < until)]
-        sample = set(times)
-        times = pd.DatetimeIndex(sorted(sample | set(inner)))
+        times, sample = advance_nodes(self._t, until, exogenous.index, self.output_step)
         d = interpolate(exogenous, times, self.model.disturbances, "exogenous data")
         U = hold_columns(controls, self.model.controls, times[:-1], "controls", open_end=True)
         rows, stamps = [], []

@@ -52,6 +52,58 @@ class SolveContext:
         return self.nodes[:-1]
 
 
+def initial_state(states, x0, initial: dict, constraints) -> np.ndarray:
+    """The initial state [K] of a solve, in ``states``' order: from ``x0`` (a mapping by name,
+    or an array in that order; None), then the ``initial`` constraint values for the states
+    ``x0`` leaves out. Raises :class:`OptimizationError` when a state is still undetermined
+    (and not ``cyclic``)."""
+    from core.errors import OptimizationError
+
+    states = list(states)
+    x = np.full(len(states), np.nan)
+    if isinstance(x0, dict | pd.Series):
+        unknown = [k for k in x0.keys() if k not in states]  # noqa: SIM118 (a Series iterates values)
+        if unknown:
+            raise OptimizationError(f"initial state names {unknown} are not states {states}")
+        for i, s in enumerate(states):
+            if s in x0 and x0[s] is not None:
+                x[i] = float(x0[s])
+    elif x0 is not None:
+        arr = np.asarray(x0, dtype=float).ravel()
+        if arr.size != len(states):
+            raise OptimizationError(
+                f"initial state has {arr.size} values; expected {len(states)} ({states})"
+            )
+        x = arr.copy()
+    for i, s in enumerate(states):
+        if np.isnan(x[i]) and s in initial:
+            x[i] = initial[s]
+    cyclic = {c.variable for c in constraints if c.kind == "cyclic"}
+    free = [s for i, s in enumerate(states) if np.isnan(x[i]) and s not in cyclic]
+    if free:
+        raise OptimizationError(
+            f"the initial state of {free} is not determined: give x0, an 'initial' "
+            "constraint or a 'cyclic' constraint for it"
+        )
+    return x
+
+
+def forecast_on_nodes(forecasts, n_nodes: int, names) -> np.ndarray:
+    """A forecast array already on the horizon nodes (``n_nodes`` x disturbances, in
+    ``names``' order), checked: :class:`DataError` for a wrong shape or a non-finite value."""
+    from core.errors import DataError
+
+    D = np.asarray(forecasts, dtype=float)
+    if D.shape != (n_nodes, len(names)) or not np.isfinite(D).all():
+        raise DataError(
+            "a forecast array must hold the disturbances at the horizon nodes",
+            expected=f"finite values, shape {(n_nodes, len(names))} ({list(names)})",
+            found=f"shape {D.shape}"
+            + ("" if not D.size or np.isfinite(D).all() else ", non-finite values"),
+        )
+    return D
+
+
 def _widen(M: sp.csr_matrix, ncol: int) -> sp.csr_matrix:
     if M.shape[1] == ncol:
         return M

@@ -28,7 +28,7 @@ import pandas as pd
 
 from core.errors import DataError, InfeasibleError, OptimizationError
 from core.optimization import constraints as cons
-from core.optimization.horizon import X_REF
+from core.optimization.horizon import X_REF, forecast_on_nodes, initial_state
 from core.optimization.series import hold_fast as hold
 from core.optimization.series import interpolate, utc_timestamp
 from core.optimization.solution import Solution, explain_infeasible, is_infeasible
@@ -308,33 +308,7 @@ class NLPProblem:
 
     # solving -----------------------------------------------------------------------------------
     def _x0_array(self, x0) -> np.ndarray:
-        states = self.model.states
-        x = np.full(len(states), np.nan)
-        if isinstance(x0, dict | pd.Series):
-            unknown = [k for k in x0.keys() if k not in states]  # noqa: SIM118
-            if unknown:
-                raise OptimizationError(f"initial state names {unknown} are not states {states}")
-            for i, s in enumerate(states):
-                if s in x0 and x0[s] is not None:
-                    x[i] = float(x0[s])
-        elif x0 is not None:
-            arr = np.asarray(x0, dtype=float).ravel()
-            if arr.size != len(states):
-                raise OptimizationError(
-                    f"initial state has {arr.size} values; expected {len(states)} ({states})"
-                )
-            x = arr.copy()
-        for i, s in enumerate(states):
-            if np.isnan(x[i]) and s in self._initial:
-                x[i] = self._initial[s]
-        cyclic = {c.variable for c in self.constraints if c.kind == "cyclic"}
-        free = [s for i, s in enumerate(states) if np.isnan(x[i]) and s not in cyclic]
-        if free:
-            raise OptimizationError(
-                f"the initial state of {free} is not determined: give x0, an 'initial' "
-                "constraint or a 'cyclic' constraint for it"
-            )
-        return x
+        return initial_state(self.model.states, x0, self._initial, self.constraints)
 
     def _context(self, x0, forecasts, prices, start, peaks, bounds, previous) -> dict:
         on_nodes = isinstance(forecasts, np.ndarray)  # the closed loop's forecast on the nodes
@@ -344,13 +318,7 @@ class NLPProblem:
         nodes = t0 + self._offsets
         names = list(self.model.disturbances)
         if on_nodes:
-            D = np.asarray(forecasts, dtype=float)
-            if D.shape != (self.N + 1, len(names)) or not np.isfinite(D).all():
-                raise DataError(
-                    "a forecast array must hold the disturbances at the horizon nodes",
-                    expected=f"finite values, shape {(self.N + 1, len(names))} ({names})",
-                    found=f"shape {D.shape}",
-                )
+            D = forecast_on_nodes(forecasts, self.N + 1, names)
         elif names:
             D = interpolate(forecasts, nodes, names, "forecast")
         else:

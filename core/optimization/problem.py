@@ -31,7 +31,14 @@ from core.errors import DataError, InfeasibleError, OptimizationError
 from core.optimization import constraints as cons
 from core.optimization.highs import HighsLP
 from core.optimization.highs import available as highs_available
-from core.optimization.horizon import X_REF, Affine, Horizon, SolveContext
+from core.optimization.horizon import (
+    X_REF,
+    Affine,
+    Horizon,
+    SolveContext,
+    forecast_on_nodes,
+    initial_state,
+)
 from core.optimization.series import check_index, interpolate, stamps, utc_timestamp
 from core.optimization.solution import Solution, explain_infeasible, is_infeasible
 from core.optimization.terms import W_PER_KW, ObjectiveTerm, objective_terms
@@ -505,15 +512,7 @@ class Problem:
             return np.zeros((self.N + 1, 0))
         what = "forecast"
         if isinstance(forecasts, np.ndarray):  # already on the nodes, in the model's order
-            D = np.asarray(forecasts, dtype=float)
-            if D.shape != (self.N + 1, len(names)) or not np.isfinite(D).all():
-                raise DataError(
-                    "a forecast array must hold the disturbances at the horizon nodes",
-                    expected=f"finite values, shape {(self.N + 1, len(names))} ({names})",
-                    found=f"shape {D.shape}"
-                    + ("" if not D.size or np.isfinite(D).all() else ", non-finite values"),
-                )
-            return D
+            return forecast_on_nodes(forecasts, self.N + 1, names)
         if isinstance(forecasts, pd.DataFrame):
             columns = forecasts.columns  # an Index is immutable: cache positions per object
             if self._columns is None or self._columns[0] is not columns:
@@ -526,35 +525,7 @@ class Problem:
         return interpolate(forecasts, nodes, names, what)  # raises the precise error
 
     def _x0_array(self, x0) -> np.ndarray:
-        states = self.model.states
-        x = np.full(len(states), np.nan)
-        if x0 is None:
-            pass
-        elif isinstance(x0, dict | pd.Series):
-            unknown = [k for k in x0.keys() if k not in states]  # noqa: SIM118 (a Series iterates values)
-            if unknown:
-                raise OptimizationError(f"initial state names {unknown} are not states {states}")
-            for i, s in enumerate(states):
-                if s in x0 and x0[s] is not None:
-                    x[i] = float(x0[s])
-        else:
-            arr = np.asarray(x0, dtype=float).ravel()
-            if arr.size != len(states):
-                raise OptimizationError(
-                    f"initial state has {arr.size} values; expected {len(states)} ({states})"
-                )
-            x = arr.copy()
-        for i, s in enumerate(states):
-            if np.isnan(x[i]) and s in self._initial:
-                x[i] = self._initial[s]
-        cyclic = {c.variable for c in self.constraints if c.kind == "cyclic"}
-        free = [s for i, s in enumerate(states) if np.isnan(x[i]) and s not in cyclic]
-        if free:
-            raise OptimizationError(
-                f"the initial state of {free} is not determined: give x0, an 'initial' "
-                "constraint or a 'cyclic' constraint for it"
-            )
-        return x
+        return initial_state(self.model.states, x0, self._initial, self.constraints)
 
     def solve(
         self,

@@ -6,49 +6,11 @@ from __future__ import annotations
 
 import re
 import time
-from pathlib import Path
 
 import pytest
+from test_browser_study import SHOTS, _goto, _idle, _no_errors, _wait_text
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
-
-SHOTS = Path(__file__).resolve().parents[2] / "test-output" / "browser"
-RUN_TIMEOUT_MS = 150_000
-
-
-def _idle(page, timeout_ms: int = 60_000) -> None:
-    """Wait until Streamlit has finished the current script run."""
-    page.wait_for_timeout(300)
-    page.wait_for_function(
-        "() => !document.querySelector('[data-testid=\"stStatusWidget\"]')"
-        " || !document.querySelector('[data-testid=\"stStatusWidget\"]').innerText"
-        ".includes('Running')",
-        timeout=timeout_ms,
-    )
-    page.wait_for_timeout(200)
-
-
-def _goto(page, title: str) -> None:
-    page.locator('[data-testid="stSidebarNav"] a').filter(has_text=title).first.click()
-    page.get_by_role("heading", name=title).first.wait_for()
-    _idle(page)
-
-
-def _no_errors(page, where: str) -> None:
-    errors = page.locator('[data-testid="stAlertContentError"]')
-    texts = [errors.nth(i).inner_text() for i in range(errors.count())]
-    assert not texts, f"error boxes on {where}: {texts}"
-    assert page.locator('[data-testid="stException"]').count() == 0, where
-
-
-def _wait_text(page, pattern, timeout_ms: int = RUN_TIMEOUT_MS) -> None:
-    """Wait for ``pattern`` on the page; fail at once with the text of an error box instead."""
-    target = page.get_by_text(pattern).first
-    error = page.locator('[data-testid="stAlertContentError"]').first
-    target.or_(error).wait_for(timeout=timeout_ms)
-    if not target.is_visible():
-        raise AssertionError(f"error box instead of {pattern!r}: {error.inner_text()}")
-    _idle(page)
 
 
 def test_summer_sample_study_runs_and_shows_cooling(page, app_url):
