@@ -24,13 +24,16 @@ from core.scenario import inputs as study_inputs
 SAMPLE_PROJECT = "Sample study"
 
 
-def _sample_template() -> Scenario:
-    """The sample Scenario: from the store's preloaded project, else from ``sample_data``."""
+def _sample_template(project: str = SAMPLE_PROJECT) -> Scenario:
+    """A sample Scenario (``project``: the winter or the summer sample): from the store's
+    preloaded project, else from its file in ``sample_data``."""
+    from core.store.sample import SAMPLES
+
     store = cached.store()
-    saved = store.scenarios(project=SAMPLE_PROJECT)
+    saved = store.scenarios(project=project)
     if not saved.empty:
         return store.load_scenario(int(saved["scenario_id"].min()))
-    return Scenario.load(SAMPLE_DATA / "sample_study.json")
+    return Scenario.load(SAMPLE_DATA / SAMPLES[project])
 
 
 def _open(scenario: Scenario, project: str) -> None:
@@ -38,10 +41,14 @@ def _open(scenario: Scenario, project: str) -> None:
     save()
 
 
-def open_sample() -> None:
-    """Open the sample study (every page filled in and runnable)."""
-    _open(_sample_template(), SAMPLE_PROJECT)
-    state.flash("The sample study is open: every page is filled in and can be run.")
+def open_sample(summer: bool = False) -> None:
+    """Open the sample study, or the summer one (every page filled in and runnable)."""
+    from core.store.sample import SUMMER_PROJECT
+
+    project = SUMMER_PROJECT if summer else SAMPLE_PROJECT
+    _open(_sample_template(project), project)
+    what = "The summer sample study" if summer else "The sample study"
+    state.flash(f"{what} is open: every page is filled in and can be run.")
 
 
 def start_new(name: str) -> None:

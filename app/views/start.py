@@ -31,6 +31,14 @@ with left, st.container(border=True):
         with ui.guard("opening the sample study"):
             studies.open_sample()
             st.rerun()
+    st.caption(
+        "The same offices in a Chicago July, cooled by heat pumps, with a peak-hour tariff and "
+        "a demand charge: pre-cooling and peak cutting."
+    )
+    if st.button("Open the summer sample study", key=state.widget_key(PAGE, "sample_summer")):
+        with ui.guard("opening the summer sample study"):
+            studies.open_sample(summer=True)
+            st.rerun()
 
 with right, st.container(border=True):
     st.subheader("New study")

@@ -33,6 +33,14 @@ def test_start_explains_and_opens_studies(app, h):
     at.button(key="start.sample").click().run()
     assert at.session_state[state.STUDY] == "Sample study"
     assert "every page is filled in and can be run" in h.texts(at)
+    at.button(key="start.sample_summer").click().run()
+    assert at.session_state[state.STUDY] == "Summer sample study"
+    summer = at.session_state[state.SCENARIO]
+    assert summer.system.source and summer.control.prices.demand_charges
+    assert any(z.cooling is not None for z in summer.model.zones.values())
+    assert "The summer sample study is open" in h.texts(at)
+    at.button(key="start.sample").click().run()
+    assert at.session_state[state.STUDY] == "Sample study"
 
     at.selectbox(key="start.reopen_pick").select("Office B").run()
     at.button(key="start.reopen").click().run()
