@@ -23,6 +23,7 @@ CHROMIUM_ARGS = [
     "--no-first-run",
 ]
 SHOTS = REPO / "test-output" / "browser"
+DEFAULT_TIMEOUT_MS = 90_000
 
 
 def _free_port() -> int:
@@ -109,7 +110,9 @@ def page(browser, app_url):
     SHOTS.mkdir(parents=True, exist_ok=True)
     context = browser.new_context(viewport={"width": 1400, "height": 1000})
     pg = context.new_page()
-    pg.set_default_timeout(30_000)
+    # generous: two test workers may each drive a browser and a Streamlit server on 2 cores,
+    # and a page change then waits for the other's script runs (a timeout is a hang, not speed)
+    pg.set_default_timeout(DEFAULT_TIMEOUT_MS)
     try:
         yield pg
     finally:

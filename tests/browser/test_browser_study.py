@@ -201,7 +201,7 @@ def test_dark_theme_reopens_the_study_and_is_readable(browser, app_url, chicago_
     def dark_page():
         context = browser.new_context(viewport={"width": 1400, "height": 1000}, color_scheme="dark")
         page = context.new_page()
-        page.set_default_timeout(30_000)
+        page.set_default_timeout(90_000)  # as conftest's pages: two workers share 2 cores
         return context, page
 
     context, page = dark_page()
