@@ -68,6 +68,14 @@ def _same(spec, wanted: dict | None) -> bool:
     return all(have.get(k) == v for k, v in json.loads(json.dumps(wanted)).items())
 
 
+def _cop_editor(column, plant, mode: str, unit: str, key: str):
+    """The editable COP table of a zone's ``mode`` (heating or cooling) plant, in ``column``."""
+    return column.data_editor(
+        _table(plant, mode, unit), num_rows="dynamic", width="stretch", key=key,
+        column_config={TEMP_COLUMN: st.column_config.NumberColumn(f"{TEMP_COLUMN} [{unit}]")},
+    )  # fmt: skip
+
+
 def plants_ui(page: str) -> None:
     """One block per zone: the heating plant, the cooling plant and their COP tables."""
     sc = studies.scenario()
@@ -111,12 +119,7 @@ def plants_ui(page: str) -> None:
                     100.0 * (heat.efficiency if heat else 1.0), step=1.0,
                     key=state.widget_key(page, f"plant.{z}.heff"),
                 )  # fmt: skip
-                htable = c1.data_editor(
-                    _table(heat, "heating", unit), num_rows="dynamic", width="stretch",
-                    key=state.widget_key(page, f"plant.{z}.hcop"),
-                    column_config={TEMP_COLUMN: st.column_config.NumberColumn(
-                        f"{TEMP_COLUMN} [{unit}]")},
-                )  # fmt: skip
+                htable = _cop_editor(c1, heat, "heating", unit, state.widget_key(page, f"plant.{z}.hcop"))
                 c1.caption("The heating COP table is used for a heat pump only.")
                 ckinds = list(COOLING)
                 ckind = c2.selectbox(
@@ -129,12 +132,7 @@ def plants_ui(page: str) -> None:
                     placeholder="the template's guess from the floor area",
                     key=state.widget_key(page, f"plant.{z}.ccap"),
                 )  # fmt: skip
-                ctable = c2.data_editor(
-                    _table(cool, "cooling", unit), num_rows="dynamic", width="stretch",
-                    key=state.widget_key(page, f"plant.{z}.ccop"),
-                    column_config={TEMP_COLUMN: st.column_config.NumberColumn(
-                        f"{TEMP_COLUMN} [{unit}]")},
-                )  # fmt: skip
+                ctable = _cop_editor(c2, cool, "cooling", unit, state.widget_key(page, f"plant.{z}.ccop"))
                 both = c2.checkbox(
                     f"Allow heating and cooling at once in {z}",
                     value=bool(spec.simultaneous) if spec is not None else False,

@@ -15,6 +15,7 @@ from test_browser_study import (
     _number,
     _select,
     _shot,
+    _train_one_day,
     _upload,
     _wait_text,
 )
@@ -40,16 +41,7 @@ def test_upload_a_modelica_model_and_run_mpc(page, app_url):
     page.get_by_text("Model file: lbnl71t.mo; parameters: lbnl71t_parameters.csv").wait_for()
     page.get_by_text("TWal_eas").first.wait_for()  # a state of the .mo
     _no_errors(page, "Model (Modelica)")
-    _number(page, "Training: days", "1")
-    _number(page, "Validation: days", "1")
-    day = page.get_by_role("spinbutton", name="day, Validation: first day (local)")
-    day.click()
-    day.press_sequentially("06")
-    day.press("Tab")
-    _idle(page)
-    page.get_by_role("button", name="Train the model").click()
-    _wait_text(page, re.compile("ready for MPC|not good enough for control"))
-    page.get_by_text("Fitted parameters").wait_for()
+    _train_one_day(page)
     _no_errors(page, "Model (trained)")
     _shot(page, "modelica_1_model")
 

@@ -67,6 +67,20 @@ def _wait_text(page, pattern, timeout_ms: int = RUN_TIMEOUT_MS) -> None:
     _idle(page)
 
 
+def _train_one_day(page) -> None:
+    """On the Model page: train on one day, validate on the next (the 6th), wait for the fit."""
+    _number(page, "Training: days", "1")
+    _number(page, "Validation: days", "1")
+    day = page.get_by_role("spinbutton", name="day, Validation: first day (local)")
+    day.click()
+    day.press_sequentially("06")
+    day.press("Tab")
+    _idle(page)
+    page.get_by_role("button", name="Train the model").click()
+    _wait_text(page, re.compile("ready for MPC|not good enough for control"))
+    page.get_by_text("Fitted parameters").wait_for()
+
+
 def _no_errors(page, where: str) -> None:
     errors = page.locator('[data-testid="stAlertContentError"]')
     texts = [errors.nth(i).inner_text() for i in range(errors.count())]
@@ -147,16 +161,7 @@ def test_sample_study_with_an_uploaded_fmu(page, app_url, chicago_epw):
 
     # Model: one day of training, one of validation.
     _goto(page, "Model")
-    _number(page, "Training: days", "1")
-    _number(page, "Validation: days", "1")
-    day = page.get_by_role("spinbutton", name="day, Validation: first day (local)")
-    day.click()
-    day.press_sequentially("06")
-    day.press("Tab")
-    _idle(page)
-    page.get_by_role("button", name="Train the model").click()
-    _wait_text(page, re.compile("ready for MPC|not good enough for control"))
-    page.get_by_text("Fitted parameters").wait_for()
+    _train_one_day(page)
     _no_errors(page, "Model")
     _shot(page, "5_model")
 
