@@ -3,9 +3,11 @@
 The problem hands over its constraint matrix once (scipy.sparse, assembled numerically); it
 does not depend on forecasts or prices, which only move bounds and costs. Each solve pushes
 only the costs and bounds that changed since the last one and HiGHS's dual simplex restarts
-from the previous optimal basis: a receding-horizon re-solve takes tens of iterations instead
-of hundreds. casadi's own ``qpsol`` plugin for HiGHS starts cold every call, so it remains the
-fallback when ``highspy`` is missing.
+from the previous optimal basis, moved one step along when the horizon moved one step: a
+receding-horizon re-solve then takes a few iterations (on the 3-zone benchmark 2 to 4, where
+the unmoved basis, one step off every price and forecast, takes about 50). casadi's own
+``qpsol`` plugin for HiGHS starts cold every call, so it remains the fallback when ``highspy``
+is missing.
 """
 
 from __future__ import annotations
@@ -47,6 +49,8 @@ _STATUS = (
     )
 )  # HighsBasisStatus by value
 
+
+_VALID = None if highspy is None else int(highspy.BasisValidity.kBasisValidityValid.value)
 
 # A cold solve (no basis yet) of an LP with at least this many rows runs HiGHS's interior
 # point method with crossover, which ends on an optimal basis that later re-solves hot-start
@@ -148,6 +152,32 @@ class HighsLP:
         for r, c, v in zip(rows.tolist(), cols.tolist(), np.asarray(values).tolist(), strict=True):
             self._h.changeCoeff(r, c, v)
 
+    def _statuses(self) -> tuple[np.ndarray, np.ndarray]:
+        """HighsBasisStatus values of the columns and rows in HiGHS's last basis.
+
+        The basic ones come from ``getBasicVariables`` (one int array); a nonbasic one sits on
+        a bound, the one its value is nearer (kZero when it has none). Reading ``getBasis()``
+        instead builds a Python enum per entry (about 1 ms per 2,000).
+        """
+        h = self._h
+        _, basic = h.getBasicVariables()
+        sol = h.getSolution()
+        out = []
+        # a fixed column is kUpper and a fixed row kLower in HiGHS's own basis: ties go so
+        for value, lo, hi, tie_up in (
+            (sol.col_value, self._cl, self._cu, True),
+            (sol.row_value, self._rl, self._ru, False),
+        ):
+            v = np.asarray(value, dtype=float)
+            up, down = np.abs(v - hi), np.abs(v - lo)
+            st = np.where(up <= down if tie_up else up < down, 2, 0).astype(np.int8)  # kUpper/kLower
+            st[np.isinf(lo) & np.isinf(hi)] = 3  # kZero
+            out.append(st)
+        basic = np.asarray(basic)
+        out[0][basic[basic >= 0]] = 1  # kBasic
+        out[1][-1 - basic[basic < 0]] = 1
+        return out[0], out[1]
+
     def _shifted_basis(self, col_src: np.ndarray, row_src: np.ndarray):
         """The last optimal basis moved along ``col_src``/``row_src`` (None if there is none).
 
@@ -156,13 +186,13 @@ class HighsLP:
         alien basis, which HiGHS completes or repairs.
         """
         h = self._h
-        if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        if (
+            h.getModelStatus() != highspy.HighsModelStatus.kOptimal
+            or h.getInfo().basis_validity != _VALID
+        ):
             return None
-        old = h.getBasis()
-        if not old.valid:
-            return None
-        cols = np.array([s.value for s in old.col_status], dtype=np.int8)[col_src]
-        rows = np.array([s.value for s in old.row_status], dtype=np.int8)[row_src]
+        cols, rows = self._statuses()
+        cols, rows = cols[col_src], rows[row_src]
         basis = highspy.HighsBasis()
         basis.col_status = _STATUS[cols].tolist()
         basis.row_status = _STATUS[rows].tolist()
@@ -179,7 +209,8 @@ class HighsLP:
         if basis is not None:
             h.setBasis(basis)
         t0 = time.perf_counter()
-        ipm = self.m >= IPM_MIN_ROWS and not h.getBasis().valid
+        # (validity from the info: getBasis() would build a Python object per status)
+        ipm = self.m >= IPM_MIN_ROWS and h.getInfo().basis_validity != _VALID
         if ipm:
             h.setOptionValue("solver", "ipm")
         try:

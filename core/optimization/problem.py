@@ -48,11 +48,6 @@ log = logging.getLogger(__name__)
 
 SOLVERS = ("highs", "highs_qpsol", "ipopt")
 _WHOLE = 100_000  # forecast frames up to this many values are converted whole (cheaper)
-# A re-solve one step later starts HiGHS from the basis shifted by one step when the LP has at
-# least this many rows: on a multizone LP it cuts the iterations several fold (and grows no
-# longer with each re-solve); on a small one, moving the basis through Python costs more than
-# the few iterations it saves.
-SHIFT_MIN_ROWS = 2000
 _RAISES = ("GTE", "sGTE", "dGTE", "final", "cyclic")  # rows whose slack adds to the expression
 _LOWERS = ("LTE", "sLTE", "dLTE", "final", "cyclic")  # rows whose slack subtracts
 TIE_BREAK = 1e-6
@@ -630,8 +625,9 @@ class Problem:
             start = ctx.nodes[0]
             moved = comp.last_start is not None and (start - comp.last_start) == self._step
             comp.last_start = start
-            big = comp.solver.m >= SHIFT_MIN_ROWS
-            shift = comp.shift if (warm and moved and big) else None
+            # one step later: HiGHS starts from the last basis moved one step along (a few
+            # iterations, where the unmoved basis meets every price and forecast one step off)
+            shift = comp.shift if (warm and moved) else None
             res = comp.solver(cost, col_lo, col_hi, row_lo, row_hi, shift=shift)
             t_wall = time.perf_counter() - t0
             status, success = res["status"], res["success"]

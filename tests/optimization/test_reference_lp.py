@@ -115,7 +115,7 @@ def reference_cost(model, ex, start, x0, hold="foh") -> float:
 CASES = {
     "1 zone": lambda: two_r_two_c(zone="zon", heater="signal"),
     "3 zones": lbnl71t,
-    "10 zones": lambda: _row_of_zones(10),  # large enough for the shifted-basis re-solve
+    "10 zones": lambda: _row_of_zones(10),  # large enough for the IPM first solve
 }
 
 
@@ -140,7 +140,7 @@ def test_receding_horizon_objectives_match_the_reference(case):
         assert sol.terms["cost"] == pytest.approx(sol.objective, rel=1e-12)
         x0 = {s: float(sol.states[s].iloc[1]) for s in model.states}
     if case == "10 zones":
-        assert problem._hard.solver.m >= 2000  # the shifted-basis path ran
+        assert problem._hard.solver.m >= 2000  # the first solve ran the IPM with crossover
 
 
 def test_first_order_hold_matches_an_ode_with_linear_disturbances():
