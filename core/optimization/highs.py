@@ -129,6 +129,12 @@ class HighsLP:
         lp.a_matrix_.value_ = csc.data.astype(float)
         self._h = _new_highs()
         self._h.passModel(lp)
+        # a copy of the matrix for the row activities of the last solution (the basis shift),
+        # kept equal to HiGHS's by set_coefficients; reading HiGHS's row values costs more
+        self._csr = csc.tocsr()
+        self._csr.sort_indices()
+        self._keys = None  # row * n + column of each entry of _csr, when entries are set
+        self._x = np.zeros(self.n)  # the last solution
         # what HiGHS holds now, to push only what changes
         self._c = np.zeros(self.n)
         self._cl, self._cu = np.full(self.n, -np.inf), np.full(self.n, np.inf)
@@ -149,26 +155,34 @@ class HighsLP:
 
     def set_coefficients(self, rows, cols, values) -> None:
         """Set matrix entries ``A[rows[i], cols[i]] = values[i]`` (heat pumps' COP terms)."""
-        for r, c, v in zip(rows.tolist(), cols.tolist(), np.asarray(values).tolist(), strict=True):
+        values = np.asarray(values, dtype=float)
+        for r, c, v in zip(rows.tolist(), cols.tolist(), values.tolist(), strict=True):
             self._h.changeCoeff(r, c, v)
+        A = self._csr
+        if self._keys is None:
+            row_of = np.repeat(np.arange(self.m, dtype=np.int64), np.diff(A.indptr))
+            self._keys = row_of * self.n + A.indices
+        at = np.searchsorted(self._keys, np.asarray(rows, np.int64) * self.n + np.asarray(cols))
+        if not np.array_equal(self._keys[np.minimum(at, self._keys.size - 1)],
+                              np.asarray(rows, np.int64) * self.n + np.asarray(cols)):  # fmt: skip
+            raise OptimizationError("a varying coefficient is not an entry of the LP's matrix")
+        A.data[at] = values
 
     def _statuses(self) -> tuple[np.ndarray, np.ndarray]:
         """HighsBasisStatus values of the columns and rows in HiGHS's last basis.
 
         The basic ones come from ``getBasicVariables`` (one int array); a nonbasic one sits on
-        a bound, the one its value is nearer (kZero when it has none). Reading ``getBasis()``
+        a bound, the one its value (the last solution, or its row activity) is nearer (kZero
+        when it has none). Reading ``getBasis()``
         instead builds a Python enum per entry (about 1 ms per 2,000).
         """
-        h = self._h
-        _, basic = h.getBasicVariables()
-        sol = h.getSolution()
+        _, basic = self._h.getBasicVariables()
         out = []
         # a fixed column is kUpper and a fixed row kLower in HiGHS's own basis: ties go so
-        for value, lo, hi, tie_up in (
-            (sol.col_value, self._cl, self._cu, True),
-            (sol.row_value, self._rl, self._ru, False),
+        for v, lo, hi, tie_up in (
+            (self._x, self._cl, self._cu, True),
+            (self._csr @ self._x, self._rl, self._ru, False),
         ):
-            v = np.asarray(value, dtype=float)
             up, down = np.abs(v - hi), np.abs(v - lo)
             st = np.where(up <= down if tie_up else up < down, 2, 0).astype(np.int8)  # kUpper/kLower
             st[np.isinf(lo) & np.isinf(hi)] = 3  # kZero
@@ -233,6 +247,7 @@ class HighsLP:
         x = np.asarray(h.getSolution().col_value, dtype=float)
         if x.size != self.n:
             x = np.zeros(self.n)
+        self._x = x
         return {
             "x": x,
             "f": float(c @ x),

@@ -54,17 +54,27 @@ def _receding(problem, model, ex, steps: int, warm: bool):
     return out
 
 
+def _assert_highs_statuses(lp) -> None:
+    """``lp._statuses()`` is HiGHS's basis; lower and upper are one for a fixed variable (HiGHS
+    marks its fixed nonbasic columns either way, and holds them at the one value)."""
+    cols, rows = lp._statuses()
+    basis = lp._h.getBasis()
+    for ours, theirs, lo, hi in ((cols, basis.col_status, lp._cl, lp._cu),
+                                 (rows, basis.row_status, lp._rl, lp._ru)):  # fmt: skip
+        theirs = np.array([s.value for s in theirs])
+        fixed = (lo == hi) & (theirs != 1)
+        assert (ours[~fixed] == theirs[~fixed]).all()
+        assert np.isin(ours[fixed], (0, 2)).all()
+    assert int((cols == 1).sum() + (rows == 1).sum()) == lp.m  # a complete basis
+
+
 def test_statuses_read_fast_are_highs_own():
     model, ex, band = _case()
     problem = Problem(model, "cost", N, DT, band)
     for sol in _receding(problem, model, ex, 4, warm=True):
         assert sol.stats["success"]
         lp = problem._hard.solver
-        cols, rows = lp._statuses()
-        basis = lp._h.getBasis()
-        assert cols.tolist() == [s.value for s in basis.col_status]
-        assert rows.tolist() == [s.value for s in basis.row_status]
-        assert int((cols == 1).sum() + (rows == 1).sum()) == lp.m  # a complete basis
+        _assert_highs_statuses(lp)
 
 
 def test_shifted_basis_keeps_the_optimum_in_fewer_iterations():
@@ -75,3 +85,35 @@ def test_shifted_basis_keeps_the_optimum_in_fewer_iterations():
         assert a.objective == pytest.approx(b.objective, rel=1e-9)
     its = [sum(s.stats["iterations"] for s in run) for run in (shifted, unmoved)]
     assert its[0] < its[1] / 2, its
+
+
+def test_heat_pump_coefficients_keep_the_copy_and_the_shift_exact():
+    """A heat pump's COP entries change with every forecast; the matrix copy the basis shift
+    reads row activities from must follow HiGHS's, and the optimum must be a fresh solve's."""
+    import scipy.sparse as sp
+
+    from core.models import one_r_one_c
+    from core.models.plants import COPCurve, Plant
+
+    curve = COPCurve((293.15, 313.15), (5.0, 2.0))
+    model = one_r_one_c("zon", heater="heat", cooling=Plant("heat_pump", curve=curve))
+    n, steps = 16, 6
+    idx = pd.date_range(START, periods=n + steps + 1, freq="15min")
+    t = np.arange(idx.size)
+    exo = pd.DataFrame({"weaTDryBul": 303.15 + 4 * np.sin(t / 5.0)}, index=idx)
+    price = pd.Series(np.where(t % 12 < 6, 0.1, 0.3) / 3.6e6, index=idx)
+    band = [Constraint("TZon_zon", "GTE", 295.15), Constraint("TZon_zon", "LTE", 299.15)]
+    kept = Problem(model, "cost", n, DT, band)
+    x0 = {"TZon_zon": 298.0}
+    for k in range(steps):
+        start = START + pd.Timedelta(seconds=k * DT)
+        sol = kept.solve(x0, exo, {"price": price}, start=start)
+        fresh = Problem(model, "cost", n, DT, band).solve(x0, exo, {"price": price}, start=start)
+        assert sol.objective == pytest.approx(fresh.objective, rel=1e-9)
+        lp = kept._hard.solver
+        a = lp._h.getLp().a_matrix_
+        held = sp.csc_matrix((np.array(a.value_), np.array(a.index_), np.array(a.start_)),
+                             shape=(lp.m, lp.n))  # fmt: skip
+        assert abs(held - lp._csr).max() == 0.0
+        _assert_highs_statuses(lp)
+        x0 = {"TZon_zon": float(sol.values("states")[1][0])}
