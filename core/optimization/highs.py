@@ -223,8 +223,9 @@ class HighsLP:
         if basis is not None:
             h.setBasis(basis)
         t0 = time.perf_counter()
-        # (validity from the info: getBasis() would build a Python object per status)
-        ipm = self.m >= IPM_MIN_ROWS and h.getInfo().basis_validity != _VALID
+        # a cold solve: no basis set now and none kept from the last solve (the info's validity:
+        # getBasis() would build a Python object per status; it reads 0 right after setBasis)
+        ipm = basis is None and self.m >= IPM_MIN_ROWS and h.getInfo().basis_validity != _VALID
         if ipm:
             h.setOptionValue("solver", "ipm")
         try:

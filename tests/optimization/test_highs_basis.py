@@ -117,3 +117,20 @@ def test_heat_pump_coefficients_keep_the_copy_and_the_shift_exact():
         assert abs(held - lp._csr).max() == 0.0
         _assert_highs_statuses(lp)
         x0 = {"TZon_zon": float(sol.values("states")[1][0])}
+
+
+def test_only_a_cold_solve_runs_the_interior_point_method(monkeypatch):
+    """A cold LP of IPM_MIN_ROWS rows or more goes to the IPM with crossover; the re-solves
+    from its (shifted) basis stay with the simplex, though HiGHS reports the basis it was
+    just given as not yet valid."""
+    from core.optimization import highs
+
+    monkeypatch.setattr(highs, "IPM_MIN_ROWS", 1)
+    model, ex, band = _case()
+    problem = Problem(model, "cost", N, DT, band)
+    problem.solve(dict.fromkeys(model.states, 295.0), ex, start=START)
+    info = problem._hard.solver._h.getInfo()
+    assert info.ipm_iteration_count > 0
+    for sol in _receding(problem, model, ex, 3, warm=True)[1:]:
+        assert sol.stats["success"]
+        assert problem._hard.solver._h.getInfo().ipm_iteration_count <= 0
