@@ -268,7 +268,9 @@ def peers(repeats: int) -> dict:
     for k in range(1, repeats + 1):  # interleaved: one solve of each per round
         t0 = time.perf_counter()
         sol = problem.solve(x0, ex, start=START + pd.Timedelta(seconds=k * DT))
-        float(sol.controls.iloc[0, 0])  # what a controller reads (builds the lazy frames)
+        # the first move as our closed loop reads it (an array; the frames stay unbuilt), as
+        # do-mpc's make_step returns it
+        float(sol.values("controls")[0, 0])
         times["ours"].append(time.perf_counter() - t0)
         for s in setups:
             times[s].append(made[s][0](k))

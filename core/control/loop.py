@@ -25,6 +25,7 @@ from core.control.kpis import electric_power
 from core.control.kpis import kpis as _kpis
 from core.errors import DataError, InfeasibleError, MPCStudioError, OptimizationError
 from core.optimization.series import horizon_nodes, step_times
+from core.systems.ongrid import FrameArrays
 
 log = logging.getLogger(__name__)
 
@@ -247,13 +248,18 @@ def _run(
     pred_times, est_times = [], []
     exo = _Exogenous(exogenous)
     fast = getattr(system, "advance_values", None)  # arrays, controls as {name: value}
+    # a system that samples a frame read once (the FMU) gets the whole frame so, not a window
+    # of it each step
+    whole = None
+    if getattr(system, "samples_frame_arrays", False) and isinstance(exogenous, pd.DataFrame):
+        whole = FrameArrays(exogenous)
     period = pd.Timedelta(seconds=step)
     for k, t in enumerate(times):
         t0 = time.perf_counter()
         u, info = controller(t, meas, float(step), rec)
         info["timCon"] = time.perf_counter() - t0
         until = t + period
-        ex = exo.window(t, until)
+        ex = whole if whole is not None else exo.window(t, until)
         held = u if fast is not None else pd.DataFrame([u], index=[t])  # held over the step
         parts = []
         for chunk_end in _chunks(t, float(step), record_step):

@@ -31,10 +31,17 @@ def send_message(sock: socket.socket, header: dict, arrays: tuple[np.ndarray, ..
     head = dict(header)
     head["arrays"] = [list(m.shape) for m in mats]
     raw = json.dumps(head).encode("utf-8")
-    sock.sendall(MAGIC + struct.pack("<I", len(raw)) + raw)
-    for m in mats:
-        if m.size:
-            sock.sendall(memoryview(m).cast("B"))
+    parts = [MAGIC + struct.pack("<I", len(raw)) + raw]
+    parts += [memoryview(m).cast("B") for m in mats if m.size]
+    # one gathered write: a write per part wakes the peer once per part (a step of a closed
+    # loop sends a header and one small array each way)
+    sent = sock.sendmsg(parts)
+    for part in parts:  # what a partial write left (large arrays)
+        if sent >= len(part):
+            sent -= len(part)
+            continue
+        sock.sendall(memoryview(part)[sent:])
+        sent = 0
 
 
 def _recv_exact(sock: socket.socket, n: int) -> bytes:

@@ -44,6 +44,7 @@ from core.systems.fmitypes import (
 )
 from core.systems.inspect import FMUInfo, check_runnable, inspect_fmu, load_model_description
 from core.systems.ongrid import (
+    FrameArrays,
     InputPlan,
     Lazy,
     OutputPlan,
@@ -88,6 +89,9 @@ class FMUSystem:
         start values.
     rtol: relative tolerance of CVode for model exchange [1].
     """
+
+    # the closed loop may hand advance a FrameArrays of its whole exogenous frame
+    samples_frame_arrays = True
 
     def __init__(
         self,
@@ -509,9 +513,11 @@ class FMUSystem:
 
         The first call after ``reset`` also returns the initial outputs at ``start``. When the
         FMU asks to stop, the rows up to the stop come back (the last one at the stop time),
-        ``.stopped`` and ``.notes`` say when and why, and the next call raises. controls: a
-        frame (held: the last row at or before each communication point), or ``{column:
-        value}`` held over the whole interval.
+        ``.stopped`` and ``.notes`` say when and why, and the next call raises. exogenous: a
+        frame (interpolated onto the communication grid), or a
+        :class:`core.systems.ongrid.FrameArrays` of one, read once for the steps of a run;
+        controls: a frame (held: the last row at or before each communication point), or
+        ``{column: value}`` held over the whole interval.
         """
         return self._frame(*self._advance(until, exogenous, controls))
 
@@ -542,7 +548,12 @@ class FMUSystem:
                 expected=f"a time after {stamp(now_ns)} by a multiple of {h:g} s",
                 found=str(until),
             )
-        exo_cols = tuple(exogenous.columns.tolist()) if exogenous is not None else ()
+        if exogenous is None:
+            exo_cols = ()
+        elif isinstance(exogenous, FrameArrays):
+            exo_cols = exogenous.names
+        else:
+            exo_cols = tuple(exogenous.columns.tolist())
         if controls is None:
             ctl_cols = ()
         elif isinstance(controls, Mapping):

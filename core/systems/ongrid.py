@@ -65,6 +65,32 @@ class Lazy:
         return format(self.fn(), spec)
 
 
+class FrameArrays:
+    """A data frame read once for a run that samples it at every step (a closed loop's
+    exogenous data): its stamps sorted, and per sampler the wired columns grouped by the rows
+    they have values in, with the median spacing of each group. Sampling it gives what sampling
+    the frame, or a window of it around the grid, gives, bit for bit; only the spacing against
+    which a gap is judged is the whole frame's rather than the window's. A snapshot: later
+    changes to the frame are not seen."""
+
+    def __init__(self, frame: pd.DataFrame) -> None:
+        self.frame = frame
+        self.columns = frame.columns
+        self.names = tuple(frame.columns.tolist())
+        self._prepared: dict = {}
+
+    def prepared(self, sampler: Sampler) -> list:
+        key = (sampler.positions.tobytes(), sampler.hold.tobytes(), tuple(sampler.columns))
+        groups = self._prepared.get(key)
+        if groups is None:
+            groups = []
+            for cols, t, V, hold, _ in sampler._prepare(self.frame):
+                spacing = float(np.median(np.diff(t))) if len(t) > 2 else None
+                groups.append((cols, t, V, hold, spacing))
+            self._prepared[key] = groups
+        return groups
+
+
 class Sampler:
     """Columns of one frame on a time grid: interpolated, or held (the last value at or before
     each grid point). Column positions come from the plan (no pandas lookups per call)."""
@@ -82,10 +108,17 @@ class Sampler:
         except (TypeError, ValueError):  # a text column elsewhere in the frame
             return np.column_stack([frame[c].to_numpy(dtype=float) for c in self.columns])
 
-    def __call__(self, frame: pd.DataFrame, tg: np.ndarray) -> np.ndarray:
-        out = np.empty((len(tg), len(self.columns)))
+    def __call__(self, frame, tg: np.ndarray) -> np.ndarray:
+        """The columns at the grid times ``tg`` [int64 UTC ns]; ``frame``: a DataFrame, or a
+        :class:`FrameArrays` of one (read once for a run)."""
         if not self.columns:
-            return out
+            return np.empty((len(tg), 0))
+        prepared = isinstance(frame, FrameArrays)
+        return self._sample(frame.prepared(self) if prepared else self._prepare(frame), tg)
+
+    def _prepare(self, frame: pd.DataFrame) -> list:
+        """The wired columns grouped by the rows they have values in: ``[(columns or None for
+        all, stamps, values (rows x columns, each column contiguous), hold, spacing)]``."""
         t = check_index(frame, self.what)
         V = self.values(frame)
         if len(t) > 1 and not (t[1:] > t[:-1]).all():
@@ -93,40 +126,49 @@ class Sampler:
             t, V = t[order], V[order]
         nan = np.isnan(V)
         if not nan.any():  # one grid lookup for every column
-            self._coverage(t, tg, None)
-            if self.hold.all():
-                return V[np.searchsorted(t, tg, side="right") - 1]
-            hi = np.clip(np.searchsorted(t, tg, side="right"), 1, len(t) - 1) if len(t) > 1 else None
-            if hi is None:
-                out[:] = V[0]
-            else:
-                lo = hi - 1
-                w = np.clip((tg - t[lo]) / (t[hi] - t[lo]), 0.0, 1.0)[:, None]
-                out[:] = V[lo] * (1.0 - w) + V[hi] * w  # exact at the samples
-            if self.hold.any():
-                out[:, self.hold] = V[np.searchsorted(t, tg, side="right") - 1][:, self.hold]
-            return out
+            return [(None, t, V, self.hold, None)]
         # columns sampled at the same times (the same missing rows, e.g. hourly weather joined
         # to 10-minute loads) share one coverage check and one lookup, in the order of their
         # first column, so the first column that fails is the one named
         groups: dict = {}
         for j in range(len(self.columns)):
             groups.setdefault((nan[:, j].tobytes(), bool(self.hold[j])), []).append(j)
+        out = []
         for cols in groups.values():
-            j = cols[0]
-            ok = ~nan[:, j]
-            ts = t[ok]
-            self._coverage(ts, tg, j)
-            if self.hold[j]:
-                out[:, cols] = V[ok][:, cols][np.searchsorted(ts, tg, side="right") - 1]
-            else:
-                for c in cols:
-                    out[:, c] = np.interp(tg, ts, V[ok, c])
+            ok = ~nan[:, cols[0]]
+            out.append((cols, t[ok], np.asfortranarray(V[ok][:, cols]), self.hold[cols[0]], None))
         return out
 
-    def _coverage(self, ts: np.ndarray, tg: np.ndarray, j: int | None) -> bool:
+    def _sample(self, groups: list, tg: np.ndarray) -> np.ndarray:
+        out = np.empty((len(tg), len(self.columns)))
+        for cols, t, V, hold, spacing in groups:
+            if cols is None:
+                self._coverage(t, tg, None, spacing)
+                if hold.all():
+                    return V[np.searchsorted(t, tg, side="right") - 1]
+                hi = (np.clip(np.searchsorted(t, tg, side="right"), 1, len(t) - 1)
+                      if len(t) > 1 else None)  # fmt: skip
+                if hi is None:
+                    out[:] = V[0]
+                else:
+                    lo = hi - 1
+                    w = np.clip((tg - t[lo]) / (t[hi] - t[lo]), 0.0, 1.0)[:, None]
+                    out[:] = V[lo] * (1.0 - w) + V[hi] * w  # exact at the samples
+                if hold.any():
+                    out[:, hold] = V[np.searchsorted(t, tg, side="right") - 1][:, hold]
+                return out
+            self._coverage(t, tg, cols[0], spacing)
+            if hold:
+                out[:, cols] = V[np.searchsorted(t, tg, side="right") - 1]
+            else:
+                for i, c in enumerate(cols):
+                    out[:, c] = np.interp(tg, t, V[:, i])
+        return out
+
+    def _coverage(self, ts: np.ndarray, tg: np.ndarray, j: int | None, spacing=None) -> bool:
         """Raise unless the samples ``ts`` cover the grid without a gap (> 2x the median
-        spacing); ``j`` names the column (``None``: every column, none has a missing value)."""
+        spacing, ``spacing`` if given [ns]); ``j`` names the column (``None``: every column,
+        none has a missing value)."""
         cols = self.columns if j is None else [self.columns[j]]
         hold = self.hold.all() if j is None else self.hold[j]
         if len(ts) == 0 or ts[0] > tg[0] or (not hold and ts[-1] < tg[-1]):
@@ -146,11 +188,11 @@ class Sampler:
         if len(ts) > 2:
             lo = max(int(np.searchsorted(ts, tg[0], side="right")) - 1, 0)
             hi = int(np.searchsorted(ts, tg[-1], side="left")) + 1
-            steps = np.diff(ts)
-            gaps = steps[lo : hi - 1]
+            gaps = np.diff(ts[lo:hi])
             if len(gaps):
                 worst = int(np.argmax(gaps))
-                spacing = float(np.median(steps))
+                if spacing is None:
+                    spacing = float(np.median(np.diff(ts)))
                 if gaps[worst] > 2.0 * spacing + 1:
                     raise DataError(
                         f"{self.what} has a gap inside the simulated period",
