@@ -13,9 +13,9 @@ signals, 10-minute communication steps. Every case runs ours and the peer in tur
   over each step in both (fmpy gets a repeated time stamp at every step, an input event), so
   both restart CVode at every input change and at no other time. Aim: ratio <= 1.5.
 - per ``advance`` (the closed loop), co-simulation and model exchange: 15-minute advances
-  with a 60 s communication step (1-minute records) over ``--loop-days``, each given a window
-  of the exogenous data and the held controls, as the closed loop calls it
-  (``advance_values``), against fmpy in the same run: ``simulate_fmu`` over the whole period
+  with a 60 s communication step (1-minute records) over ``--loop-days``, each given the
+  exogenous data read once (``FrameArrays``) and the held controls, as the closed loop calls
+  it (``advance_values``), against fmpy in the same run: ``simulate_fmu`` over the whole period
   with the same inputs (per 15 minutes simulated), and for co-simulation also ``FMU2Slave``
   stepped in this process by a careful user (inputs interpolated once with numpy,
   ``setReal``/``doStep``/``getReal``).
@@ -126,7 +126,8 @@ def stepping(days: float, repeat: int, interface: str = "cs") -> None:
     """The closed-loop pattern: 15-minute advances at a 60 s communication step.
 
     Ours: ``FMUSystem.advance_values`` (what the closed loop calls), one advance per 15-minute
-    control step, a window of the exogenous data and the controls as ``{name: value}``.
+    control step, the exogenous data read once (``FrameArrays``, as the loop gives it) and the
+    controls as ``{name: value}``.
     Peers in the same run, interleaved: for co-simulation fmpy's ``FMU2Slave`` instantiated
     once and stepped in this process (inputs interpolated once with numpy, then
     ``setReal``/``doStep``/``getReal``); for both interfaces ``fmpy.simulate_fmu`` over the
@@ -135,8 +136,8 @@ def stepping(days: float, repeat: int, interface: str = "cs") -> None:
     """
     from fmpy.fmi2 import FMU2Slave
 
-    from core.control.loop import window
     from core.systems.archive import safe_extract
+    from core.systems.ongrid import FrameArrays
     from core.systems.sandbox import new_scratch
 
     fmu = sample_fmu_path()
@@ -150,12 +151,13 @@ def stepping(days: float, repeat: int, interface: str = "cs") -> None:
         """Seconds for the advances after the first (which starts the worker)."""
         with FMUSystem(fmu, step=h, interface=interface, **rtol) as system:
             system.reset(start)
+            arrays = FrameArrays(exo)
             for k, t in enumerate(advances):
                 if k == 1:
                     t0 = time.perf_counter()
                 until = t + pd.Timedelta(minutes=15)
                 held = {c: float(ctl.at[t, c]) for c in HEATERS}
-                system.advance_values(until, window(exo, t, until), held)
+                system.advance_values(until, arrays, held)
             return time.perf_counter() - t0
 
     md = read_model_description(str(fmu))
