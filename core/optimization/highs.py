@@ -173,8 +173,8 @@ class HighsLP:
 
         The basic ones come from ``getBasicVariables`` (one int array); a nonbasic one sits on
         a bound, the one its value (the last solution, or its row activity) is nearer (kZero
-        when it has none). Reading ``getBasis()``
-        instead builds a Python enum per entry (about 1 ms per 2,000).
+        when it has none). Reading ``getBasis()`` instead builds a Python enum per entry (about
+        1 ms per 2,000).
         """
         _, basic = self._h.getBasicVariables()
         out = []

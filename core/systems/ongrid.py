@@ -84,9 +84,9 @@ class FrameArrays:
         groups = self._prepared.get(key)
         if groups is None:
             groups = []
-            for cols, t, V, hold, _ in sampler._prepare(self.frame):
+            for cols, t, V, hold, _, _ in sampler._prepare(self.frame):
                 spacing = float(np.median(np.diff(t))) if len(t) > 2 else None
-                groups.append((cols, t, V, hold, spacing))
+                groups.append((cols, t, V, hold, spacing, t.astype(float)))
             self._prepared[key] = groups
         return groups
 
@@ -118,7 +118,8 @@ class Sampler:
 
     def _prepare(self, frame: pd.DataFrame) -> list:
         """The wired columns grouped by the rows they have values in: ``[(columns or None for
-        all, stamps, values (rows x columns, each column contiguous), hold, spacing)]``."""
+        all, stamps, values (rows x columns, each column contiguous), hold, median spacing,
+        stamps as float)]`` (the last two None: computed when sampled)."""
         t = check_index(frame, self.what)
         V = self.values(frame)
         if len(t) > 1 and not (t[1:] > t[:-1]).all():
@@ -126,7 +127,7 @@ class Sampler:
             t, V = t[order], V[order]
         nan = np.isnan(V)
         if not nan.any():  # one grid lookup for every column
-            return [(None, t, V, self.hold, None)]
+            return [(None, t, V, self.hold, None, None)]
         # columns sampled at the same times (the same missing rows, e.g. hourly weather joined
         # to 10-minute loads) share one coverage check and one lookup, in the order of their
         # first column, so the first column that fails is the one named
@@ -136,12 +137,15 @@ class Sampler:
         out = []
         for cols in groups.values():
             ok = ~nan[:, cols[0]]
-            out.append((cols, t[ok], np.asfortranarray(V[ok][:, cols]), self.hold[cols[0]], None))
+            out.append(
+                (cols, t[ok], np.asfortranarray(V[ok][:, cols]), self.hold[cols[0]], None, None)
+            )
         return out
 
     def _sample(self, groups: list, tg: np.ndarray) -> np.ndarray:
         out = np.empty((len(tg), len(self.columns)))
-        for cols, t, V, hold, spacing in groups:
+        tgf = None
+        for cols, t, V, hold, spacing, tfs in groups:
             if cols is None:
                 self._coverage(t, tg, None, spacing)
                 if hold.all():
@@ -160,9 +164,12 @@ class Sampler:
             self._coverage(t, tg, cols[0], spacing)
             if hold:
                 out[:, cols] = V[np.searchsorted(t, tg, side="right") - 1]
-            else:
+            else:  # np.interp works in float64: the stamps converted once, not per column
+                if tgf is None:
+                    tgf = tg.astype(float)
+                tf = t.astype(float) if tfs is None else tfs
                 for i, c in enumerate(cols):
-                    out[:, c] = np.interp(tg, t, V[:, i])
+                    out[:, c] = np.interp(tgf, tf, V[:, i])
         return out
 
     def _coverage(self, ts: np.ndarray, tg: np.ndarray, j: int | None, spacing=None) -> bool:
