@@ -160,7 +160,7 @@ def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | Non
         span = slice(idx[0], idx[-1] + 1)
 
         def times(ctx: SolveContext, span=span):
-            return ctx.nodes[span]
+            return ctx.ns[span]
 
         lower = kind.endswith("GTE")
         tighter = None if on_intervals else (np.maximum if lower else np.minimum)
@@ -182,7 +182,7 @@ def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | Non
         return _rate_rows(h, sig, constraint, label, values, on_intervals)
     last = values.n - 1
     if kind == "final":
-        val = _value_fn(constraint, label, lambda ctx: ctx.nodes[last : last + 1])
+        val = _value_fn(constraint, label, lambda ctx: ctx.ns[last : last + 1])
         return RowGroup(
             label,
             variable,
@@ -224,10 +224,10 @@ def _rate_rows(h: Horizon, sig: Signals, constraint, label: str, values: Affine,
     span = slice(0, len(idx))
 
     def times(ctx: SolveContext, span=span):
-        return ctx.nodes[span]
+        return ctx.ns[span]
 
     inner = _value_fn(constraint, label, times, scale=h.dt)  # [unit/s] -> [unit/step]
-    first = _value_fn(constraint, label, lambda ctx: ctx.nodes[:1], scale=h.dt)
+    first = _value_fn(constraint, label, lambda ctx: ctx.ns[:1], scale=h.dt)
     lower = kind == "dGTE"
     sign = -1.0 if lower else 1.0
 

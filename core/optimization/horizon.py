@@ -13,7 +13,6 @@ read these maps from one :class:`Horizon` and register rows and variables on it;
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -26,30 +25,74 @@ BoundFn = Callable[["SolveContext"], np.ndarray]
 X_REF = 293.15  # [K]
 
 
-@dataclass
 class SolveContext:
     """What one solve knows: horizon nodes, initial state, forecasts, prices, running peaks.
 
-    nodes: the ``N + 1`` node times [UTC]; x0: initial state [K] (NaN where free);
-    disturbances: (N + 1, nd) forecast [base units]; prices: name -> Series/float ($/J for
-    ``price``); peaks: demand-charge name -> peak already reached this billing period [W];
-    bounds: constraint label -> value overriding the constraint's own value for this solve;
+    nodes: the ``N + 1`` node times [UTC] (a DatetimeIndex, or None when ``ns`` is given: it is
+    then built on first read, as only messages and frames need it); x0: initial state [K] (NaN
+    where free); disturbances: (N + 1, nd) forecast [base units]; prices: name -> Series/float
+    ($/J for ``price``); peaks: demand-charge name -> peak already reached this billing period
+    [W]; bounds: constraint label -> value overriding the constraint's own value for this solve;
     previous: control -> value applied over the step before ``nodes[0]`` [base units] (rate
-    limits on controls bind the first move against it; empty: the first move is free).
+    limits on controls bind the first move against it; empty: the first move is free);
+    ns: the node times as int64 nanoseconds since the epoch (UTC), what the hot path reads.
     """
 
-    nodes: pd.DatetimeIndex
-    x0: np.ndarray
-    disturbances: np.ndarray
-    prices: dict = field(default_factory=dict)
-    peaks: dict = field(default_factory=dict)
-    bounds: dict = field(default_factory=dict)
-    previous: dict = field(default_factory=dict)
+    def __init__(
+        self,
+        nodes: pd.DatetimeIndex | None,
+        x0: np.ndarray,
+        disturbances: np.ndarray,
+        prices: dict | None = None,
+        peaks: dict | None = None,
+        bounds: dict | None = None,
+        previous: dict | None = None,
+        ns: np.ndarray | None = None,
+    ) -> None:
+        if nodes is None and ns is None:
+            raise ValueError("a SolveContext needs its node times (nodes or ns)")
+        self._nodes = nodes
+        self._ns = None if ns is None else np.asarray(ns, dtype=np.int64)
+        self._intervals = None
+        self.x0 = x0
+        self.disturbances = disturbances
+        self.prices = {} if prices is None else prices
+        self.peaks = {} if peaks is None else peaks
+        self.bounds = {} if bounds is None else bounds
+        self.previous = {} if previous is None else previous
+
+    @property
+    def nodes(self) -> pd.DatetimeIndex:
+        """The ``N + 1`` node times [UTC]."""
+        if self._nodes is None:
+            self._nodes = pd.DatetimeIndex(self._ns, tz="UTC")
+        return self._nodes
+
+    @property
+    def ns(self) -> np.ndarray:
+        """The node times [int64 ns since the epoch, UTC]."""
+        if self._ns is None:
+            self._ns = self._nodes.as_unit("ns").asi8
+        return self._ns
+
+    @property
+    def interval_ns(self) -> np.ndarray:
+        """Start times of the ``N`` intervals [int64 ns since the epoch, UTC]."""
+        return self.ns[:-1]
+
+    @property
+    def start(self) -> pd.Timestamp:
+        """The first node [UTC]."""
+        if self._nodes is not None:
+            return self._nodes[0]
+        return pd.Timestamp(int(self._ns[0]), tz="UTC")
 
     @property
     def intervals(self) -> pd.DatetimeIndex:
         """Start times of the ``N`` intervals [UTC]."""
-        return self.nodes[:-1]
+        if self._intervals is None:
+            self._intervals = self.nodes[:-1]
+        return self._intervals
 
 
 def initial_state(states, x0, initial: dict, constraints) -> np.ndarray:

@@ -472,9 +472,8 @@ class Problem:
         previous=None,
     ) -> SolveContext:  # fmt: skip
         """The :class:`SolveContext` of a solve from ``start`` (disturbances interpolated)."""
-        t0 = utc_timestamp(start, "start")
-        nodes = t0 + self._offsets
-        D = self._forecast(forecasts, nodes)
+        ns = self._node_ns(start)
+        D = self._forecast(forecasts, ns)
         x = self._x0_array(x0)
         if isinstance(prices, pd.DataFrame):
             prices = {c: prices[c] for c in prices.columns}
@@ -483,14 +482,23 @@ class Problem:
         if prices is None and isinstance(forecasts, pd.DataFrame) and "price" in forecasts.columns:
             prices = {"price": forecasts["price"]}
         return SolveContext(
-            nodes,
+            None,
             x,
             D,
             dict(prices or {}),
             dict(peaks or {}),
             dict(bounds or {}),
             self._previous(previous),
+            ns=ns,
         )
+
+    def _node_ns(self, start) -> np.ndarray:
+        """The node times [int64 ns since the epoch, UTC] of a horizon from ``start``: the
+        stamps of ``start + offsets`` without pandas arithmetic (the DatetimeIndex is built
+        only when a message or a frame reads ``SolveContext.nodes``)."""
+        if not (isinstance(start, pd.Timestamp) and start.tzinfo is not None):
+            start = utc_timestamp(start, "start")  # raises for a naive time
+        return start.value + self._offsets.asi8
 
     def _previous(self, previous) -> dict:
         if previous is None:
@@ -506,7 +514,7 @@ class Problem:
             raise OptimizationError(f"previous controls must be finite numbers, found {bad}")
         return out
 
-    def _forecast(self, forecasts: pd.DataFrame, nodes: pd.DatetimeIndex) -> np.ndarray:
+    def _forecast(self, forecasts: pd.DataFrame, ns: np.ndarray) -> np.ndarray:
         names = list(self.model.disturbances)
         if not names:
             return np.zeros((self.N + 1, 0))
@@ -519,9 +527,10 @@ class Problem:
                 self._columns = (columns, columns.get_indexer(names))
             cols = self._columns[1]
             if (cols >= 0).all():
-                D = _window_interp(forecasts, cols, nodes.asi8, what)
+                D = _window_interp(forecasts, cols, ns, what)
                 if D is not None:
                     return D
+        nodes = pd.DatetimeIndex(ns, tz="UTC")
         return interpolate(forecasts, nodes, names, what)  # raises the precise error
 
     def _x0_array(self, x0) -> np.ndarray:

@@ -79,32 +79,43 @@ def stamps(index: pd.DatetimeIndex):
     return src, late
 
 
-def hold_fast(values, times: pd.DatetimeIndex, what: str, just_before: bool = False):
+def _times_index(times) -> pd.DatetimeIndex:
+    """``times`` as a DatetimeIndex [UTC] (int64 ns since the epoch are converted)."""
+    if isinstance(times, np.ndarray):
+        return pd.DatetimeIndex(times, tz="UTC")
+    return times
+
+
+def hold_fast(values, times, what: str, just_before: bool = False):
     """:func:`hold` for the hot path of a re-solve: the same values and the same errors.
 
-    A Series index's stamps and typical step are computed once per index object (an Index is
-    immutable) and the lookup is one ``np.searchsorted``; anything unusual (a DataFrame, an
-    index that is not UTC-aware or sorted, a short series, a NaN) goes to :func:`hold`, which
-    raises the precise error.
+    times: a DatetimeIndex, or the same times as int64 ns since the epoch [UTC] (no pandas on
+    the hot path). A Series index's stamps and typical step are computed once per index object
+    (an Index is immutable) and the lookup is one ``np.searchsorted``; anything unusual (a
+    DataFrame, an index that is not UTC-aware or sorted, a short series, a NaN) goes to
+    :func:`hold`, which raises the precise error.
     """
     if not isinstance(values, pd.Series):
         if isinstance(values, pd.DataFrame):
-            return hold(values, times, what, just_before)
+            return hold(values, _times_index(times), what, just_before)
         try:
             return np.full(len(times), float(values))
         except (TypeError, ValueError):
-            return hold(values, times, what, just_before)
+            return hold(values, _times_index(times), what, just_before)
     index = values.index
     if not isinstance(index, pd.DatetimeIndex) or index.tz is None or len(index) == 0:
-        return hold(values, times, what, just_before)
+        return hold(values, _times_index(times), what, just_before)
     if not (index.is_monotonic_increasing and index.is_unique):
-        return hold(values, times, what, just_before)
+        return hold(values, _times_index(times), what, just_before)
     src, late = stamps(index)
-    t = times.asi8 if times.unit == "ns" else times.as_unit("ns").asi8
+    if isinstance(times, np.ndarray):
+        t = times
+    else:
+        t = times.asi8 if times.unit == "ns" else times.as_unit("ns").asi8
     if t.size and (t[0] < src[0] or t[-1] > src[-1] + late):
-        return hold(values, times, what, just_before)
+        return hold(values, _times_index(times), what, just_before)
     pos = np.maximum(np.searchsorted(src, t, side="left" if just_before else "right") - 1, 0)
     out = values.to_numpy(dtype=float)[pos]
     if not np.isfinite(out).all():
-        return hold(values, times, what, just_before)
+        return hold(values, _times_index(times), what, just_before)
     return out

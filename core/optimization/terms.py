@@ -56,7 +56,7 @@ def _price_kwh(ctx: SolveContext) -> np.ndarray:
             "a cost objective needs an energy price: pass prices={'price': Series [$/J]} "
             "or a 'price' column in the exogenous data"
         )
-    return hold(ctx.prices["price"], ctx.intervals, "energy price 'price' [$/J]") * J_PER_KWH
+    return hold(ctx.prices["price"], ctx.interval_ns, "energy price 'price' [$/J]") * J_PER_KWH
 
 
 def energy_cost() -> ObjectiveTerm:
