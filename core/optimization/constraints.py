@@ -35,6 +35,8 @@ from core.optimization.horizon import Affine, BoundFn, Horizon, SolveContext
 from core.optimization.series import hold_fast as hold
 
 KINDS = CONSTRAINT_KINDS  # defined once, in core.kinds
+# bound values of these types are immutable: their rows are computed once and reused
+_NUMBERS = (float, int, np.floating, np.integer)
 _SYMBOL = {"GTE": ">=", "LTE": "<=", "sGTE": ">=", "sLTE": "<=", "dGTE": ">=", "dLTE": "<="}
 
 
@@ -46,6 +48,10 @@ class RowGroup:
     nodes: node index (or interval index for controls/feedthrough outputs) of each row;
     relaxable: may be softened to diagnose infeasibility; per_hour: the slack penalty is
     integrated over time (``* dt``) rather than counted once; weight: soft-bound weight.
+
+    ``lb`` and ``ub`` return one value per row; a function may return the same array object
+    again only while its values are unchanged (a re-solve then does not copy it again), so
+    such arrays are read-only.
     """
 
     label: str
@@ -120,23 +126,33 @@ def _value_fn(constraint, label: str, times_of, scale: float = 1.0, both_sides=N
     18:00, the end of the occupied interval 17:45-18:00 (else the zone may cool through it).
     """
     own = constraint.value
+    last = [None, None]  # a number (immutable) and its read-only values, reused while unchanged
 
     def values(ctx: SolveContext) -> np.ndarray:
         value = ctx.bounds.get(label, own)
         if value is None:
             raise OptimizationError(f"constraint '{label}' has no value")
+        number = isinstance(value, _NUMBERS)
+        if number and last[0] is value:
+            return last[1]
         what = f"bound of constraint '{label}'"
         times = times_of(ctx)
         out = hold(value, times, what)
         if both_sides is not None and isinstance(value, pd.Series | pd.DataFrame):
             out = both_sides(out, hold(value, times, what, just_before=True))
-        return out * scale
+        out = out * scale
+        if number:
+            out.flags.writeable = False
+            last[:] = [value, out]
+        return out
 
     return values
 
 
 def _inf(n: int, sign: float) -> BoundFn:
-    return lambda ctx: np.full(n, sign * np.inf)
+    inf = np.full(n, sign * np.inf)
+    inf.flags.writeable = False
+    return lambda ctx: inf
 
 
 def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | None:

@@ -35,7 +35,11 @@ class SolveContext:
     [W]; bounds: constraint label -> value overriding the constraint's own value for this solve;
     previous: control -> value applied over the step before ``nodes[0]`` [base units] (rate
     limits on controls bind the first move against it; empty: the first move is free);
-    ns: the node times as int64 nanoseconds since the epoch (UTC), what the hot path reads.
+    ns: the node times as int64 nanoseconds since the epoch (UTC), what the hot path reads;
+    held: name -> values already held at the intervals (``price`` [$/J] read from the forecast
+    frame's array, the same values :func:`core.optimization.series.hold` gives for
+    ``prices[name]``). ``prices`` may be given as a function returning the dict, called on
+    first read (a column taken from the forecast frame only when something reads it).
     """
 
     def __init__(
@@ -48,6 +52,7 @@ class SolveContext:
         bounds: dict | None = None,
         previous: dict | None = None,
         ns: np.ndarray | None = None,
+        held: dict | None = None,
     ) -> None:
         if nodes is None and ns is None:
             raise ValueError("a SolveContext needs its node times (nodes or ns)")
@@ -56,10 +61,22 @@ class SolveContext:
         self._intervals = None
         self.x0 = x0
         self.disturbances = disturbances
-        self.prices = {} if prices is None else prices
+        self._prices = {} if prices is None else prices
+        self.held = {} if held is None else held
         self.peaks = {} if peaks is None else peaks
         self.bounds = {} if bounds is None else bounds
         self.previous = {} if previous is None else previous
+
+    @property
+    def prices(self) -> dict:
+        """Price name -> Series or float ($/J for ``price``)."""
+        if callable(self._prices):
+            self._prices = self._prices()
+        return self._prices
+
+    @prices.setter
+    def prices(self, value: dict) -> None:
+        self._prices = value
 
     @property
     def nodes(self) -> pd.DatetimeIndex:
@@ -118,6 +135,8 @@ def initial_state(states, x0, initial: dict, constraints) -> np.ndarray:
                 f"initial state has {arr.size} values; expected {len(states)} ({states})"
             )
         x = arr.copy()
+    if not np.isnan(x).any():  # every state given (a re-solve): nothing left to fill
+        return x
     for i, s in enumerate(states):
         if np.isnan(x[i]) and s in initial:
             x[i] = initial[s]

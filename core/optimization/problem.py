@@ -168,12 +168,25 @@ def _dynamics(h: Horizon, foh) -> Affine:
     return Affine(M, sp.csr_matrix(K), c)
 
 
-def _window_interp(frame: pd.DataFrame, cols: np.ndarray, times: np.ndarray, what: str):
+def _whole_array(frame: pd.DataFrame) -> np.ndarray | None:
+    """A small frame's values as one float array (None for a large or non-numeric frame)."""
+    if len(frame.index) * len(frame.columns) > _WHOLE:
+        return None
+    try:  # one conversion (all columns numeric: the usual case)
+        return frame.to_numpy(dtype=float)
+    except (TypeError, ValueError):
+        return None
+
+
+def _window_interp(
+    frame: pd.DataFrame, cols: np.ndarray, times: np.ndarray, what: str, whole=None
+):
     """Columns at positions ``cols`` of ``frame`` linearly interpolated at ``times`` [ns].
 
     The rows around the horizon are read once as one array and every column is interpolated
     with the same weights (``np.interp``'s rule, once per solve). None when the frame does not
     span the times or holds a NaN there: :func:`series.interpolate` then raises the error.
+    whole: the frame's values as one float array (:func:`_whole_array`), if already read.
     """
     check_index(frame, what)
     if len(frame.index) == 0:
@@ -183,13 +196,15 @@ def _window_interp(frame: pd.DataFrame, cols: np.ndarray, times: np.ndarray, wha
         return None
     i0 = max(int(np.searchsorted(src, times[0], side="right")) - 1, 0)
     i1 = min(int(np.searchsorted(src, times[-1], side="left")) + 1, src.size)
-    try:  # one conversion (all columns numeric: the usual case); a small frame as a whole
-        if frame.size <= _WHOLE:
-            sub = frame.to_numpy(dtype=float)[i0:i1, cols]
-        else:
+    if whole is None:
+        whole = _whole_array(frame)
+    if whole is not None:
+        sub = whole[i0:i1, cols]
+    else:
+        try:  # a large frame: only the rows around the horizon
             sub = frame.iloc[i0:i1].to_numpy(dtype=float)[:, cols]
-    except (TypeError, ValueError):
-        sub = frame.iloc[i0:i1, cols].to_numpy(dtype=float)
+        except (TypeError, ValueError):
+            sub = frame.iloc[i0:i1, cols].to_numpy(dtype=float)
     if not np.isfinite(sub).all():
         return None
     t = src[i0:i1]
@@ -198,6 +213,25 @@ def _window_interp(frame: pd.DataFrame, cols: np.ndarray, times: np.ndarray, wha
     pos = np.clip(np.searchsorted(t, times, side="right") - 1, 0, t.size - 2)
     frac = ((times - t[pos]) / (t[pos + 1] - t[pos]))[:, None]
     return sub[pos] * (1.0 - frac) + sub[pos + 1] * frac
+
+
+def _held_column(frame: pd.DataFrame, whole: np.ndarray, col: int, times: np.ndarray):
+    """Column ``col`` of ``frame`` (its values ``whole[:, col]``) held at ``times`` [ns]: the
+    values :func:`series.hold_fast` gives for ``frame.iloc[:, col]``, or None where it would
+    take its slow path (which then raises the precise error)."""
+    index = frame.index
+    if not isinstance(index, pd.DatetimeIndex) or index.tz is None or len(index) == 0:
+        return None
+    if not (index.is_monotonic_increasing and index.is_unique):
+        return None
+    src, late = stamps(index)
+    if times.size and (times[0] < src[0] or times[-1] > src[-1] + late):
+        return None
+    pos = np.maximum(np.searchsorted(src, times, side="right") - 1, 0)
+    out = whole[pos, col]
+    if not np.isfinite(out).all():
+        return None
+    return out
 
 
 class Problem:
@@ -473,14 +507,26 @@ class Problem:
     ) -> SolveContext:  # fmt: skip
         """The :class:`SolveContext` of a solve from ``start`` (disturbances interpolated)."""
         ns = self._node_ns(start)
-        D = self._forecast(forecasts, ns)
+        frame = isinstance(forecasts, pd.DataFrame)
+        whole = _whole_array(forecasts) if frame else None
+        D = self._forecast(forecasts, ns, whole)
         x = self._x0_array(x0)
+        held = {}
         if isinstance(prices, pd.DataFrame):
             prices = {c: prices[c] for c in prices.columns}
         elif isinstance(prices, pd.Series):
             prices = {"price": prices}
-        if prices is None and isinstance(forecasts, pd.DataFrame) and "price" in forecasts.columns:
-            prices = {"price": forecasts["price"]}
+        if prices is None and frame and "price" in forecasts.columns:
+            at = self._frame_columns(forecasts)[1]
+            price = None if at < 0 or whole is None else _held_column(forecasts, whole, at, ns[:-1])
+            if price is None:
+                prices = {"price": forecasts["price"]}
+            else:  # read from the frame's array; the Series only if something asks for it
+                held["price"] = price
+                return SolveContext(
+                    None, x, D, lambda: {"price": forecasts["price"]}, dict(peaks or {}),
+                    dict(bounds or {}), self._previous(previous), ns=ns, held=held,
+                )  # fmt: skip
         return SolveContext(
             None,
             x,
@@ -491,6 +537,17 @@ class Problem:
             self._previous(previous),
             ns=ns,
         )
+
+    def _frame_columns(self, forecasts: pd.DataFrame) -> tuple:
+        """``(positions of the disturbances, position of 'price' or -1)`` in the forecast
+        frame's columns, cached per columns object (an Index is immutable)."""
+        columns = forecasts.columns
+        if self._columns is None or self._columns[0] is not columns:
+            names = list(self.model.disturbances)
+            unique = columns.is_unique and not isinstance(columns, pd.MultiIndex)
+            price = int(columns.get_indexer(["price"])[0]) if unique else -1
+            self._columns = (columns, columns.get_indexer(names) if names else None, price)
+        return self._columns[1:]
 
     def _node_ns(self, start) -> np.ndarray:
         """The node times [int64 ns since the epoch, UTC] of a horizon from ``start``: the
@@ -514,7 +571,7 @@ class Problem:
             raise OptimizationError(f"previous controls must be finite numbers, found {bad}")
         return out
 
-    def _forecast(self, forecasts: pd.DataFrame, ns: np.ndarray) -> np.ndarray:
+    def _forecast(self, forecasts: pd.DataFrame, ns: np.ndarray, whole=None) -> np.ndarray:
         names = list(self.model.disturbances)
         if not names:
             return np.zeros((self.N + 1, 0))
@@ -522,12 +579,9 @@ class Problem:
         if isinstance(forecasts, np.ndarray):  # already on the nodes, in the model's order
             return forecast_on_nodes(forecasts, self.N + 1, names)
         if isinstance(forecasts, pd.DataFrame):
-            columns = forecasts.columns  # an Index is immutable: cache positions per object
-            if self._columns is None or self._columns[0] is not columns:
-                self._columns = (columns, columns.get_indexer(names))
-            cols = self._columns[1]
+            cols = self._frame_columns(forecasts)[0]
             if (cols >= 0).all():
-                D = _window_interp(forecasts, cols, ns, what)
+                D = _window_interp(forecasts, cols, ns, what, whole)
                 if D is not None:
                     return D
         nodes = pd.DatetimeIndex(ns, tz="UTC")
@@ -594,15 +648,45 @@ class Problem:
             self._relaxed = self._compile(relaxed=True)
         return self._relaxed
 
+    def _hot(self, comp: _Compiled) -> dict:
+        """What the re-solves of one compiled LP reuse: the rows of each constraint group, the
+        row-bound buffers, the arrays each group's bounds returned last and the cost products
+        of constant weights. Built on the first solve of ``comp``."""
+        per = self.__dict__.setdefault("_per_comp", {})
+        hot = per.get(id(comp))
+        if hot is None or hot["comp"] is not comp:
+            spans, at = [], 0
+            for g in comp.groups:
+                spans.append(slice(at, at + g.expr.n))
+                at += g.expr.n
+            hot = {
+                "comp": comp,
+                "spans": spans,
+                "lo": np.empty(at),
+                "hi": np.empty(at),
+                "last": [None] * (2 * len(spans)),
+                "products": {},
+            }
+            per[id(comp)] = hot
+        return hot
+
     def _costs(self, comp: _Compiled, ctx: SolveContext, d: np.ndarray, obj_scale: float):
         """Cost vector, and per term ``(c_t, constant)`` so that term = c_t . w + constant."""
         cost = comp.penalty.copy()
         per_term = []
-        for pieces in comp.pieces:
+        products = self._hot(comp)["products"]
+        for i, pieces in enumerate(comp.pieces):
             ct, const = np.zeros(comp.ncol), 0.0
-            for MT, K, c, weights in pieces:
-                wts = weights(ctx) if callable(weights) else weights
-                ct += MT @ wts
+            for j, (MT, K, c, weights) in enumerate(pieces):
+                if callable(weights):  # prices: new weights every solve
+                    wts = weights(ctx)
+                    ct += MT @ wts
+                else:  # constant weights: the product once
+                    wts = weights
+                    prod = products.get((i, j))
+                    if prod is None:
+                        prod = products[(i, j)] = MT @ wts
+                    ct += prod
                 const += float(wts @ (K @ d + c))
             per_term.append((ct, const))
             if obj_scale:
@@ -619,8 +703,22 @@ class Problem:
             col_lo[first : first + n] = lb(ctx)
             col_hi[first : first + n] = ub(ctx)
         g0 = comp.K @ d + comp.c0
-        lo = np.concatenate([g.lb(ctx) for g in comp.groups])
-        hi = np.concatenate([g.ub(ctx) for g in comp.groups])
+        # the row bounds of every group, copied into one buffer; a group whose bound function
+        # returned the same (read-only) array as last time is already there
+        hot = self._hot(comp)
+        lo, hi, last = hot["lo"], hot["hi"], hot["last"]
+        for i, (g, span) in enumerate(zip(comp.groups, hot["spans"], strict=True)):
+            for k, fn, buf in ((2 * i, g.lb, lo), (2 * i + 1, g.ub, hi)):
+                v = fn(ctx)
+                if v is last[k]:
+                    continue
+                if np.shape(v) != (span.stop - span.start,):
+                    raise OptimizationError(
+                        f"the bounds of '{g.label}' have shape {np.shape(v)}; expected "
+                        f"({span.stop - span.start},)"
+                    )
+                buf[span] = v
+                last[k] = v if isinstance(v, np.ndarray) and not v.flags.writeable else None
         return col_lo, col_hi, (lo - g0) * comp.r, (hi - g0) * comp.r
 
     def _run(

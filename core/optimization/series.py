@@ -61,19 +61,24 @@ def step_times(start, end, step: float) -> pd.DatetimeIndex:
     return pd.date_range(t0, periods=round(n), freq=pd.Timedelta(seconds=float(step)))
 
 
-_INDEX_CACHE: OrderedDict = OrderedDict()  # id -> (index, ns stamps, typical step [ns])
+_INDEX_CACHE: OrderedDict = OrderedDict()  # id -> (datetime array, ns stamps, typical step [ns])
 
 
 def stamps(index: pd.DatetimeIndex):
-    """``(ns stamps, typical step [ns])`` of an index, cached per index object (immutable)."""
-    key = id(index)
+    """``(ns stamps, typical step [ns])`` of an index, cached per datetime array (immutable).
+
+    The key is the index's backing array (``Index.array``), not the Index object: a column
+    taken from a frame (``frame["price"]``) gets a new Index object on the same array.
+    """
+    data = index.array
+    key = id(data)
     hit = _INDEX_CACHE.get(key)
-    if hit is not None and hit[0] is index:
+    if hit is not None and hit[0] is data:
         _INDEX_CACHE.move_to_end(key)
         return hit[1], hit[2]
     src = index.as_unit("ns").asi8
     late = int(np.median(np.diff(src))) if src.size > 1 else 0
-    _INDEX_CACHE[key] = (index, src, late)
+    _INDEX_CACHE[key] = (data, src, late)
     if len(_INDEX_CACHE) > 32:
         _INDEX_CACHE.popitem(last=False)
     return src, late

@@ -51,6 +51,9 @@ def energy() -> ObjectiveTerm:
 
 
 def _price_kwh(ctx: SolveContext) -> np.ndarray:
+    held = ctx.held.get("price")
+    if held is not None:  # read from the forecast frame's array at the intervals
+        return held * J_PER_KWH
     if "price" not in ctx.prices:
         raise OptimizationError(
             "a cost objective needs an energy price: pass prices={'price': Series [$/J]} "
