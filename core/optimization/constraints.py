@@ -33,6 +33,7 @@ from core.errors import OptimizationError
 from core.kinds import CONSTRAINT_KINDS
 from core.optimization.horizon import Affine, BoundFn, Horizon, SolveContext
 from core.optimization.series import hold_fast as hold
+from core.optimization.series import hold_tighter
 
 KINDS = CONSTRAINT_KINDS  # defined once, in core.kinds
 # bound values of these types are immutable: their rows are computed once and reused
@@ -135,11 +136,13 @@ def _value_fn(constraint, label: str, times_of, scale: float = 1.0, both_sides=N
         number = isinstance(value, _NUMBERS)
         if number and last[0] is value:
             return last[1]
-        what = f"bound of constraint '{label}'"
         times = times_of(ctx)
-        out = hold(value, times, what)
-        if both_sides is not None and isinstance(value, pd.Series | pd.DataFrame):
-            out = both_sides(out, hold(value, times, what, just_before=True))
+        out = None if both_sides is None else hold_tighter(value, times, both_sides)
+        if out is None:
+            what = f"bound of constraint '{label}'"
+            out = hold(value, times, what)
+            if both_sides is not None and isinstance(value, pd.Series | pd.DataFrame):
+                out = both_sides(out, hold(value, times, what, just_before=True))
         out = out * scale
         if number:
             out.flags.writeable = False

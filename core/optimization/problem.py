@@ -649,22 +649,33 @@ class Problem:
         return self._relaxed
 
     def _hot(self, comp: _Compiled) -> dict:
-        """What the re-solves of one compiled LP reuse: the rows of each constraint group, the
-        row-bound buffers, the arrays each group's bounds returned last and the cost products
-        of constant weights. Built on the first solve of ``comp``."""
+        """What the re-solves of one compiled LP reuse: where each bound function's values go
+        (column or row slice, buffer), the buffers (column bounds without the initial state,
+        row bounds), the array each function returned last, and the cost products of constant
+        weights. Built on the first solve of ``comp``."""
         per = self.__dict__.setdefault("_per_comp", {})
         hot = per.get(id(comp))
         if hot is None or hot["comp"] is not comp:
-            spans, at = [], 0
+            col_lo, col_hi = comp.col_lo.copy(), comp.col_hi.copy()
+            cols = []
+            for _, first, n, lb, ub in comp.variables:
+                span = slice(first, first + n)
+                cols += [(lb, col_lo, span, n, "variable"), (ub, col_hi, span, n, "variable")]
+            rows, at = [], 0
+            lo, hi = np.empty(comp.K.shape[0]), np.empty(comp.K.shape[0])
             for g in comp.groups:
-                spans.append(slice(at, at + g.expr.n))
-                at += g.expr.n
+                n = g.expr.n
+                span = slice(at, at + n)
+                rows += [(g.lb, lo, span, n, g.label), (g.ub, hi, span, n, g.label)]
+                at += n
             hot = {
                 "comp": comp,
-                "spans": spans,
-                "lo": np.empty(at),
-                "hi": np.empty(at),
-                "last": [None] * (2 * len(spans)),
+                "fills": cols + rows,
+                "last": [None] * (len(cols) + len(rows)),
+                "col_lo": col_lo,
+                "col_hi": col_hi,
+                "lo": lo,
+                "hi": hi,
                 "products": {},
             }
             per[id(comp)] = hot
@@ -695,31 +706,32 @@ class Problem:
 
     def _bounds(self, comp: _Compiled, ctx: SolveContext, d: np.ndarray):
         nx = len(self.model.states)
-        col_lo, col_hi = comp.col_lo.copy(), comp.col_hi.copy()
-        fixed = ~np.isnan(ctx.x0)
-        col_lo[:nx][fixed] = ctx.x0[fixed] - X_REF
-        col_hi[:nx][fixed] = ctx.x0[fixed] - X_REF
-        for _, first, n, lb, ub in comp.variables:
-            col_lo[first : first + n] = lb(ctx)
-            col_hi[first : first + n] = ub(ctx)
-        g0 = comp.K @ d + comp.c0
-        # the row bounds of every group, copied into one buffer; a group whose bound function
-        # returned the same (read-only) array as last time is already there
         hot = self._hot(comp)
-        lo, hi, last = hot["lo"], hot["hi"], hot["last"]
-        for i, (g, span) in enumerate(zip(comp.groups, hot["spans"], strict=True)):
-            for k, fn, buf in ((2 * i, g.lb, lo), (2 * i + 1, g.ub, hi)):
-                v = fn(ctx)
-                if v is last[k]:
-                    continue
-                if np.shape(v) != (span.stop - span.start,):
+        # every bound function's values copied into the buffers; one that returned the same
+        # (read-only) array as last time is already there
+        last = hot["last"]
+        for i, (fn, buf, span, n, label) in enumerate(hot["fills"]):
+            v = fn(ctx)
+            if v is last[i]:
+                continue
+            if type(v) is not np.ndarray or v.shape != (n,):
+                v = np.asarray(v, dtype=float)
+                if v.shape != (n,):
                     raise OptimizationError(
-                        f"the bounds of '{g.label}' have shape {np.shape(v)}; expected "
-                        f"({span.stop - span.start},)"
+                        f"the bounds of '{label}' have shape {v.shape}; expected ({n},)"
                     )
-                buf[span] = v
-                last[k] = v if isinstance(v, np.ndarray) and not v.flags.writeable else None
-        return col_lo, col_hi, (lo - g0) * comp.r, (hi - g0) * comp.r
+            buf[span] = v
+            last[i] = None if v.flags.writeable else v
+        col_lo, col_hi = hot["col_lo"].copy(), hot["col_hi"].copy()
+        x0 = ctx.x0
+        fixed = ~np.isnan(x0)
+        if fixed.all():
+            col_lo[:nx] = col_hi[:nx] = x0 - X_REF
+        else:
+            col_lo[:nx][fixed] = x0[fixed] - X_REF
+            col_hi[:nx][fixed] = x0[fixed] - X_REF
+        g0 = comp.K @ d + comp.c0
+        return col_lo, col_hi, (hot["lo"] - g0) * comp.r, (hot["hi"] - g0) * comp.r
 
     def _run(
         self, comp: _Compiled, ctx: SolveContext, obj_scale: float = 1.0, warm: bool = True

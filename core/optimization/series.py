@@ -31,6 +31,7 @@ __all__ = [
     "hold",
     "hold_columns",
     "hold_fast",
+    "hold_tighter",
     "horizon_nodes",
     "interpolate",
     "require_columns",
@@ -61,27 +62,51 @@ def step_times(start, end, step: float) -> pd.DatetimeIndex:
     return pd.date_range(t0, periods=round(n), freq=pd.Timedelta(seconds=float(step)))
 
 
-_INDEX_CACHE: OrderedDict = OrderedDict()  # id -> (datetime array, ns stamps, typical step [ns])
+_INDEX_CACHE: OrderedDict = OrderedDict()  # id -> (datetime array, stamps, step, ok to hold)
+_SAME_STAMPS: OrderedDict = OrderedDict()  # (size, hash) -> stamps arrays seen with them
 
 
-def stamps(index: pd.DatetimeIndex):
-    """``(ns stamps, typical step [ns])`` of an index, cached per datetime array (immutable).
+def _index_entry(index: pd.DatetimeIndex) -> tuple:
+    """``(datetime array, ns stamps, typical step [ns], ok)`` of an index, cached per backing
+    array (``Index.array``; an Index is immutable). The key is not the Index object: a column
+    taken from a frame (``frame["price"]``) gets a new Index object on the same array. ok: the
+    index is UTC-aware, not empty, sorted and unique (what :func:`hold_fast` needs).
 
-    The key is the index's backing array (``Index.array``), not the Index object: a column
-    taken from a frame (``frame["price"]``) gets a new Index object on the same array.
+    Indexes with equal stamps (the bands of several zones, made one by one) share one stamps
+    array, so the positions of a solve's times are looked up once for all of them.
     """
     data = index.array
     key = id(data)
     hit = _INDEX_CACHE.get(key)
     if hit is not None and hit[0] is data:
         _INDEX_CACHE.move_to_end(key)
-        return hit[1], hit[2]
+        return hit
     src = index.as_unit("ns").asi8
     late = int(np.median(np.diff(src))) if src.size > 1 else 0
-    _INDEX_CACHE[key] = (data, src, late)
-    if len(_INDEX_CACHE) > 32:
+    ok = (
+        index.tz is not None
+        and len(index) > 0
+        and bool(index.is_monotonic_increasing)
+        and bool(index.is_unique)
+    )
+    same = (src.size, hash(src.tobytes()))
+    seen = _SAME_STAMPS.setdefault(same, [])
+    src = next((other for other in seen if np.array_equal(other, src)), src)
+    if not any(other is src for other in seen):
+        seen.append(src)
+    _SAME_STAMPS.move_to_end(same)
+    if len(_SAME_STAMPS) > 32:
+        _SAME_STAMPS.popitem(last=False)
+    hit = _INDEX_CACHE[key] = (data, src, late, ok)
+    if len(_INDEX_CACHE) > 64:
         _INDEX_CACHE.popitem(last=False)
-    return src, late
+    return hit
+
+
+def stamps(index: pd.DatetimeIndex):
+    """``(ns stamps, typical step [ns])`` of an index, cached per backing array."""
+    hit = _index_entry(index)
+    return hit[1], hit[2]
 
 
 def _times_index(times) -> pd.DatetimeIndex:
@@ -108,19 +133,71 @@ def hold_fast(values, times, what: str, just_before: bool = False):
         except (TypeError, ValueError):
             return hold(values, _times_index(times), what, just_before)
     index = values.index
-    if not isinstance(index, pd.DatetimeIndex) or index.tz is None or len(index) == 0:
+    if not isinstance(index, pd.DatetimeIndex):
         return hold(values, _times_index(times), what, just_before)
-    if not (index.is_monotonic_increasing and index.is_unique):
+    _, src, late, ok = _index_entry(index)
+    if not ok:  # naive, empty, unsorted or repeated stamps
         return hold(values, _times_index(times), what, just_before)
-    src, late = stamps(index)
     if isinstance(times, np.ndarray):
         t = times
     else:
         t = times.asi8 if times.unit == "ns" else times.as_unit("ns").asi8
     if t.size and (t[0] < src[0] or t[-1] > src[-1] + late):
         return hold(values, _times_index(times), what, just_before)
-    pos = np.maximum(np.searchsorted(src, t, side="left" if just_before else "right") - 1, 0)
-    out = values.to_numpy(dtype=float)[pos]
+    out = _floats(values)[_positions(src, t, just_before)]
     if not np.isfinite(out).all():
         return hold(values, _times_index(times), what, just_before)
     return out
+
+
+def hold_tighter(values, times: np.ndarray, tighter) -> np.ndarray | None:
+    """``tighter(hold_fast(values, times), hold_fast(values, times, just_before=True))`` for a
+    Series in one pass (``tighter``: ``np.maximum`` or ``np.minimum``; times [int64 ns]), or
+    None wherever :func:`hold_fast` would take its slow path (then call it: it raises the
+    precise error). The same values, one read of the Series."""
+    if not isinstance(values, pd.Series):
+        return None
+    index = values.index
+    if not isinstance(index, pd.DatetimeIndex):
+        return None
+    _, src, late, ok = _index_entry(index)
+    n = times.size
+    if not ok or (n and (times[0] < src[0] or times[-1] > src[-1] + late)):
+        return None
+    both = _floats(values)[_positions(src, times, None)]  # at each time, then just before
+    if not np.isfinite(both).all():  # a NaN or an infinity on either side
+        return None
+    return tighter(both[:n], both[n:])
+
+
+def _floats(values: pd.Series) -> np.ndarray:
+    """``values.to_numpy(dtype=float)`` (without the conversion when already float64)."""
+    v = values.to_numpy()
+    return v if v.dtype == np.float64 else values.to_numpy(dtype=float)
+
+
+_POS_CACHE: OrderedDict = OrderedDict()  # (id of stamps, side, times) -> (stamps, positions)
+
+
+def _positions(src: np.ndarray, t: np.ndarray, just_before: bool | None) -> np.ndarray:
+    """Positions in stamps ``src`` of the values held at ``t`` [ns]: the last at or before
+    each time (strictly before with ``just_before``; None: both, at then before, end to end).
+
+    Cached per (stamps, side, times): the bounds of several zones and both sides of a band
+    read the same stamps at the same node times in a solve, so one ``np.searchsorted`` serves
+    them all.
+    """
+    key = (id(src), just_before, t.tobytes())
+    hit = _POS_CACHE.get(key)
+    if hit is not None and hit[0] is src:
+        _POS_CACHE.move_to_end(key)
+        return hit[1]
+    if just_before is None:
+        pos = np.concatenate([_positions(src, t, False), _positions(src, t, True)])
+    else:
+        pos = np.maximum(src.searchsorted(t, side="left" if just_before else "right") - 1, 0)
+    pos.flags.writeable = False
+    _POS_CACHE[key] = (src, pos)
+    if len(_POS_CACHE) > 64:
+        _POS_CACHE.popitem(last=False)
+    return pos
