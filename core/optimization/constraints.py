@@ -143,7 +143,8 @@ def _value_fn(constraint, label: str, times_of, scale: float = 1.0, both_sides=N
             out = hold(value, times, what)
             if both_sides is not None and isinstance(value, pd.Series | pd.DataFrame):
                 out = both_sides(out, hold(value, times, what, just_before=True))
-        out = out * scale
+        if scale != 1.0:
+            out = out * scale
         if number:
             out.flags.writeable = False
             last[:] = [value, out]

@@ -19,6 +19,7 @@ results are in base units (:class:`core.optimization.solution.Solution`, frames 
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import dataclass
 
@@ -39,7 +40,13 @@ from core.optimization.horizon import (
     forecast_on_nodes,
     initial_state,
 )
-from core.optimization.series import check_index, interpolate, stamps, utc_timestamp
+from core.optimization.series import (
+    all_finite,
+    check_index,
+    interpolate,
+    stamps,
+    utc_timestamp,
+)
 from core.optimization.solution import Solution, explain_infeasible, is_infeasible
 from core.optimization.terms import W_PER_KW, ObjectiveTerm, objective_terms
 from core.variables import base_unit_of
@@ -205,7 +212,7 @@ def _window_interp(
             sub = frame.iloc[i0:i1].to_numpy(dtype=float)[:, cols]
         except (TypeError, ValueError):
             sub = frame.iloc[i0:i1, cols].to_numpy(dtype=float)
-    if not np.isfinite(sub).all():
+    if not all_finite(sub):
         return None
     t = src[i0:i1]
     if t.size == 1:
@@ -229,7 +236,7 @@ def _held_column(frame: pd.DataFrame, whole: np.ndarray, col: int, times: np.nda
         return None
     pos = np.maximum(np.searchsorted(src, times, side="right") - 1, 0)
     out = whole[pos, col]
-    if not np.isfinite(out).all():
+    if not all_finite(out):
         return None
     return out
 
@@ -566,7 +573,7 @@ class Problem:
                 f"previous control names {unknown} are not controls {list(self.model.controls)}"
             )
         out = {k: float(v) for k, v in previous.items() if v is not None}
-        bad = {k: v for k, v in out.items() if not np.isfinite(v)}
+        bad = {k: v for k, v in out.items() if not math.isfinite(v)}
         if bad:
             raise OptimizationError(f"previous controls must be finite numbers, found {bad}")
         return out
@@ -655,7 +662,8 @@ class Problem:
         weights. Built on the first solve of ``comp``."""
         per = self.__dict__.setdefault("_per_comp", {})
         hot = per.get(id(comp))
-        if hot is None or hot["comp"] is not comp:
+        parts = (comp, comp.K, comp.pieces, comp.groups, comp.variables, comp.col_lo, comp.col_hi)
+        if hot is None or any(a is not b for a, b in zip(hot["parts"], parts, strict=True)):
             col_lo, col_hi = comp.col_lo.copy(), comp.col_hi.copy()
             cols = []
             for _, first, n, lb, ub in comp.variables:
@@ -668,8 +676,14 @@ class Problem:
                 span = slice(at, at + n)
                 rows += [(g.lb, lo, span, n, g.label), (g.ub, hi, span, n, g.label)]
                 at += n
+            # the rows' and every cost piece's disturbance terms in one product per solve
+            # (a stacked CSR matrix: each row's entries in the same order, the same sums)
+            pieces = [K for tp in comp.pieces for _, K, _, _ in tp]
+            KK = sp.vstack([comp.K, *pieces], format="csr") if pieces else comp.K
             hot = {
-                "comp": comp,
+                "parts": parts,  # rebuilt if any of these is replaced
+                "KK": KK,
+                "Kd": (None, None),  # (d, KK @ d) of the last solve
                 "fills": cols + rows,
                 "last": [None] * (len(cols) + len(rows)),
                 "col_lo": col_lo,
@@ -685,7 +699,10 @@ class Problem:
         """Cost vector, and per term ``(c_t, constant)`` so that term = c_t . w + constant."""
         cost = comp.penalty.copy()
         per_term = []
-        products = self._hot(comp)["products"]
+        hot = self._hot(comp)
+        products = hot["products"]
+        Kd = self._disturbance_terms(hot, d)
+        at = comp.K.shape[0]
         for i, pieces in enumerate(comp.pieces):
             ct, const = np.zeros(comp.ncol), 0.0
             for j, (MT, K, c, weights) in enumerate(pieces):
@@ -698,7 +715,9 @@ class Problem:
                     if prod is None:
                         prod = products[(i, j)] = MT @ wts
                     ct += prod
-                const += float(wts @ (K @ d + c))
+                n = K.shape[0]
+                const += float(wts @ (Kd[at : at + n] + c))  # K @ d + c
+                at += n
             per_term.append((ct, const))
             if obj_scale:
                 cost += obj_scale * ct
@@ -730,8 +749,17 @@ class Problem:
         else:
             col_lo[:nx][fixed] = x0[fixed] - X_REF
             col_hi[:nx][fixed] = x0[fixed] - X_REF
-        g0 = comp.K @ d + comp.c0
+        g0 = self._disturbance_terms(hot, d)[: comp.K.shape[0]] + comp.c0  # K @ d + c0
         return col_lo, col_hi, (hot["lo"] - g0) * comp.r, (hot["hi"] - g0) * comp.r
+
+    @staticmethod
+    def _disturbance_terms(hot: dict, d: np.ndarray) -> np.ndarray:
+        """``KK @ d`` (rows, then cost pieces), computed once per forecast ``d``."""
+        last, Kd = hot["Kd"]
+        if last is not d:
+            Kd = hot["KK"] @ d
+            hot["Kd"] = (d, Kd)
+        return Kd
 
     def _run(
         self, comp: _Compiled, ctx: SolveContext, obj_scale: float = 1.0, warm: bool = True
