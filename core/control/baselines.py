@@ -8,6 +8,7 @@ system and period as the MPC (:func:`core.control.run_baseline`), so the KPIs co
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -71,6 +72,7 @@ class Thermostat:
     _on: dict = field(default_factory=dict, repr=False)
     _rate: dict = field(default_factory=dict, repr=False)
     _last: dict = field(default_factory=dict, repr=False)
+    _bands: dict = field(default_factory=dict, repr=False)  # column -> (band, stamps, step, values)
 
     def __post_init__(self) -> None:
         if self.mode not in ("pi", "hysteresis"):
@@ -115,21 +117,38 @@ class Thermostat:
             )
 
     def reset(self) -> None:
+        """Forget the run so far; the comfort band is read again (once) at the next step."""
         self._integral.clear()
         self._on.clear()
         self._rate.clear()
         self._last.clear()
+        self._bands.clear()
+
+    def _bound(self, column: str, t: pd.Timestamp) -> float:
+        """``hold(comfort_band[column], [t], "comfort band")[0]``, the same value and the same
+        error; the column's stamps and values are read once per run (at the first step after
+        :meth:`reset`) and each step is one ``searchsorted``."""
+        band = self.comfort_band
+        hit = self._bands.get(column)
+        if hit is None or hit[0] is not band:
+            hit = self._bands[column] = (band, *_held_reader(band, column))
+        _, src, late, values = hit
+        if src is not None and isinstance(t, pd.Timestamp) and t.tzinfo is not None:
+            ns = t.value
+            if src[0] <= ns <= src[-1] + late:
+                v = float(values[max(int(src.searchsorted(ns, side="right")) - 1, 0)])
+                if math.isfinite(v):
+                    return v
+        return float(hold(band[column], pd.DatetimeIndex([t]), "comfort band")[0])
 
     def setpoint(self, t: pd.Timestamp, zone: str) -> float:
         """Set point at ``t`` [K]: the lower comfort bound plus ``offset``."""
-        lo = hold(self.comfort_band[f"TZonMin_{zone}"], pd.DatetimeIndex([t]), "comfort band")
-        return float(lo[0]) + self.offset
+        return self._bound(f"TZonMin_{zone}", t) + self.offset
 
     def setpoints(self, t: pd.Timestamp, zone: str) -> tuple[float, float]:
         """``(heating, cooling)`` set points at ``t`` [K], at least ``min_gap`` apart."""
         heat = self.setpoint(t, zone)
-        hi = hold(self.comfort_band[f"TZonMax_{zone}"], pd.DatetimeIndex([t]), "comfort band")
-        cool = float(hi[0]) - self.cooling_offset
+        cool = self._bound(f"TZonMax_{zone}", t) - self.cooling_offset
         if cool - heat < self.min_gap:
             mid = 0.5 * (heat + cool)
             heat, cool = mid - 0.5 * self.min_gap, mid + 0.5 * self.min_gap
@@ -147,7 +166,7 @@ class Thermostat:
             return self.u_max if on else 0.0
         i_prev = self._integral.get(key, 0.0)
         u_raw = self.kp * (err + i_prev / self.ti)
-        u = float(np.clip(u_raw, 0.0, 1.0))
+        u = 0.0 if u_raw < 0.0 else (1.0 if u_raw > 1.0 else u_raw)  # np.clip to 0..1
         if u == u_raw or (u_raw > 1.0 and err < 0) or (u_raw < 0.0 and err > 0):
             self._integral[key] = i_prev + err * dt  # integrate unless it winds up
         return u * self.u_max
@@ -218,6 +237,31 @@ class Thermostat:
             self._last[z] = (t, temp, u)
             out[self.control.format(zone=z)] = u
         return out
+
+
+def _held_reader(band: pd.DataFrame, column: str) -> tuple:
+    """``(ns stamps, typical step [ns], float values)`` of a band column for
+    :meth:`Thermostat._bound`, or ``(None, 0, None)`` when :func:`hold` must read it (a column
+    missing, repeated or not numeric, an index that is not UTC-aware, sorted and unique)."""
+    if column not in band.columns:
+        return None, 0, None
+    series = band[column]
+    index = series.index if isinstance(series, pd.Series) else None
+    if not (
+        isinstance(index, pd.DatetimeIndex)
+        and index.tz is not None
+        and len(index) > 0
+        and index.is_monotonic_increasing
+        and index.is_unique
+    ):
+        return None, 0, None
+    try:
+        values = series.to_numpy(dtype=float)
+    except (TypeError, ValueError):
+        return None, 0, None
+    src = index.as_unit("ns").asi8
+    late = pd.Timedelta(np.median(np.diff(src)), "ns").value if src.size > 1 else 0  # as hold
+    return src, late, values
 
 
 @dataclass
