@@ -154,10 +154,9 @@ def forecast_on_nodes(forecasts, n_nodes: int, names) -> np.ndarray:
     """A forecast array already on the horizon nodes (``n_nodes`` x disturbances, in
     ``names``' order), checked: :class:`DataError` for a wrong shape or a non-finite value."""
     from core.errors import DataError
-    from core.optimization.series import all_finite
 
     D = np.asarray(forecasts, dtype=float)
-    if D.shape != (n_nodes, len(names)) or not all_finite(D):
+    if D.shape != (n_nodes, len(names)) or not np.isfinite(D).all():
         raise DataError(
             "a forecast array must hold the disturbances at the horizon nodes",
             expected=f"finite values, shape {(n_nodes, len(names))} ({list(names)})",

@@ -40,13 +40,7 @@ from core.optimization.horizon import (
     forecast_on_nodes,
     initial_state,
 )
-from core.optimization.series import (
-    all_finite,
-    check_index,
-    interpolate,
-    stamps,
-    utc_timestamp,
-)
+from core.optimization.series import check_index, interpolate, stamps, utc_timestamp
 from core.optimization.solution import Solution, explain_infeasible, is_infeasible
 from core.optimization.terms import W_PER_KW, ObjectiveTerm, objective_terms
 from core.variables import base_unit_of
@@ -212,7 +206,7 @@ def _window_interp(
             sub = frame.iloc[i0:i1].to_numpy(dtype=float)[:, cols]
         except (TypeError, ValueError):
             sub = frame.iloc[i0:i1, cols].to_numpy(dtype=float)
-    if not all_finite(sub):
+    if not np.isfinite(sub).all():
         return None
     t = src[i0:i1]
     if t.size == 1:
@@ -236,7 +230,7 @@ def _held_column(frame: pd.DataFrame, whole: np.ndarray, col: int, times: np.nda
         return None
     pos = np.maximum(np.searchsorted(src, times, side="right") - 1, 0)
     out = whole[pos, col]
-    if not all_finite(out):
+    if not np.isfinite(out).all():
         return None
     return out
 

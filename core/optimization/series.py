@@ -9,7 +9,6 @@ Sampling frames onto a grid (:func:`interpolate`, :func:`hold`, ...) lives in
 
 from __future__ import annotations
 
-import math
 from collections import OrderedDict
 
 import numpy as np
@@ -27,7 +26,6 @@ from core.models.series import (
 )
 
 __all__ = [
-    "all_finite",
     "check_index",
     "finite_values",
     "hold",
@@ -111,13 +109,6 @@ def stamps(index: pd.DatetimeIndex):
     return hit[1], hit[2]
 
 
-def all_finite(a: np.ndarray) -> bool:
-    """``np.isfinite(a).all()`` for a float array, by one sum first: a NaN or an infinity
-    makes the sum non-finite, so a finite sum settles it (the element check runs only when
-    the sum is not finite, e.g. when it overflows)."""
-    return math.isfinite(a.sum()) or bool(np.isfinite(a).all())
-
-
 def _times_index(times) -> pd.DatetimeIndex:
     """``times`` as a DatetimeIndex [UTC] (int64 ns since the epoch are converted)."""
     if isinstance(times, np.ndarray):
@@ -154,7 +145,7 @@ def hold_fast(values, times, what: str, just_before: bool = False):
     if t.size and (t[0] < src[0] or t[-1] > src[-1] + late):
         return hold(values, _times_index(times), what, just_before)
     out = _floats(values)[_positions(src, t, just_before)]
-    if not all_finite(out):
+    if not np.isfinite(out).all():
         return hold(values, _times_index(times), what, just_before)
     return out
 
@@ -174,7 +165,7 @@ def hold_tighter(values, times: np.ndarray, tighter) -> np.ndarray | None:
     if not ok or (n and (times[0] < src[0] or times[-1] > src[-1] + late)):
         return None
     both = _floats(values)[_positions(src, times, None)]  # at each time, then just before
-    if not all_finite(both):  # a NaN or an infinity on either side
+    if not np.isfinite(both).all():  # a NaN or an infinity on either side
         return None
     return tighter(both[:n], both[n:])
 
