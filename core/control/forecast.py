@@ -136,7 +136,10 @@ class Forecaster:
     def __call__(self, start, dt, n_steps, noise=None, rng=None, tau=DEFAULT_TAU) -> np.ndarray:
         values = None
         if self._v is not None and self.columns:
-            t0 = utc_timestamp(start, "start").as_unit("ns").value
+            if isinstance(start, pd.Timestamp) and start.tzinfo is not None:
+                t0 = start.value  # [ns] UTC, whatever the zone and unit
+            else:
+                t0 = utc_timestamp(start, "start").as_unit("ns").value
             step = pd.Timedelta(seconds=float(dt)).value  # [ns] as horizon_nodes' grid
             dst = t0 + step * np.arange(n_steps + 1, dtype=np.int64)
             src = self._t

@@ -211,11 +211,13 @@ class _Exogenous:
         return self.frame.iloc[i0:i1]
 
 
-def _chunks(t: pd.Timestamp, step: float, record_step: float | None) -> list[pd.Timestamp]:
+def _chunks(
+    t: pd.Timestamp, step: float, record_step: float | None, until: pd.Timestamp | None = None
+) -> list[pd.Timestamp]:
     """The ends of the advances inside the control step from ``t``: one, or every
-    ``record_step``."""
+    ``record_step`` (until: ``t + step``, if already known)."""
     if record_step is None:
-        return [t + pd.Timedelta(seconds=step)]
+        return [t + pd.Timedelta(seconds=step) if until is None else until]
     n = round(step / record_step)
     return [t + pd.Timedelta(seconds=record_step * (j + 1)) for j in range(n)]
 
@@ -256,7 +258,7 @@ def _run(
         ex = exo.window(t, until)
         held = u if fast is not None else pd.DataFrame([u], index=[t])  # held over the step
         parts = []
-        for chunk_end in _chunks(t, float(step), record_step):
+        for chunk_end in _chunks(t, float(step), record_step, until):
             if fast is not None:
                 part = fast(chunk_end, ex, held)
                 n = len(part[0])
