@@ -195,8 +195,8 @@ def _window_interp(
     src, _ = stamps(frame.index)
     if times[0] < src[0] or times[-1] > src[-1]:
         return None
-    i0 = max(int(np.searchsorted(src, times[0], side="right")) - 1, 0)
-    i1 = min(int(np.searchsorted(src, times[-1], side="left")) + 1, src.size)
+    i0 = max(int(src.searchsorted(times[0], side="right")) - 1, 0)
+    i1 = min(int(src.searchsorted(times[-1], side="left")) + 1, src.size)
     if whole is None:
         whole = _whole_array(frame)
     if whole is not None:
@@ -211,7 +211,7 @@ def _window_interp(
     t = src[i0:i1]
     if t.size == 1:
         return np.repeat(sub, times.size, axis=0)
-    pos = np.clip(np.searchsorted(t, times, side="right") - 1, 0, t.size - 2)
+    pos = np.minimum(np.maximum(t.searchsorted(times, side="right") - 1, 0), t.size - 2)
     frac = ((times - t[pos]) / (t[pos + 1] - t[pos]))[:, None]
     return sub[pos] * (1.0 - frac) + sub[pos + 1] * frac
 
@@ -228,7 +228,7 @@ def _held_column(frame: pd.DataFrame, whole: np.ndarray, col: int, times: np.nda
     src, late = stamps(index)
     if times.size and (times[0] < src[0] or times[-1] > src[-1] + late):
         return None
-    pos = np.maximum(np.searchsorted(src, times, side="right") - 1, 0)
+    pos = np.maximum(src.searchsorted(times, side="right") - 1, 0)
     out = whole[pos, col]
     if not np.isfinite(out).all():
         return None
