@@ -40,7 +40,14 @@ from core.optimization.horizon import (
     forecast_on_nodes,
     initial_state,
 )
-from core.optimization.series import check_index, interpolate, stamps, utc_timestamp
+from core.optimization.series import (
+    check_index,
+    held_positions,
+    interpolate,
+    stamp_entry,
+    stamps,
+    utc_timestamp,
+)
 from core.optimization.solution import Solution, explain_infeasible, is_infeasible
 from core.optimization.terms import W_PER_KW, ObjectiveTerm, objective_terms
 from core.variables import base_unit_of
@@ -189,10 +196,13 @@ def _window_interp(
     span the times or holds a NaN there: :func:`series.interpolate` then raises the error.
     whole: the frame's values as one float array (:func:`_whole_array`), if already read.
     """
-    check_index(frame, what)
-    if len(frame.index) == 0:
-        return None
-    src, _ = stamps(frame.index)
+    index = frame.index
+    ok = isinstance(index, pd.DatetimeIndex) and stamp_entry(index)[3]
+    if not ok:  # not a sorted, unique, UTC-aware index (or an empty one)
+        check_index(frame, what)
+        if len(index) == 0:
+            return None
+    src, _ = stamps(index)
     if times[0] < src[0] or times[-1] > src[-1]:
         return None
     i0 = max(int(src.searchsorted(times[0], side="right")) - 1, 0)
@@ -221,15 +231,12 @@ def _held_column(frame: pd.DataFrame, whole: np.ndarray, col: int, times: np.nda
     values :func:`series.hold_fast` gives for ``frame.iloc[:, col]``, or None where it would
     take its slow path (which then raises the precise error)."""
     index = frame.index
-    if not isinstance(index, pd.DatetimeIndex) or index.tz is None or len(index) == 0:
+    if not isinstance(index, pd.DatetimeIndex):
         return None
-    if not (index.is_monotonic_increasing and index.is_unique):
+    _, src, late, ok = stamp_entry(index)
+    if not ok or (times.size and (times[0] < src[0] or times[-1] > src[-1] + late)):
         return None
-    src, late = stamps(index)
-    if times.size and (times[0] < src[0] or times[-1] > src[-1] + late):
-        return None
-    pos = np.maximum(src.searchsorted(times, side="right") - 1, 0)
-    out = whole[pos, col]
+    out = whole[held_positions(src, times, False), col]
     if not np.isfinite(out).all():
         return None
     return out
@@ -713,7 +720,9 @@ class Problem:
                 const += float(wts @ (Kd[at : at + n] + c))  # K @ d + c
                 at += n
             per_term.append((ct, const))
-            if obj_scale:
+            if obj_scale == 1.0:
+                cost += ct  # 1.0 * ct is ct
+            elif obj_scale:
                 cost += obj_scale * ct
         return cost, per_term
 

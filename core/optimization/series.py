@@ -28,6 +28,7 @@ from core.models.series import (
 __all__ = [
     "check_index",
     "finite_values",
+    "held_positions",
     "hold",
     "hold_columns",
     "hold_fast",
@@ -35,6 +36,7 @@ __all__ = [
     "horizon_nodes",
     "interpolate",
     "require_columns",
+    "stamp_entry",
     "stamps",
     "step_times",
     "utc_timestamp",
@@ -66,7 +68,7 @@ _INDEX_CACHE: OrderedDict = OrderedDict()  # id -> (datetime array, stamps, step
 _SAME_STAMPS: OrderedDict = OrderedDict()  # (size, hash) -> stamps arrays seen with them
 
 
-def _index_entry(index: pd.DatetimeIndex) -> tuple:
+def stamp_entry(index: pd.DatetimeIndex) -> tuple:
     """``(datetime array, ns stamps, typical step [ns], ok)`` of an index, cached per backing
     array (``Index.array``; an Index is immutable). The key is not the Index object: a column
     taken from a frame (``frame["price"]``) gets a new Index object on the same array. ok: the
@@ -105,7 +107,7 @@ def _index_entry(index: pd.DatetimeIndex) -> tuple:
 
 def stamps(index: pd.DatetimeIndex):
     """``(ns stamps, typical step [ns])`` of an index, cached per backing array."""
-    hit = _index_entry(index)
+    hit = stamp_entry(index)
     return hit[1], hit[2]
 
 
@@ -135,7 +137,7 @@ def hold_fast(values, times, what: str, just_before: bool = False):
     index = values.index
     if not isinstance(index, pd.DatetimeIndex):
         return hold(values, _times_index(times), what, just_before)
-    _, src, late, ok = _index_entry(index)
+    _, src, late, ok = stamp_entry(index)
     if not ok:  # naive, empty, unsorted or repeated stamps
         return hold(values, _times_index(times), what, just_before)
     if isinstance(times, np.ndarray):
@@ -144,7 +146,7 @@ def hold_fast(values, times, what: str, just_before: bool = False):
         t = times.asi8 if times.unit == "ns" else times.as_unit("ns").asi8
     if t.size and (t[0] < src[0] or t[-1] > src[-1] + late):
         return hold(values, _times_index(times), what, just_before)
-    out = _floats(values)[_positions(src, t, just_before)]
+    out = _floats(values)[held_positions(src, t, just_before)]
     if not np.isfinite(out).all():
         return hold(values, _times_index(times), what, just_before)
     return out
@@ -160,11 +162,11 @@ def hold_tighter(values, times: np.ndarray, tighter) -> np.ndarray | None:
     index = values.index
     if not isinstance(index, pd.DatetimeIndex):
         return None
-    _, src, late, ok = _index_entry(index)
+    _, src, late, ok = stamp_entry(index)
     n = times.size
     if not ok or (n and (times[0] < src[0] or times[-1] > src[-1] + late)):
         return None
-    both = _floats(values)[_positions(src, times, None)]  # at each time, then just before
+    both = _floats(values)[held_positions(src, times, None)]  # at each time, then just before
     if not np.isfinite(both).all():  # a NaN or an infinity on either side
         return None
     return tighter(both[:n], both[n:])
@@ -179,7 +181,7 @@ def _floats(values: pd.Series) -> np.ndarray:
 _POS_CACHE: OrderedDict = OrderedDict()  # (id of stamps, side, times) -> (stamps, positions)
 
 
-def _positions(src: np.ndarray, t: np.ndarray, just_before: bool | None) -> np.ndarray:
+def held_positions(src: np.ndarray, t: np.ndarray, just_before: bool | None) -> np.ndarray:
     """Positions in stamps ``src`` of the values held at ``t`` [ns]: the last at or before
     each time (strictly before with ``just_before``; None: both, at then before, end to end).
 
@@ -193,7 +195,7 @@ def _positions(src: np.ndarray, t: np.ndarray, just_before: bool | None) -> np.n
         _POS_CACHE.move_to_end(key)
         return hit[1]
     if just_before is None:
-        pos = np.concatenate([_positions(src, t, False), _positions(src, t, True)])
+        pos = np.concatenate([held_positions(src, t, False), held_positions(src, t, True)])
     else:
         pos = np.maximum(src.searchsorted(t, side="left" if just_before else "right") - 1, 0)
     pos.flags.writeable = False

@@ -16,13 +16,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from core.errors import DataError
+from core.errors import DataError, OptimizationError
 from core.exodata import Constraint
 from core.models import two_r_two_c
 from core.models.series import hold
 from core.optimization import Problem
 from core.optimization import problem as problem_module
-from core.optimization.horizon import X_REF, SolveContext
+from core.optimization.horizon import X_REF, SolveContext, initial_state
 from core.optimization.series import hold_fast, hold_tighter, stamps
 
 START = pd.Timestamp("2017-01-02 06:00", tz="UTC")
@@ -237,3 +237,18 @@ def test_a_constant_bound_is_computed_once_and_an_override_is_not_cached(case):
     assert over is not first and _same(over, np.full(N, 295.5))
     ctx.bounds.clear()
     assert _same(group.lb(ctx), np.full(N, 294.0))
+
+
+def test_an_initial_state_of_every_state_equals_the_general_path():
+    states = ["TZon_zon", "TMas_zon"]
+    cons = [Constraint("TMas_zon", "initial", 290.0)]
+    for x0 in ({"TZon_zon": 295, "TMas_zon": np.float64(294.5)},  # the fast path
+               {"TMas_zon": 294.5, "TZon_zon": 295.0}):  # fmt: skip
+        got = initial_state(states, x0, {}, cons)
+        ref = initial_state(states, pd.Series(x0, dtype=object), {}, cons)  # the general path
+        assert _same(got, ref) and _same(got, np.array([295.0, 294.5]))
+    # a None or a NaN falls through to the general rules: the initial constraint fills it
+    for x0 in ({"TZon_zon": 295.0, "TMas_zon": None}, {"TZon_zon": 295.0, "TMas_zon": np.nan}):
+        assert _same(initial_state(states, x0, {"TMas_zon": 290.0}, cons), np.array([295.0, 290.0]))
+    with pytest.raises(OptimizationError, match="not determined"):
+        initial_state(states, {"TZon_zon": 295.0, "TMas_zon": None}, {}, ())
