@@ -524,7 +524,7 @@ class Problem:
             prices = {c: prices[c] for c in prices.columns}
         elif isinstance(prices, pd.Series):
             prices = {"price": prices}
-        if prices is None and frame and "price" in forecasts.columns:
+        if prices is None and frame and self._frame_columns(forecasts)[2]:  # a price column
             at = self._frame_columns(forecasts)[1]
             price = None if at < 0 or whole is None else _held_column(forecasts, whole, at, ns[:-1])
             if price is None:
@@ -547,14 +547,16 @@ class Problem:
         )
 
     def _frame_columns(self, forecasts: pd.DataFrame) -> tuple:
-        """``(positions of the disturbances, position of 'price' or -1)`` in the forecast
-        frame's columns, cached per columns object (an Index is immutable)."""
+        """``(positions of the disturbances, position of 'price' or -1, whether 'price' is a
+        column)`` in the forecast frame's columns, cached per columns object (an Index is
+        immutable)."""
         columns = forecasts.columns
         if self._columns is None or self._columns[0] is not columns:
             names = list(self.model.disturbances)
             unique = columns.is_unique and not isinstance(columns, pd.MultiIndex)
             price = int(columns.get_indexer(["price"])[0]) if unique else -1
-            self._columns = (columns, columns.get_indexer(names) if names else None, price)
+            positions = columns.get_indexer(names) if names else None
+            self._columns = (columns, positions, price, "price" in columns)
         return self._columns[1:]
 
     def _node_ns(self, start) -> np.ndarray:
