@@ -698,6 +698,15 @@ class Problem:
             per[id(comp)] = hot
         return hot
 
+    def _forget_hot(self, comp: _Compiled | None = None) -> None:
+        """Drop what :meth:`_hot` keeps for ``comp`` (all compiled LPs if None): needed only
+        when code changes a compiled LP's arrays in place (a replaced array is noticed)."""
+        per = self.__dict__.get("_per_comp", {})
+        if comp is None:
+            per.clear()
+        else:
+            per.pop(id(comp), None)
+
     def _costs(self, comp: _Compiled, ctx: SolveContext, d: np.ndarray, obj_scale: float):
         """Cost vector, and per term ``(c_t, constant)`` so that term = c_t . w + constant."""
         cost = comp.penalty.copy()

@@ -135,6 +135,16 @@ def test_bounds_and_costs_match_the_plain_formulas_across_changing_solves(case):
         ctx = p.context(start, x0, ex, None, None, step.get("bounds"), step.get("previous"))
         _check(p, ctx)
         p._run(p._hard, ctx)  # as solve() does, so the next step starts from this one
+    # a compiled LP's array replaced is noticed; one changed in place needs _forget_hot
+    comp = p._hard
+    ctx = p.context(START, x0, ex)
+    comp.col_lo = comp.col_lo.copy()
+    control = len(model.states) * (N + 1)  # the first control column (no variable bound)
+    comp.col_lo[control] = -5.0
+    _check(p, ctx)
+    comp.col_lo[control] = -6.0
+    p._forget_hot(comp)
+    _check(p, ctx)
     # with_model: a new problem (fresh buffers) gives what a fresh Problem gives
     table = model.parameters.copy()
     table["Value"] = table["Value"] * 1.1
