@@ -33,8 +33,11 @@ from core.errors import OptimizationError
 from core.kinds import CONSTRAINT_KINDS
 from core.optimization.horizon import Affine, BoundFn, Horizon, SolveContext
 from core.optimization.series import hold_fast as hold
+from core.optimization.series import hold_tighter
 
 KINDS = CONSTRAINT_KINDS  # defined once, in core.kinds
+# bound values of these types are immutable: their rows are computed once and reused
+_NUMBERS = (float, int, np.floating, np.integer)
 _SYMBOL = {"GTE": ">=", "LTE": "<=", "sGTE": ">=", "sLTE": "<=", "dGTE": ">=", "dLTE": "<="}
 
 
@@ -46,6 +49,10 @@ class RowGroup:
     nodes: node index (or interval index for controls/feedthrough outputs) of each row;
     relaxable: may be softened to diagnose infeasibility; per_hour: the slack penalty is
     integrated over time (``* dt``) rather than counted once; weight: soft-bound weight.
+
+    ``lb`` and ``ub`` return one value per row; a function may return the same array object
+    again only while its values are unchanged (a re-solve then does not copy it again), so
+    such arrays are read-only.
     """
 
     label: str
@@ -120,23 +127,36 @@ def _value_fn(constraint, label: str, times_of, scale: float = 1.0, both_sides=N
     18:00, the end of the occupied interval 17:45-18:00 (else the zone may cool through it).
     """
     own = constraint.value
+    last = [None, None]  # a number (immutable) and its read-only values, reused while unchanged
 
     def values(ctx: SolveContext) -> np.ndarray:
         value = ctx.bounds.get(label, own)
         if value is None:
             raise OptimizationError(f"constraint '{label}' has no value")
-        what = f"bound of constraint '{label}'"
+        number = isinstance(value, _NUMBERS)
+        if number and last[0] is value:
+            return last[1]
         times = times_of(ctx)
-        out = hold(value, times, what)
-        if both_sides is not None and isinstance(value, pd.Series | pd.DataFrame):
-            out = both_sides(out, hold(value, times, what, just_before=True))
-        return out * scale
+        out = None if both_sides is None else hold_tighter(value, times, both_sides)
+        if out is None:
+            what = f"bound of constraint '{label}'"
+            out = hold(value, times, what)
+            if both_sides is not None and isinstance(value, pd.Series | pd.DataFrame):
+                out = both_sides(out, hold(value, times, what, just_before=True))
+        if scale != 1.0:
+            out = out * scale
+        if number:
+            out.flags.writeable = False
+            last[:] = [value, out]
+        return out
 
     return values
 
 
 def _inf(n: int, sign: float) -> BoundFn:
-    return lambda ctx: np.full(n, sign * np.inf)
+    inf = np.full(n, sign * np.inf)
+    inf.flags.writeable = False
+    return lambda ctx: inf
 
 
 def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | None:
@@ -160,7 +180,7 @@ def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | Non
         span = slice(idx[0], idx[-1] + 1)
 
         def times(ctx: SolveContext, span=span):
-            return ctx.nodes[span]
+            return ctx.ns[span]
 
         lower = kind.endswith("GTE")
         tighter = None if on_intervals else (np.maximum if lower else np.minimum)
@@ -182,7 +202,7 @@ def rows_for(h: Horizon, sig: Signals, constraint, label: str) -> RowGroup | Non
         return _rate_rows(h, sig, constraint, label, values, on_intervals)
     last = values.n - 1
     if kind == "final":
-        val = _value_fn(constraint, label, lambda ctx: ctx.nodes[last : last + 1])
+        val = _value_fn(constraint, label, lambda ctx: ctx.ns[last : last + 1])
         return RowGroup(
             label,
             variable,
@@ -224,10 +244,10 @@ def _rate_rows(h: Horizon, sig: Signals, constraint, label: str, values: Affine,
     span = slice(0, len(idx))
 
     def times(ctx: SolveContext, span=span):
-        return ctx.nodes[span]
+        return ctx.ns[span]
 
     inner = _value_fn(constraint, label, times, scale=h.dt)  # [unit/s] -> [unit/step]
-    first = _value_fn(constraint, label, lambda ctx: ctx.nodes[:1], scale=h.dt)
+    first = _value_fn(constraint, label, lambda ctx: ctx.ns[:1], scale=h.dt)
     lower = kind == "dGTE"
     sign = -1.0 if lower else 1.0
 

@@ -13,7 +13,6 @@ read these maps from one :class:`Horizon` and register rows and variables on it;
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -26,30 +25,91 @@ BoundFn = Callable[["SolveContext"], np.ndarray]
 X_REF = 293.15  # [K]
 
 
-@dataclass
 class SolveContext:
     """What one solve knows: horizon nodes, initial state, forecasts, prices, running peaks.
 
-    nodes: the ``N + 1`` node times [UTC]; x0: initial state [K] (NaN where free);
-    disturbances: (N + 1, nd) forecast [base units]; prices: name -> Series/float ($/J for
-    ``price``); peaks: demand-charge name -> peak already reached this billing period [W];
-    bounds: constraint label -> value overriding the constraint's own value for this solve;
+    nodes: the ``N + 1`` node times [UTC] (a DatetimeIndex, or None when ``ns`` is given: it is
+    then built on first read, as only messages and frames need it); x0: initial state [K] (NaN
+    where free); disturbances: (N + 1, nd) forecast [base units]; prices: name -> Series/float
+    ($/J for ``price``); peaks: demand-charge name -> peak already reached this billing period
+    [W]; bounds: constraint label -> value overriding the constraint's own value for this solve;
     previous: control -> value applied over the step before ``nodes[0]`` [base units] (rate
-    limits on controls bind the first move against it; empty: the first move is free).
+    limits on controls bind the first move against it; empty: the first move is free);
+    ns: the node times as int64 nanoseconds since the epoch (UTC), what the hot path reads;
+    held: name -> values already held at the intervals (``price`` [$/J] read from the forecast
+    frame's array, the same values :func:`core.optimization.series.hold` gives for
+    ``prices[name]``). ``prices`` may be given as a function returning the dict, called on
+    first read (a column taken from the forecast frame only when something reads it).
     """
 
-    nodes: pd.DatetimeIndex
-    x0: np.ndarray
-    disturbances: np.ndarray
-    prices: dict = field(default_factory=dict)
-    peaks: dict = field(default_factory=dict)
-    bounds: dict = field(default_factory=dict)
-    previous: dict = field(default_factory=dict)
+    def __init__(
+        self,
+        nodes: pd.DatetimeIndex | None,
+        x0: np.ndarray,
+        disturbances: np.ndarray,
+        prices: dict | None = None,
+        peaks: dict | None = None,
+        bounds: dict | None = None,
+        previous: dict | None = None,
+        ns: np.ndarray | None = None,
+        held: dict | None = None,
+    ) -> None:
+        if nodes is None and ns is None:
+            raise ValueError("a SolveContext needs its node times (nodes or ns)")
+        self._nodes = nodes
+        self._ns = None if ns is None else np.asarray(ns, dtype=np.int64)
+        self._intervals = None
+        self.x0 = x0
+        self.disturbances = disturbances
+        self._prices = {} if prices is None else prices
+        self.held = {} if held is None else held
+        self.peaks = {} if peaks is None else peaks
+        self.bounds = {} if bounds is None else bounds
+        self.previous = {} if previous is None else previous
+
+    @property
+    def prices(self) -> dict:
+        """Price name -> Series or float ($/J for ``price``)."""
+        if callable(self._prices):
+            self._prices = self._prices()
+        return self._prices
+
+    @prices.setter
+    def prices(self, value: dict) -> None:
+        self._prices = value
+
+    @property
+    def nodes(self) -> pd.DatetimeIndex:
+        """The ``N + 1`` node times [UTC]."""
+        if self._nodes is None:
+            self._nodes = pd.DatetimeIndex(self._ns, tz="UTC")
+        return self._nodes
+
+    @property
+    def ns(self) -> np.ndarray:
+        """The node times [int64 ns since the epoch, UTC]."""
+        if self._ns is None:
+            self._ns = self._nodes.as_unit("ns").asi8
+        return self._ns
+
+    @property
+    def interval_ns(self) -> np.ndarray:
+        """Start times of the ``N`` intervals [int64 ns since the epoch, UTC]."""
+        return self.ns[:-1]
+
+    @property
+    def start(self) -> pd.Timestamp:
+        """The first node [UTC]."""
+        if self._nodes is not None:
+            return self._nodes[0]
+        return pd.Timestamp(int(self._ns[0]), tz="UTC")
 
     @property
     def intervals(self) -> pd.DatetimeIndex:
         """Start times of the ``N`` intervals [UTC]."""
-        return self.nodes[:-1]
+        if self._intervals is None:
+            self._intervals = self.nodes[:-1]
+        return self._intervals
 
 
 def initial_state(states, x0, initial: dict, constraints) -> np.ndarray:
@@ -60,6 +120,12 @@ def initial_state(states, x0, initial: dict, constraints) -> np.ndarray:
     from core.errors import OptimizationError
 
     states = list(states)
+    if type(x0) is dict and len(x0) == len(states) and all(s in x0 for s in states):
+        values = [x0[s] for s in states]  # every state, no other name (a re-solve)
+        if all(v is not None for v in values):
+            x = np.array([float(v) for v in values])
+            if not np.isnan(x).any():
+                return x
     x = np.full(len(states), np.nan)
     if isinstance(x0, dict | pd.Series):
         unknown = [k for k in x0.keys() if k not in states]  # noqa: SIM118 (a Series iterates values)
@@ -75,6 +141,8 @@ def initial_state(states, x0, initial: dict, constraints) -> np.ndarray:
                 f"initial state has {arr.size} values; expected {len(states)} ({states})"
             )
         x = arr.copy()
+    if not np.isnan(x).any():  # every state given (a re-solve): nothing left to fill
+        return x
     for i, s in enumerate(states):
         if np.isnan(x[i]) and s in initial:
             x[i] = initial[s]

@@ -19,6 +19,7 @@ results are in base units (:class:`core.optimization.solution.Solution`, frames 
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import dataclass
 
@@ -39,7 +40,14 @@ from core.optimization.horizon import (
     forecast_on_nodes,
     initial_state,
 )
-from core.optimization.series import check_index, interpolate, stamps, utc_timestamp
+from core.optimization.series import (
+    check_index,
+    held_positions,
+    interpolate,
+    stamp_entry,
+    stamps,
+    utc_timestamp,
+)
 from core.optimization.solution import Solution, explain_infeasible, is_infeasible
 from core.optimization.terms import W_PER_KW, ObjectiveTerm, objective_terms
 from core.variables import base_unit_of
@@ -163,36 +171,70 @@ def _dynamics(h: Horizon, foh) -> Affine:
     return Affine(M, sp.csr_matrix(K), c)
 
 
-def _window_interp(frame: pd.DataFrame, cols: np.ndarray, times: np.ndarray, what: str):
+def _whole_array(frame: pd.DataFrame) -> np.ndarray | None:
+    """A small frame's values as one float array (None for a large or non-numeric frame)."""
+    if len(frame.index) * len(frame.columns) > _WHOLE:
+        return None
+    try:  # one conversion (all columns numeric: the usual case)
+        return frame.to_numpy(dtype=float)
+    except (TypeError, ValueError):
+        return None
+
+
+def _window_interp(
+    frame: pd.DataFrame, cols: np.ndarray, times: np.ndarray, what: str, whole=None
+):
     """Columns at positions ``cols`` of ``frame`` linearly interpolated at ``times`` [ns].
 
     The rows around the horizon are read once as one array and every column is interpolated
     with the same weights (``np.interp``'s rule, once per solve). None when the frame does not
     span the times or holds a NaN there: :func:`series.interpolate` then raises the error.
+    whole: the frame's values as one float array (:func:`_whole_array`), if already read.
     """
-    check_index(frame, what)
-    if len(frame.index) == 0:
-        return None
-    src, _ = stamps(frame.index)
+    index = frame.index
+    ok = isinstance(index, pd.DatetimeIndex) and stamp_entry(index)[3]
+    if not ok:  # not a sorted, unique, UTC-aware index (or an empty one)
+        check_index(frame, what)
+        if len(index) == 0:
+            return None
+    src, _ = stamps(index)
     if times[0] < src[0] or times[-1] > src[-1]:
         return None
-    i0 = max(int(np.searchsorted(src, times[0], side="right")) - 1, 0)
-    i1 = min(int(np.searchsorted(src, times[-1], side="left")) + 1, src.size)
-    try:  # one conversion (all columns numeric: the usual case); a small frame as a whole
-        if frame.size <= _WHOLE:
-            sub = frame.to_numpy(dtype=float)[i0:i1, cols]
-        else:
+    i0 = max(int(src.searchsorted(times[0], side="right")) - 1, 0)
+    i1 = min(int(src.searchsorted(times[-1], side="left")) + 1, src.size)
+    if whole is None:
+        whole = _whole_array(frame)
+    if whole is not None:
+        sub = whole[i0:i1, cols]
+    else:
+        try:  # a large frame: only the rows around the horizon
             sub = frame.iloc[i0:i1].to_numpy(dtype=float)[:, cols]
-    except (TypeError, ValueError):
-        sub = frame.iloc[i0:i1, cols].to_numpy(dtype=float)
+        except (TypeError, ValueError):
+            sub = frame.iloc[i0:i1, cols].to_numpy(dtype=float)
     if not np.isfinite(sub).all():
         return None
     t = src[i0:i1]
     if t.size == 1:
         return np.repeat(sub, times.size, axis=0)
-    pos = np.clip(np.searchsorted(t, times, side="right") - 1, 0, t.size - 2)
+    pos = np.minimum(np.maximum(t.searchsorted(times, side="right") - 1, 0), t.size - 2)
     frac = ((times - t[pos]) / (t[pos + 1] - t[pos]))[:, None]
     return sub[pos] * (1.0 - frac) + sub[pos + 1] * frac
+
+
+def _held_column(frame: pd.DataFrame, whole: np.ndarray, col: int, times: np.ndarray):
+    """Column ``col`` of ``frame`` (its values ``whole[:, col]``) held at ``times`` [ns]: the
+    values :func:`series.hold_fast` gives for ``frame.iloc[:, col]``, or None where it would
+    take its slow path (which then raises the precise error)."""
+    index = frame.index
+    if not isinstance(index, pd.DatetimeIndex):
+        return None
+    _, src, late, ok = stamp_entry(index)
+    if not ok or (times.size and (times[0] < src[0] or times[-1] > src[-1] + late)):
+        return None
+    out = whole[held_positions(src, times, False), col]
+    if not np.isfinite(out).all():
+        return None
+    return out
 
 
 class Problem:
@@ -467,25 +509,58 @@ class Problem:
         previous=None,
     ) -> SolveContext:  # fmt: skip
         """The :class:`SolveContext` of a solve from ``start`` (disturbances interpolated)."""
-        t0 = utc_timestamp(start, "start")
-        nodes = t0 + self._offsets
-        D = self._forecast(forecasts, nodes)
+        ns = self._node_ns(start)
+        frame = isinstance(forecasts, pd.DataFrame)
+        whole = _whole_array(forecasts) if frame else None
+        D = self._forecast(forecasts, ns, whole)
         x = self._x0_array(x0)
+        held = {}
         if isinstance(prices, pd.DataFrame):
             prices = {c: prices[c] for c in prices.columns}
         elif isinstance(prices, pd.Series):
             prices = {"price": prices}
-        if prices is None and isinstance(forecasts, pd.DataFrame) and "price" in forecasts.columns:
-            prices = {"price": forecasts["price"]}
+        if prices is None and frame and self._frame_columns(forecasts)[2]:  # a price column
+            at = self._frame_columns(forecasts)[1]
+            price = None if at < 0 or whole is None else _held_column(forecasts, whole, at, ns[:-1])
+            if price is None:
+                prices = {"price": forecasts["price"]}
+            else:  # read from the frame's array; the Series only if something asks for it
+                held["price"] = price
+                return SolveContext(
+                    None, x, D, lambda: {"price": forecasts["price"]}, dict(peaks or {}),
+                    dict(bounds or {}), self._previous(previous), ns=ns, held=held,
+                )  # fmt: skip
         return SolveContext(
-            nodes,
+            None,
             x,
             D,
             dict(prices or {}),
             dict(peaks or {}),
             dict(bounds or {}),
             self._previous(previous),
+            ns=ns,
         )
+
+    def _frame_columns(self, forecasts: pd.DataFrame) -> tuple:
+        """``(positions of the disturbances, position of 'price' or -1, whether 'price' is a
+        column)`` in the forecast frame's columns, cached per columns object (an Index is
+        immutable)."""
+        columns = forecasts.columns
+        if self._columns is None or self._columns[0] is not columns:
+            names = list(self.model.disturbances)
+            unique = columns.is_unique and not isinstance(columns, pd.MultiIndex)
+            price = int(columns.get_indexer(["price"])[0]) if unique else -1
+            positions = columns.get_indexer(names) if names else None
+            self._columns = (columns, positions, price, "price" in columns)
+        return self._columns[1:]
+
+    def _node_ns(self, start) -> np.ndarray:
+        """The node times [int64 ns since the epoch, UTC] of a horizon from ``start``: the
+        stamps of ``start + offsets`` without pandas arithmetic (the DatetimeIndex is built
+        only when a message or a frame reads ``SolveContext.nodes``)."""
+        if not (isinstance(start, pd.Timestamp) and start.tzinfo is not None):
+            start = utc_timestamp(start, "start")  # raises for a naive time
+        return start.value + self._offsets.asi8
 
     def _previous(self, previous) -> dict:
         if previous is None:
@@ -496,12 +571,12 @@ class Problem:
                 f"previous control names {unknown} are not controls {list(self.model.controls)}"
             )
         out = {k: float(v) for k, v in previous.items() if v is not None}
-        bad = {k: v for k, v in out.items() if not np.isfinite(v)}
+        bad = {k: v for k, v in out.items() if not math.isfinite(v)}
         if bad:
             raise OptimizationError(f"previous controls must be finite numbers, found {bad}")
         return out
 
-    def _forecast(self, forecasts: pd.DataFrame, nodes: pd.DatetimeIndex) -> np.ndarray:
+    def _forecast(self, forecasts: pd.DataFrame, ns: np.ndarray, whole=None) -> np.ndarray:
         names = list(self.model.disturbances)
         if not names:
             return np.zeros((self.N + 1, 0))
@@ -509,14 +584,12 @@ class Problem:
         if isinstance(forecasts, np.ndarray):  # already on the nodes, in the model's order
             return forecast_on_nodes(forecasts, self.N + 1, names)
         if isinstance(forecasts, pd.DataFrame):
-            columns = forecasts.columns  # an Index is immutable: cache positions per object
-            if self._columns is None or self._columns[0] is not columns:
-                self._columns = (columns, columns.get_indexer(names))
-            cols = self._columns[1]
+            cols = self._frame_columns(forecasts)[0]
             if (cols >= 0).all():
-                D = _window_interp(forecasts, cols, nodes.asi8, what)
+                D = _window_interp(forecasts, cols, ns, what, whole)
                 if D is not None:
                     return D
+        nodes = pd.DatetimeIndex(ns, tz="UTC")
         return interpolate(forecasts, nodes, names, what)  # raises the precise error
 
     def _x0_array(self, x0) -> np.ndarray:
@@ -580,34 +653,122 @@ class Problem:
             self._relaxed = self._compile(relaxed=True)
         return self._relaxed
 
+    def _hot(self, comp: _Compiled) -> dict:
+        """What the re-solves of one compiled LP reuse: where each bound function's values go
+        (column or row slice, buffer), the buffers (column bounds without the initial state,
+        row bounds), the array each function returned last, and the cost products of constant
+        weights. Built on the first solve of ``comp``."""
+        per = self.__dict__.setdefault("_per_comp", {})
+        hot = per.get(id(comp))
+        parts = (comp, comp.K, comp.pieces, comp.groups, comp.variables, comp.col_lo, comp.col_hi)
+        if hot is None or any(a is not b for a, b in zip(hot["parts"], parts, strict=True)):
+            col_lo, col_hi = comp.col_lo.copy(), comp.col_hi.copy()
+            cols = []
+            for _, first, n, lb, ub in comp.variables:
+                span = slice(first, first + n)
+                cols += [(lb, col_lo, span, n, "variable"), (ub, col_hi, span, n, "variable")]
+            rows, at = [], 0
+            lo, hi = np.empty(comp.K.shape[0]), np.empty(comp.K.shape[0])
+            for g in comp.groups:
+                n = g.expr.n
+                span = slice(at, at + n)
+                rows += [(g.lb, lo, span, n, g.label), (g.ub, hi, span, n, g.label)]
+                at += n
+            # the rows' and every cost piece's disturbance terms in one product per solve
+            # (a stacked CSR matrix: each row's entries in the same order, the same sums)
+            pieces = [K for tp in comp.pieces for _, K, _, _ in tp]
+            KK = sp.vstack([comp.K, *pieces], format="csr") if pieces else comp.K
+            hot = {
+                "parts": parts,  # rebuilt if any of these is replaced
+                "KK": KK,
+                "Kd": (None, None),  # (d, KK @ d) of the last solve
+                "fills": cols + rows,
+                "last": [None] * (len(cols) + len(rows)),
+                "col_lo": col_lo,
+                "col_hi": col_hi,
+                "lo": lo,
+                "hi": hi,
+                "products": {},
+            }
+            per[id(comp)] = hot
+        return hot
+
+    def _forget_hot(self, comp: _Compiled | None = None) -> None:
+        """Drop what :meth:`_hot` keeps for ``comp`` (all compiled LPs if None): needed only
+        when code changes a compiled LP's arrays in place (a replaced array is noticed)."""
+        per = self.__dict__.get("_per_comp", {})
+        if comp is None:
+            per.clear()
+        else:
+            per.pop(id(comp), None)
+
     def _costs(self, comp: _Compiled, ctx: SolveContext, d: np.ndarray, obj_scale: float):
         """Cost vector, and per term ``(c_t, constant)`` so that term = c_t . w + constant."""
         cost = comp.penalty.copy()
         per_term = []
-        for pieces in comp.pieces:
+        hot = self._hot(comp)
+        products = hot["products"]
+        Kd = self._disturbance_terms(hot, d)
+        at = comp.K.shape[0]
+        for i, pieces in enumerate(comp.pieces):
             ct, const = np.zeros(comp.ncol), 0.0
-            for MT, K, c, weights in pieces:
-                wts = weights(ctx) if callable(weights) else weights
-                ct += MT @ wts
-                const += float(wts @ (K @ d + c))
+            for j, (MT, K, c, weights) in enumerate(pieces):
+                if callable(weights):  # prices: new weights every solve
+                    wts = weights(ctx)
+                    ct += MT @ wts
+                else:  # constant weights: the product once
+                    wts = weights
+                    prod = products.get((i, j))
+                    if prod is None:
+                        prod = products[(i, j)] = MT @ wts
+                    ct += prod
+                n = K.shape[0]
+                const += float(wts @ (Kd[at : at + n] + c))  # K @ d + c
+                at += n
             per_term.append((ct, const))
-            if obj_scale:
+            if obj_scale == 1.0:
+                cost += ct  # 1.0 * ct is ct
+            elif obj_scale:
                 cost += obj_scale * ct
         return cost, per_term
 
     def _bounds(self, comp: _Compiled, ctx: SolveContext, d: np.ndarray):
         nx = len(self.model.states)
-        col_lo, col_hi = comp.col_lo.copy(), comp.col_hi.copy()
-        fixed = ~np.isnan(ctx.x0)
-        col_lo[:nx][fixed] = ctx.x0[fixed] - X_REF
-        col_hi[:nx][fixed] = ctx.x0[fixed] - X_REF
-        for _, first, n, lb, ub in comp.variables:
-            col_lo[first : first + n] = lb(ctx)
-            col_hi[first : first + n] = ub(ctx)
-        g0 = comp.K @ d + comp.c0
-        lo = np.concatenate([g.lb(ctx) for g in comp.groups])
-        hi = np.concatenate([g.ub(ctx) for g in comp.groups])
-        return col_lo, col_hi, (lo - g0) * comp.r, (hi - g0) * comp.r
+        hot = self._hot(comp)
+        # every bound function's values copied into the buffers; one that returned the same
+        # (read-only) array as last time is already there
+        last = hot["last"]
+        for i, (fn, buf, span, n, label) in enumerate(hot["fills"]):
+            v = fn(ctx)
+            if v is last[i]:
+                continue
+            if type(v) is not np.ndarray or v.shape != (n,):
+                v = np.asarray(v, dtype=float)
+                if v.shape != (n,):
+                    raise OptimizationError(
+                        f"the bounds of '{label}' have shape {v.shape}; expected ({n},)"
+                    )
+            buf[span] = v
+            last[i] = None if v.flags.writeable else v
+        col_lo, col_hi = hot["col_lo"].copy(), hot["col_hi"].copy()
+        x0 = ctx.x0
+        fixed = ~np.isnan(x0)
+        if fixed.all():
+            col_lo[:nx] = col_hi[:nx] = x0 - X_REF
+        else:
+            col_lo[:nx][fixed] = x0[fixed] - X_REF
+            col_hi[:nx][fixed] = x0[fixed] - X_REF
+        g0 = self._disturbance_terms(hot, d)[: comp.K.shape[0]] + comp.c0  # K @ d + c0
+        return col_lo, col_hi, (hot["lo"] - g0) * comp.r, (hot["hi"] - g0) * comp.r
+
+    @staticmethod
+    def _disturbance_terms(hot: dict, d: np.ndarray) -> np.ndarray:
+        """``KK @ d`` (rows, then cost pieces), computed once per forecast ``d``."""
+        last, Kd = hot["Kd"]
+        if last is not d:
+            Kd = hot["KK"] @ d
+            hot["Kd"] = (d, Kd)
+        return Kd
 
     def _run(
         self, comp: _Compiled, ctx: SolveContext, obj_scale: float = 1.0, warm: bool = True

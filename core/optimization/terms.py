@@ -51,12 +51,15 @@ def energy() -> ObjectiveTerm:
 
 
 def _price_kwh(ctx: SolveContext) -> np.ndarray:
+    held = ctx.held.get("price")
+    if held is not None:  # read from the forecast frame's array at the intervals
+        return held * J_PER_KWH
     if "price" not in ctx.prices:
         raise OptimizationError(
             "a cost objective needs an energy price: pass prices={'price': Series [$/J]} "
             "or a 'price' column in the exogenous data"
         )
-    return hold(ctx.prices["price"], ctx.intervals, "energy price 'price' [$/J]") * J_PER_KWH
+    return hold(ctx.prices["price"], ctx.interval_ns, "energy price 'price' [$/J]") * J_PER_KWH
 
 
 def energy_cost() -> ObjectiveTerm:
