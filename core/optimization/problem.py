@@ -83,7 +83,7 @@ class _Compiled:
     col_hi: np.ndarray
     relaxed: bool
     shift: tuple  # (col_src, row_src): each column/row's counterpart one step later
-    last_start: pd.Timestamp | None = None
+    last_start: int | None = None  # first node of the last solve [int64 ns, UTC]
     # heat pumps: A[rows, cols] = base * (1 / COP) of curve `curve` in interval `k`
     varying: tuple | None = None  # (rows, cols, base, curve, k)
     pushed: np.ndarray | None = None  # the values the solver holds now
@@ -303,7 +303,7 @@ class Problem:
         self._scale = _control_scale(model)
         self._u_lo = np.array([model.control_bounds[c][0] for c in model.controls], dtype=float)
         self._u_hi = np.array([model.control_bounds[c][1] for c in model.controls], dtype=float)
-        self._step = pd.Timedelta(seconds=self.dt)
+        self._step_ns = pd.Timedelta(seconds=self.dt).value
         self._offsets = pd.to_timedelta(np.arange(self.N + 1) * self.dt, unit="s").as_unit("ns")
         self._hard = self._compile(relaxed=False)
         self.build_time = time.perf_counter() - t0
@@ -783,8 +783,8 @@ class Problem:
                 rows, cols, *_ = comp.varying
                 comp.solver.set_coefficients(rows, cols, coef)
                 comp.pushed = coef
-            start = ctx.nodes[0]
-            moved = comp.last_start is not None and (start - comp.last_start) == self._step
+            start = int(ctx.ns[0])  # (ns: ctx.nodes would build the index)
+            moved = comp.last_start is not None and start - comp.last_start == self._step_ns
             comp.last_start = start
             # one step later: HiGHS starts from the last basis moved one step along (a few
             # iterations, where the unmoved basis meets every price and forecast one step off)
