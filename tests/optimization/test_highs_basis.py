@@ -14,34 +14,23 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from core.exodata import Constraint, time_of_use
+from core.exodata import Constraint
 from core.models import lbnl71t
 from core.optimization import Problem
 from core.optimization.highs import available
 
 pytestmark = pytest.mark.skipif(not available(), reason="highspy is not installed")
 
-TZ = "America/Chicago"
 N, DT = 32, 900.0
 START = pd.Timestamp("2017-01-02 18:00", tz="UTC")  # the evening price peak ahead
 
 
-def _case():
+@pytest.fixture()
+def case(january_exogenous):
     model = lbnl71t()
-    idx = pd.date_range(START, START + pd.Timedelta(days=2), freq="15min")
-    t = (idx - idx[0]).total_seconds().to_numpy()
-    cols = {}
-    for d in model.disturbances:
-        if d == "weaTDryBul":
-            cols[d] = 268.15 + 5 * np.sin(2 * np.pi * (t / 86400 - 0.4))
-        elif d.startswith("weaHGlo"):
-            cols[d] = np.clip(400 * np.sin(2 * np.pi * (t / 86400 - 0.3)), 0, None)
-        else:
-            cols[d] = 100.0 * ((idx.hour >= 14) & (idx.hour < 23))
-    ex = pd.DataFrame(cols, index=idx).join(time_of_use(idx, 0.12 / 3.6e6, [(18, 21, 5.0)], TZ))
     band = [c for z in model.zones for c in
             (Constraint(f"TZon_{z}", "GTE", 294.15), Constraint(f"TZon_{z}", "LTE", 297.15))]  # fmt: skip
-    return model, ex, band
+    return model, january_exogenous(model, START, 2.0), band
 
 
 def _receding(problem, model, ex, steps: int, warm: bool):
@@ -68,8 +57,8 @@ def _assert_highs_statuses(lp) -> None:
     assert int((cols == 1).sum() + (rows == 1).sum()) == lp.m  # a complete basis
 
 
-def test_statuses_read_fast_are_highs_own():
-    model, ex, band = _case()
+def test_statuses_read_fast_are_highs_own(case):
+    model, ex, band = case
     problem = Problem(model, "cost", N, DT, band)
     for sol in _receding(problem, model, ex, 4, warm=True):
         assert sol.stats["success"]
@@ -77,8 +66,8 @@ def test_statuses_read_fast_are_highs_own():
         _assert_highs_statuses(lp)
 
 
-def test_shifted_basis_keeps_the_optimum_in_fewer_iterations():
-    model, ex, band = _case()
+def test_shifted_basis_keeps_the_optimum_in_fewer_iterations(case):
+    model, ex, band = case
     shifted = _receding(Problem(model, "cost", N, DT, band), model, ex, 12, warm=True)
     unmoved = _receding(Problem(model, "cost", N, DT, band), model, ex, 12, warm=False)
     for a, b in zip(shifted, unmoved, strict=True):
@@ -119,14 +108,14 @@ def test_heat_pump_coefficients_keep_the_copy_and_the_shift_exact():
         x0 = {"TZon_zon": float(sol.values("states")[1][0])}
 
 
-def test_only_a_cold_solve_runs_the_interior_point_method(monkeypatch):
+def test_only_a_cold_solve_runs_the_interior_point_method(monkeypatch, case):
     """A cold LP of IPM_MIN_ROWS rows or more goes to the IPM with crossover; the re-solves
     from its (shifted) basis stay with the simplex, though HiGHS reports the basis it was
     just given as not yet valid."""
     from core.optimization import highs
 
     monkeypatch.setattr(highs, "IPM_MIN_ROWS", 1)
-    model, ex, band = _case()
+    model, ex, band = case
     problem = Problem(model, "cost", N, DT, band)
     problem.solve(dict.fromkeys(model.states, 295.0), ex, start=START)
     info = problem._hard.solver._h.getInfo()

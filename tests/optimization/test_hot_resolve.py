@@ -35,20 +35,6 @@ def _same(a, b) -> bool:
     return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
 
 
-def _exogenous(model, days: float = 1.5) -> pd.DataFrame:
-    idx = pd.date_range(START, START + pd.Timedelta(days=days), freq="15min")
-    t = (idx - idx[0]).total_seconds().to_numpy()
-    cols = {}
-    for d in model.disturbances:
-        if d == "weaTDryBul":
-            cols[d] = 268.15 + 5 * np.sin(2 * np.pi * (t / 86400 - 0.4))
-        else:
-            cols[d] = 100.0 * ((idx.hour >= 14) & (idx.hour < 23))
-    ex = pd.DataFrame(cols, index=idx)
-    ex["price"] = np.where((idx.hour >= 0) & (idx.hour < 3), 0.3, 0.1) / 3.6e6
-    return ex
-
-
 def _band(index) -> pd.Series:
     return pd.Series(np.where(index.hour % 6 < 3, 294.15, 293.15), index=index)
 
@@ -99,9 +85,9 @@ def _check(problem: Problem, ctx: SolveContext) -> None:
 
 
 @pytest.fixture(scope="module")
-def case():
+def case(january_exogenous):
     model = two_r_two_c()
-    ex = _exogenous(model)
+    ex = january_exogenous(model, START, 1.5)
     band = _band(ex.index)
     cons = [
         Constraint("TZon_zon", "sGTE", band, 1e-6),

@@ -17,30 +17,13 @@ import pytest
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
-from core.exodata import Constraint, time_of_use
+from core.exodata import Constraint
 from core.models import lbnl71t, multizone, two_r_two_c
 from core.optimization import Problem
 
-TZ = "America/Chicago"
 N, DT = 96, 900.0
 START = pd.Timestamp("2017-01-02 06:00", tz="UTC")
 LO, HI = 294.15, 297.15
-
-
-def _exogenous(model, days=3.0):
-    """The benchmark's synthetic January weather, gains and time-of-use price (15 min)."""
-    idx = pd.date_range(START, START + pd.Timedelta(days=days), freq="15min")
-    t = (idx - idx[0]).total_seconds().to_numpy()
-    cols = {}
-    for d in model.disturbances:
-        if d == "weaTDryBul":
-            cols[d] = 268.15 + 5 * np.sin(2 * np.pi * (t / 86400 - 0.4))
-        elif d.startswith("weaHGlo"):
-            cols[d] = np.clip(400 * np.sin(2 * np.pi * (t / 86400 - 0.3)), 0, None)
-        else:
-            cols[d] = 100.0 * ((idx.hour >= 14) & (idx.hour < 23))
-    ex = pd.DataFrame(cols, index=idx)
-    return ex.join(time_of_use(idx, 0.12 / 3.6e6, [(18, 21, 5.0)], TZ))
 
 
 def _row_of_zones(n):
@@ -127,9 +110,9 @@ TOL = {"1 zone": 1e-6, "3 zones": 1e-6, "10 zones": 1e-5}
 
 
 @pytest.mark.parametrize("case", list(CASES))
-def test_receding_horizon_objectives_match_the_reference(case):
+def test_receding_horizon_objectives_match_the_reference(case, january_exogenous):
     model = CASES[case]()
-    ex = _exogenous(model)
+    ex = january_exogenous(model, START, 3.0)
     problem = Problem(model, "cost", N, DT, _band(model))
     x0 = dict.fromkeys(model.states, 295.0)
     for k in range(4):  # a first solve, then hot-started re-solves one step later each
@@ -161,11 +144,11 @@ def test_first_order_hold_matches_an_ode_with_linear_disturbances():
     np.testing.assert_allclose(Ad @ x + Bd @ u + E0 @ d0 + E1 @ d1, ode, atol=1e-6)  # [K]
 
 
-def test_solution_frames_are_lazy_and_pickle():
+def test_solution_frames_are_lazy_and_pickle(january_exogenous):
     import pickle
 
     model = two_r_two_c(zone="zon", heater="signal")
-    ex = _exogenous(model)
+    ex = january_exogenous(model, START, 3.0)
     sol = Problem(model, "cost", 8, DT, _band(model)).solve(dict.fromkeys(model.states, 295.0), ex)
     assert "_frames" not in sol.__dict__  # nothing built by the solve itself
     back = pickle.loads(pickle.dumps(sol))
