@@ -28,9 +28,22 @@ def _idle(page, timeout_ms: int = 60_000) -> None:
     page.wait_for_timeout(200)
 
 
-def _goto(page, title: str) -> None:
-    page.locator('[data-testid="stSidebarNav"] a').filter(has_text=title).first.click()
-    page.get_by_role("heading", name=title).first.wait_for()
+def _goto(page, title: str, attempts: int = 3) -> None:
+    """Open the page ``title`` from the sidebar. A click that lands while Streamlit redraws the
+    page can be lost (seen once in CI, two browsers and two servers on 2 cores): the link is
+    clicked again if the page's heading has not come after a third of the default timeout."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    heading = page.get_by_role("heading", name=title).first
+    link = page.locator('[data-testid="stSidebarNav"] a').filter(has_text=title).first
+    for attempt in range(attempts):
+        link.click()
+        try:
+            heading.wait_for(timeout=None if attempt == attempts - 1 else 30_000)
+            break
+        except PlaywrightTimeout:
+            if attempt == attempts - 1:
+                raise
     _idle(page)
 
 
