@@ -9,12 +9,9 @@ controls held, disturbances linear; the outputs at a sample use the control held
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
-from core.control.plant import ModelSystem, advance_nodes
-from core.errors import ModelError
+from core.control.plant import ModelSystem
 from core.models.nonlinear import foh_step, substeps
-from core.models.series import hold_columns, interpolate, utc_timestamp
 
 
 def model_system(model, x0=None, output_step: float = 60.0, measured=None):
@@ -46,28 +43,8 @@ class NonlinearModelSystem(ModelSystem):
             self._cache[key] = foh_step(self.model, key, substeps(self.model, key, self._p))
         return self._cache[key]
 
-    def advance(self, until, exogenous: pd.DataFrame, controls: pd.DataFrame) -> pd.DataFrame:
-        if self._t is None:
-            raise ModelError("the system has not been reset (reset(start) first)")
-        until = utc_timestamp(until, "until")
-        if until <= self._t:
-            raise ModelError(f"advance must move forward: from {self._t} to {until}")
-        times, sample = advance_nodes(self._t, until, exogenous.index, self.output_step)
-        d = interpolate(exogenous, times, self.model.disturbances, "exogenous data")
-        U = hold_columns(controls, self.model.controls, times[:-1], "controls", open_end=True)
-        rows, stamps = [], []
-        x = self._x
-        for k in range(len(times) - 1):
-            dt = (times[k + 1] - times[k]).total_seconds()
-            x = np.array(self._step(dt)(x, U[k], d[k], d[k + 1], self._p).full()).ravel()
-            if times[k + 1] in sample:
-                y = np.array(self.model.h(x, U[k], d[k + 1], self._p).full()).ravel()
-                rows.append(np.concatenate([x, y]))
-                stamps.append(times[k + 1])
-        self._x, self._t = x, until
-        names = list(self.model.states) + list(self.model.outputs)
-        frame = pd.DataFrame(rows, index=pd.DatetimeIndex(stamps), columns=names)
-        frame = frame.loc[:, ~frame.columns.duplicated()]
-        keep = list(dict.fromkeys([*self.measured, *self.model.states]))
-        return frame.loc[:, [c for c in keep if c in frame.columns]]
+    def _move(self, dt: float, x, u, d0, d1) -> np.ndarray:
+        return np.array(self._step(dt)(x, u, d0, d1, self._p).full()).ravel()
 
+    def _outputs(self, x, u, d) -> np.ndarray:
+        return np.array(self.model.h(x, u, d, self._p).full()).ravel()

@@ -77,6 +77,19 @@ class ModelSystem:
             self._cache[key] = self.model.discretize_foh(dt)
         return self._cache[key]
 
+    def _move(self, dt: float, x, u, d0, d1) -> np.ndarray:
+        """The state ``dt`` [s] after ``x``: control ``u`` held, disturbances from ``d0`` to
+        ``d1`` (exact, the first-order hold)."""
+        Ad, Bd, E0, E1 = self._foh(dt)
+        return Ad @ x + Bd @ u + E0 @ d0 + E1 @ d1
+
+    def _outputs(self, x, u, d) -> np.ndarray:
+        """The outputs at state ``x`` with control ``u`` and disturbances ``d``."""
+        y = self._C @ x + self._D @ u + self._F @ d
+        if self._curves:  # heat pumps: electric power = thermal / COP(T_out, T_zone)
+            y = electric_outputs(self.model, y[None], d[None], x[None])[0]
+        return y
+
     def advance(self, until, exogenous: pd.DataFrame, controls: pd.DataFrame) -> pd.DataFrame:
         """Simulate to ``until`` with ``controls`` held (their last row at or before each time)
         and ``exogenous`` linear in time between its own samples.
@@ -98,12 +111,9 @@ class ModelSystem:
         x = self._x
         for k in range(len(times) - 1):
             dt = (times[k + 1] - times[k]).total_seconds()
-            Ad, Bd, E0, E1 = self._foh(dt)
-            x = Ad @ x + Bd @ U[k] + E0 @ d[k] + E1 @ d[k + 1]
+            x = self._move(dt, x, U[k], d[k], d[k + 1])
             if times[k + 1] in sample:
-                y = self._C @ x + self._D @ U[k] + self._F @ d[k + 1]
-                if self._curves:  # heat pumps: electric power = thermal / COP(T_out, T_zone)
-                    y = electric_outputs(self.model, y[None], d[k + 1][None], x[None])[0]
+                y = self._outputs(x, U[k], d[k + 1])
                 rows.append(np.concatenate([x, y]))
                 stamps.append(times[k + 1])
         self._x, self._t = x, until

@@ -57,17 +57,22 @@ class KalmanFilter:
         p=None,
         p0=1.0,
     ) -> None:
+        self._setup(model, dt, q, r, outputs, p0)
+        self.Ad, self.Bd, self.E0, self.E1 = model.discretize_foh(self.dt, p)
+        self.Ed = self.E0 + self.E1  # zero-order hold of d (d constant over the step)
+        _, _, _, C, D, F = model.linear(p)
+        idx = [model.outputs.index(o) for o in self.outputs]
+        self.C, self.D, self.F = C[idx], D[idx], F[idx]
+
+    def _setup(self, model, dt: float, q, r, outputs, p0) -> None:
+        """What every filter of this family holds: the model, the step, the measured outputs,
+        the noise covariances and the estimate (at ``p0``, fresh: corrected before predicted)."""
         self.model = model
         self.dt = float(dt)
         self.outputs = tuple(outputs or [o for o in model.outputs if o.startswith("TZon_")])
         unknown = [o for o in self.outputs if o not in model.outputs]
         if unknown:
             raise ModelError(f"{unknown} are not outputs of the model ({model.outputs})")
-        self.Ad, self.Bd, self.E0, self.E1 = model.discretize_foh(self.dt, p)
-        self.Ed = self.E0 + self.E1  # zero-order hold of d (d constant over the step)
-        _, _, _, C, D, F = model.linear(p)
-        idx = [model.outputs.index(o) for o in self.outputs]
-        self.C, self.D, self.F = C[idx], D[idx], F[idx]
         self.Q = _diag(q, model.states, "q")
         self.R = _diag(r, self.outputs, "r")
         self._p0 = _diag(p0, model.states, "p0")
@@ -107,14 +112,18 @@ class KalmanFilter:
         ok = np.isfinite(y)
         if not ok.any():
             return self.x
-        C, R = self.C[ok], self.R[np.ix_(ok, ok)]
-        y_pred = self.C @ self.x + self.D @ np.asarray(u, float) + self.F @ np.asarray(d, float)
+        y_pred, C = self._observe(np.asarray(u, float), np.asarray(d, float))
+        C, R = C[ok], self.R[np.ix_(ok, ok)]
         S = C @ self.P @ C.T + R
         K = np.linalg.solve(S, C @ self.P).T
         self.x = self.x + K @ (y[ok] - y_pred[ok])
         I_KC = np.eye(len(self.x)) - K @ C
         self.P = I_KC @ self.P @ I_KC.T + K @ R @ K.T  # Joseph form: stays symmetric PSD
         return self.x
+
+    def _observe(self, u: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(the measured outputs predicted at the estimate, their Jacobian wrt the state)."""
+        return self.C @ self.x + self.D @ u + self.F @ d, self.C
 
     def update(self, y, u, d, d_next=None) -> np.ndarray:
         """Predict over the step that just ended (control ``u``, disturbances from ``d`` to

@@ -137,22 +137,27 @@ def _mask(text: str) -> str:
     return "".join(out)
 
 
+def _closing(mask: str, start: int, stop: int) -> int:
+    """Where the parenthesis opened at ``mask[start]`` closes (``stop`` if not before it)."""
+    depth, j = 0, start
+    while j < stop:
+        if mask[j] == "(":
+            depth += 1
+        elif mask[j] == ")":
+            depth -= 1
+            if depth == 0:
+                break
+        j += 1
+    return j
+
+
 def _strip_annotations(text: str) -> str:
     """``text`` with every ``annotation(...)`` blanked (newlines kept): tools write them after
     declarations, equations and classes; they hold no equations."""
     mask = _mask(text)
     out = list(text)
     for m in re.finditer(r"\bannotation\s*\(", mask):
-        depth, j = 0, m.end() - 1
-        while j < len(mask):
-            if mask[j] == "(":
-                depth += 1
-            elif mask[j] == ")":
-                depth -= 1
-                if depth == 0:
-                    break
-            j += 1
-        end = j + 1
+        end = _closing(mask, m.end() - 1, len(mask)) + 1
         before = mask[: m.start()].rstrip()
         after = re.match(r"\s*;", mask[end:])
         if after and (not before or before.endswith(";") or before.endswith("equation")):
@@ -256,15 +261,7 @@ def _declaration(text: str, mask: str, a: int, b: int, file: str) -> Declaration
         raise _error(file, line, f"'{name}' is an array; arrays are not supported")
     modifiers: dict[str, str] = {}
     if mask[pos : pos + 1] == "(":
-        depth, j = 0, pos
-        while j < b:
-            if mask[j] == "(":
-                depth += 1
-            elif mask[j] == ")":
-                depth -= 1
-                if depth == 0:
-                    break
-            j += 1
+        j = _closing(mask, pos, b)
         modifiers = _split_modifiers(text[pos + 1 : j])
         pos = j + 1
     tail_mask = mask[pos:b]

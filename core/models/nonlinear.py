@@ -30,12 +30,12 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
-from core.errors import EstimationError, ModelError
+from core.errors import EstimationError
 from core.models._data import grid_for
 from core.models.estimation import EstimationResult, EstimationWarning
-from core.models.kalman import _diag
-from core.models.rcmodel import _step_seconds, initial_state, signals
-from core.models.validation import ValidationResult, _metrics
+from core.models.kalman import KalmanFilter, filter_states
+from core.models.rcmodel import _step_seconds, initial_state, signals, simulation_frame
+from core.models.validation import ValidationResult, validation_result
 from core.variables import lookup
 
 ACCURACY = 0.2  # sub-step over the fastest time constant at the nominal point
@@ -125,11 +125,7 @@ def simulate_nonlinear(model, exogenous: pd.DataFrame, controls, x0, p=None) -> 
     dts = _step_seconds(exogenous.index)
     U, D = signals(model, exogenous, controls)
     X, Y = simulate_arrays_nl(model, dts, U, D, initial_state(model, x0), p)
-    out = pd.DataFrame(X, index=exogenous.index, columns=list(model.states))
-    for i, name in enumerate(model.outputs):
-        if name not in out.columns:
-            out[name] = Y[:, i]
-    return out
+    return simulation_frame(model, exogenous.index, X, Y)
 
 
 # estimation ------------------------------------------------------------------------------------
@@ -279,19 +275,14 @@ def estimate_nonlinear(
 
 
 # state estimation ------------------------------------------------------------------------------
-class ExtendedKalmanFilter:
+class ExtendedKalmanFilter(KalmanFilter):
     """:class:`core.models.KalmanFilter` for a nonlinear model: the RK4 step (FOH
     disturbances) and its Jacobian wrt the state predict; the output Jacobian corrects.
     q, r, outputs, p, p0 as for the linear filter."""
 
     def __init__(self, model, dt: float, q=1e-4, r=0.05**2, outputs: Sequence[str] | None = None,
                  p=None, p0=1.0) -> None:  # fmt: skip
-        self.model = model
-        self.dt = float(dt)
-        self.outputs = tuple(outputs or [o for o in model.outputs if o.startswith("TZon_")])
-        unknown = [o for o in self.outputs if o not in model.outputs]
-        if unknown:
-            raise ModelError(f"{unknown} are not outputs of the model ({model.outputs})")
+        self._setup(model, dt, q, r, outputs, p0)
         self.p = model._p(p)
         F = foh_step(model, self.dt, substeps(model, self.dt, self.p))
         s = model._sym
@@ -302,27 +293,12 @@ class ExtendedKalmanFilter:
         idx = [model.outputs.index(o) for o in self.outputs]
         y = s["y"][idx]
         self._out = ca.Function("out", [x, u, s["d"], pp], [y, ca.jacobian(y, x)])
-        self.Q = _diag(q, model.states, "q")
-        self.R = _diag(r, self.outputs, "r")
-        self._p0 = _diag(p0, model.states, "p0")
-        self.x = np.zeros(len(model.states))
-        self.P = self._p0.copy()
-        self._fresh = True
-
-    @property
-    def x_hat(self) -> dict[str, float]:
-        return dict(zip(self.model.states, map(float, self.x), strict=True))
 
     def with_model(self, model) -> ExtendedKalmanFilter:
         """The same filter (noise, current estimate) for a re-estimated model (adaptive MPC)."""
         new = ExtendedKalmanFilter(model, self.dt, q=self.Q, r=self.R, outputs=self.outputs)
         new.x, new.P, new._fresh = self.x.copy(), self.P.copy(), self._fresh
         return new
-
-    def reset(self, x0, P0=None) -> None:
-        self.x = initial_state(self.model, x0).copy()
-        self.P = self._p0.copy() if P0 is None else _diag(P0, self.model.states, "P0")
-        self._fresh = True
 
     def predict(self, u, d, d_next=None) -> np.ndarray:
         d = np.asarray(d, float)
@@ -333,27 +309,9 @@ class ExtendedKalmanFilter:
         self.P = A @ self.P @ A.T + self.Q
         return self.x
 
-    def correct(self, y, u, d) -> np.ndarray:
-        y = np.asarray(y, dtype=float).ravel()
-        ok = np.isfinite(y)
-        if not ok.any():
-            return self.x
-        yp, C = self._out(self.x, np.asarray(u, float), np.asarray(d, float), self.p)
-        yp = np.array(yp.full(), dtype=float).ravel()
-        C = np.array(C.full(), dtype=float)[ok]
-        R = self.R[np.ix_(ok, ok)]
-        S = C @ self.P @ C.T + R
-        K = np.linalg.solve(S, C @ self.P).T
-        self.x = self.x + K @ (y[ok] - yp[ok])
-        I_KC = np.eye(len(self.x)) - K @ C
-        self.P = I_KC @ self.P @ I_KC.T + K @ R @ K.T
-        return self.x
-
-    def update(self, y, u, d, d_next=None) -> np.ndarray:
-        if not self._fresh:
-            self.predict(u, d, d_next)
-        self._fresh = False
-        return self.correct(y, u, d if d_next is None else d_next).copy()
+    def _observe(self, u: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        yp, C = self._out(self.x, u, d, self.p)
+        return np.array(yp.full(), dtype=float).ravel(), np.array(C.full(), dtype=float)
 
 
 def validate_nonlinear(
@@ -378,11 +336,7 @@ def validate_nonlinear(
     Ym = np.where(grid.mask > 0, grid.Y, np.nan)
     kf = ExtendedKalmanFilter(model, grid.dt, q=q, r=r, outputs=grid.outputs)
     kf.reset(x0v)
-    Xf = np.empty_like(X)
-    for k in range(N + 1):
-        if k > 0:
-            kf.predict(grid.U[k - 1], grid.D[k - 1], grid.D[k])
-        Xf[k] = kf.correct(Ym[k], grid.U[k], grid.D[k])
+    Xf = filter_states(kf, Ym, grid.U, grid.D)
     step_origin = max(1, round(pd.Timedelta(ahead_every).total_seconds() / grid.dt))
     n_ahead = max(1, round(pd.Timedelta(horizon).total_seconds() / grid.dt))
     errs: list[list[float]] = [[] for _ in grid.outputs]
@@ -395,20 +349,7 @@ def validate_nonlinear(
             for j, i in enumerate(out_idx):
                 if grid.mask[k, j] > 0:
                     errs[j].append(grid.Y[k, j] - Ya[k - k0, i])
-    rows = {}
-    for j, o in enumerate(grid.outputs):
-        met = _metrics(Ym[:, j], Yp[:, j], celsius=o.startswith("T"))
-        e = np.asarray(errs[j])
-        met["RMSE_24h"] = float(np.sqrt(np.mean(e**2))) if e.size else np.nan
-        rows[o] = met
-    metrics = pd.DataFrame.from_dict(rows, orient="index")[["RMSE", "CVRMSE", "NMBE", "RMSE_24h",
-                                                            "n"]]  # fmt: skip
-    series = {
-        "measured": pd.DataFrame(Ym, index=grid.index, columns=list(grid.outputs)),
-        "predicted": pd.DataFrame(Yp, index=grid.index, columns=list(grid.outputs)),
-    }
-    return ValidationResult(metrics, series, dict(zip(model.states, map(float, x0v), strict=True)),
-                            notes)  # fmt: skip
+    return validation_result(model, grid, Ym, Yp, errs, x0v, notes)
 
 
 def steady_state(model, zone_temps: dict[str, float], d) -> dict[str, float]:

@@ -401,7 +401,13 @@ def simulate(
     dts = _step_seconds(exogenous.index)
     U, D = signals(model, exogenous, controls)
     X, Y = simulate_arrays(model, dts, U, D, initial_state(model, x0), p)
-    out = pd.DataFrame(X, index=exogenous.index, columns=list(model.states))
+    return simulation_frame(model, exogenous.index, X, Y)
+
+
+def simulation_frame(model, index: pd.DatetimeIndex, X: np.ndarray, Y: np.ndarray) -> pd.DataFrame:
+    """States ``X`` then the outputs ``Y`` that are not states, on ``index`` (a simulation's
+    result frame)."""
+    out = pd.DataFrame(X, index=index, columns=list(model.states))
     for i, name in enumerate(model.outputs):
         if name not in out.columns:
             out[name] = Y[:, i]

@@ -132,6 +132,13 @@ def validate(
             for j in range(len(grid.outputs)):
                 if grid.mask[k + 1, j] > 0:
                     errs[j].append(grid.Y[k + 1, j] - y[j])
+    return validation_result(model, grid, Ym, Yp, errs, x0v, notes)
+
+
+def validation_result(model, grid, Ym, Yp, errs, x0v, notes) -> ValidationResult:
+    """The :class:`ValidationResult` of a validation on ``grid``: measured ``Ym`` and simulated
+    ``Yp`` outputs (NaN where unmeasured), the 24-hour-ahead errors of each output ``errs``
+    (lists), the initial state ``x0v`` [K] in state order, and the notes."""
     rows = {}
     for j, o in enumerate(grid.outputs):
         met = _metrics(Ym[:, j], Yp[:, j], celsius=o.startswith("T"))

@@ -13,11 +13,11 @@ from test_browser_study import (
     _idle,
     _no_errors,
     _number,
+    _run_closed_loop,
     _select,
     _shot,
     _train_one_day,
     _upload,
-    _wait_text,
 )
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
@@ -49,12 +49,7 @@ def test_upload_a_modelica_model_and_run_mpc(page, app_url):
     _number(page, "Closed loop: days", "1")
     page.get_by_role("button", name="Apply the settings").click()
     _idle(page)
-    name = page.get_by_label("Run name", exact=True)
-    name.fill("modelica 1 day")
-    name.press("Enter")
-    _idle(page)
-    page.get_by_role("button", name="Run closed loop for the period").click()
-    _wait_text(page, re.compile(r"Closed loop: modelica 1 day: finished"))
+    _run_closed_loop(page, "modelica 1 day")
     page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
     page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
     _no_errors(page, "Control (Modelica)")

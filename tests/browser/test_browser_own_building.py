@@ -19,6 +19,7 @@ from test_browser_study import (
     _idle,
     _no_errors,
     _number,
+    _run_closed_loop,
     _select,
     _shot,
     _upload,
@@ -169,12 +170,7 @@ def _walk(page, app_url, epw: Path, csv: Path, study: str, expect: dict, rows: i
         _idle(page)
     assert page.get_by_role("combobox", name="Step [min]").first.input_value() == str(step_min)
     assert page.get_by_label("Horizon [h]", exact=True).first.input_value().startswith("12")
-    name = page.get_by_label("Run name", exact=True)
-    name.fill(f"{study} MPC 1 day")
-    name.press("Enter")
-    _idle(page)
-    page.get_by_role("button", name="Run closed loop for the period").click()
-    _wait_text(page, re.compile(rf"Closed loop: {study} MPC 1 day: finished"))
+    _run_closed_loop(page, f"{study} MPC 1 day")
     page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
     page.get_by_text(re.compile(r"Over the period, MPC (saves|costs|uses)")).first.wait_for()
     _no_errors(page, "Control")

@@ -80,6 +80,16 @@ def _wait_text(page, pattern, timeout_ms: int = RUN_TIMEOUT_MS) -> None:
     _idle(page)
 
 
+def _run_closed_loop(page, name: str) -> None:
+    """Name the next run ``name``, run the closed loop for the period and wait until it ends."""
+    field = page.get_by_label("Run name", exact=True)
+    field.fill(name)
+    field.press("Enter")
+    _idle(page)
+    page.get_by_role("button", name="Run closed loop for the period").click()
+    _wait_text(page, re.compile(rf"Closed loop: {re.escape(name)}: finished"))
+
+
 def _train_one_day(page) -> None:
     """On the Model page: train on one day, validate on the next (the 6th), wait for the fit."""
     _number(page, "Training: days", "1")
@@ -187,12 +197,7 @@ def test_sample_study_with_an_uploaded_fmu(page, app_url, chicago_epw):
         page.get_by_text(label, exact=False).first.click()
         page.get_by_role("button", name="Apply the settings").click()
         _idle(page)
-        name = page.get_by_label("Run name", exact=True)
-        name.fill(f"browser {problem} 1 day")
-        name.press("Enter")
-        _idle(page)
-        page.get_by_role("button", name="Run closed loop for the period").click()
-        _wait_text(page, re.compile(rf"Closed loop: browser {problem} 1 day: finished"))
+        _run_closed_loop(page, f"browser {problem} 1 day")
         page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
         page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
         # the run's notes: energy was priced with the uploaded series

@@ -8,7 +8,7 @@ import re
 import time
 
 import pytest
-from test_browser_study import SHOTS, _goto, _idle, _no_errors, _wait_text
+from test_browser_study import SHOTS, _goto, _idle, _no_errors, _run_closed_loop
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -37,13 +37,8 @@ def test_summer_sample_study_runs_and_shows_cooling(page, app_url):
     page.get_by_label("Horizon [h]", exact=True).fill("12")
     page.get_by_role("button", name="Apply the settings").click()
     _idle(page)
-    name = page.get_by_label("Run name", exact=True)
-    name.fill("browser summer 1 day")
-    name.press("Enter")
-    _idle(page)
     t_run = time.time()
-    page.get_by_role("button", name="Run closed loop for the period").click()
-    _wait_text(page, re.compile(r"Closed loop: browser summer 1 day: finished"))
+    _run_closed_loop(page, "browser summer 1 day")
     print(f"\nclosed loop in the browser: {time.time() - t_run:.0f} s")  # not a timed test
     page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
     page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
