@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from test_browser_study import _goto, _idle, _no_errors, _upload
+from test_browser_study import _goto, _idle, _new_study, _no_errors, _upload
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -59,12 +59,7 @@ def test_multi_megabyte_upload_maps_and_plots_in_seconds(page, app_url, chicago_
     rows = _export(csv)
     assert csv.stat().st_size > 5e6
 
-    page.goto(app_url)
-    page.get_by_role("heading", name="MPC Studio").wait_for()
-    _idle(page)
-    page.get_by_label("Name").fill("Big export")
-    page.get_by_role("button", name="Start a new study").click()
-    page.get_by_text("Study 'Big export' started").wait_for()
+    _new_study(page, app_url, "Big export")
     _goto(page, "Site and weather")
     _upload(page, "Upload an EPW weather file", chicago_epw)
     page.get_by_text("America/Chicago").first.wait_for()

@@ -13,6 +13,7 @@ from test_browser_study import (
     _idle,
     _no_errors,
     _number,
+    _open_sample,
     _run_closed_loop,
     _select,
     _shot,
@@ -27,11 +28,7 @@ MODELS = Path(__file__).resolve().parents[2] / "sample_data" / "models"
 
 def test_upload_a_modelica_model_and_run_mpc(page, app_url):
     t0 = time.time()
-    page.goto(app_url)
-    page.get_by_role("heading", name="MPC Studio").wait_for()
-    _idle(page)
-    page.get_by_role("button", name="Open the sample study").click()
-    page.get_by_text("The sample study is open").wait_for()
+    _open_sample(page, app_url)
 
     _goto(page, "Model")
     _select(page, "RC template", "modelica: your own model (a Modelica .mo file)")

@@ -17,6 +17,7 @@ from bms import one_zone_export, two_zone_export
 from test_browser_study import (
     _goto,
     _idle,
+    _new_study,
     _no_errors,
     _number,
     _run_closed_loop,
@@ -67,12 +68,7 @@ def _multi(page, label: str, option: str) -> None:
 
 def _walk(page, app_url, epw: Path, csv: Path, study: str, expect: dict, rows: int, steps,
           facades: dict[str, str], step_min: int):  # fmt: skip
-    page.goto(app_url)
-    page.get_by_role("heading", name="MPC Studio").wait_for()
-    _idle(page)
-    page.get_by_label("Name").fill(study)
-    page.get_by_role("button", name="Start a new study").click()
-    page.get_by_text(f"Study '{study}' started").wait_for()
+    _new_study(page, app_url, study)
     _no_errors(page, "Start")
     steps.done("new study")
 

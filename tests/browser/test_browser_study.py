@@ -80,6 +80,28 @@ def _wait_text(page, pattern, timeout_ms: int = RUN_TIMEOUT_MS) -> None:
     _idle(page)
 
 
+def _start_page(page, app_url: str) -> None:
+    """Open the app's start page and wait until it is drawn."""
+    page.goto(app_url)
+    page.get_by_role("heading", name="MPC Studio").wait_for()
+    _idle(page)
+
+
+def _open_sample(page, app_url: str) -> None:
+    """From the start page, open the (winter) sample study."""
+    _start_page(page, app_url)
+    page.get_by_role("button", name="Open the sample study").click()
+    page.get_by_text("The sample study is open").wait_for()
+
+
+def _new_study(page, app_url: str, name: str) -> None:
+    """From the start page, start a blank study called ``name``."""
+    _start_page(page, app_url)
+    page.get_by_label("Name").fill(name)
+    page.get_by_role("button", name="Start a new study").click()
+    page.get_by_text(f"Study '{name}' started").wait_for()
+
+
 def _run_closed_loop(page, name: str) -> None:
     """Name the next run ``name``, run the closed loop for the period and wait until it ends."""
     field = page.get_by_label("Run name", exact=True)
@@ -133,11 +155,7 @@ def test_sample_study_with_an_uploaded_fmu(page, app_url, chicago_epw):
 
     fmu = Path(sample_fmu_path())  # the user downloads the sample FMU and uploads it
     t0 = time.time()
-    page.goto(app_url)
-    page.get_by_role("heading", name="MPC Studio").wait_for()
-    _idle(page)
-    page.get_by_role("button", name="Open the sample study").click()
-    page.get_by_text("The sample study is open").wait_for()
+    _open_sample(page, app_url)
     _no_errors(page, "Start")
     _shot(page, "1_start")
 
@@ -229,12 +247,7 @@ def test_dark_theme_reopens_the_study_and_is_readable(browser, app_url, chicago_
 
     context, page = dark_page()
     try:
-        page.goto(app_url)
-        page.get_by_role("heading", name="MPC Studio").wait_for()
-        _idle(page)
-        page.get_by_label("Name").fill("Dark study")
-        page.get_by_role("button", name="Start a new study").click()
-        page.get_by_text("Study 'Dark study' started").wait_for()
+        _new_study(page, app_url, "Dark study")
         _goto(page, "Site and weather")
         _upload(page, "Upload an EPW weather file", chicago_epw)
         page.get_by_text("America/Chicago").first.wait_for()
