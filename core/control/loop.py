@@ -560,25 +560,14 @@ class _MPC:
             return
         self.model = fit.model
         self.problem = self.problem.with_model(fit.model)
-        if self.estimator not in (None, "plant"):
-            self.estimator = _refit_estimator(self.estimator, fit.model)
+        if hasattr(self.estimator, "with_model"):  # a Kalman filter (not None or "plant")
+            self.estimator = self.estimator.with_model(fit.model)
         row = fit.model.parameters["Value"].copy()
         row["rmse_before"] = rmse_before
         row["rmse_fit"] = float(np.mean(list(fit.rmse.values())))
         row["time_s"] = float(fit.time_s)
         row.name = t
         self.history = pd.concat([self.history, row.to_frame().T])
-
-
-def _refit_estimator(kf, model):
-    """The same Kalman filter (noise, current estimate) for a re-estimated model."""
-    from core.models import KalmanFilter
-
-    if not isinstance(kf, KalmanFilter):
-        return kf.with_model(model) if hasattr(kf, "with_model") else kf
-    new = KalmanFilter(model, kf.dt, q=kf.Q, r=kf.R, outputs=kf.outputs)
-    new.x, new.P, new._fresh = kf.x.copy(), kf.P.copy(), kf._fresh
-    return new
 
 
 def _guess_state(model, meas: pd.Series) -> dict:

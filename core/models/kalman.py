@@ -85,6 +85,12 @@ class KalmanFilter:
         """The current state estimate ``{state: K}``."""
         return dict(zip(self.model.states, map(float, self.x), strict=True))
 
+    def with_model(self, model) -> KalmanFilter:
+        """The same filter (noise, current estimate) for a re-estimated model (adaptive MPC)."""
+        new = type(self)(model, self.dt, q=self.Q, r=self.R, outputs=self.outputs)
+        new.x, new.P, new._fresh = self.x.copy(), self.P.copy(), self._fresh
+        return new
+
     def reset(self, x0, P0=None) -> None:
         """Set the estimate at the time of the next measurement (mapping, array or one float)."""
         self.x = initial_state(self.model, x0).copy()

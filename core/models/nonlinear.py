@@ -294,12 +294,6 @@ class ExtendedKalmanFilter(KalmanFilter):
         y = s["y"][idx]
         self._out = ca.Function("out", [x, u, s["d"], pp], [y, ca.jacobian(y, x)])
 
-    def with_model(self, model) -> ExtendedKalmanFilter:
-        """The same filter (noise, current estimate) for a re-estimated model (adaptive MPC)."""
-        new = ExtendedKalmanFilter(model, self.dt, q=self.Q, r=self.R, outputs=self.outputs)
-        new.x, new.P, new._fresh = self.x.copy(), self.P.copy(), self._fresh
-        return new
-
     def predict(self, u, d, d_next=None) -> np.ndarray:
         d = np.asarray(d, float)
         d1 = d if d_next is None else np.asarray(d_next, float)
