@@ -182,6 +182,7 @@ def test_estimation_recovers_the_parameters_and_the_ekf_tracks(hp):
     assert x[0] == pytest.approx(meas["TZon_z1"].iloc[-1], abs=0.05)
     again = ekf.with_model(truth)  # adaptive MPC: the same estimate on a re-fitted model
     assert again.x_hat == ekf.x_hat and np.array_equal(again.P, ekf.P)
+    assert type(again) is ExtendedKalmanFilter  # still the nonlinear filter
 
 
 def test_closed_loop_mpc_on_the_nonlinear_plant(hp):
