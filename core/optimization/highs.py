@@ -54,9 +54,10 @@ _VALID = None if highspy is None else int(highspy.BasisValidity.kBasisValidityVa
 
 # A cold solve (no basis yet) of an LP with at least this many rows runs HiGHS's interior
 # point method with crossover, which ends on an optimal basis that later re-solves hot-start
-# from: on the 30-zone LP it takes 19 IPM iterations where the dual simplex takes 7,400 (2 to
-# 3 times faster); on small LPs the simplex is faster from cold too.
-IPM_MIN_ROWS = 2000
+# from: on the 30-zone LP (5,760 rows, the band as column bounds) it takes 19 IPM iterations
+# where the dual simplex takes 7,400 (1.7 s against 3.4 s); on 10 zones (1,920 rows) 0.30 s
+# against 0.44 s; on 5 zones (960 rows) the simplex is faster from cold (0.09 s against 0.13).
+IPM_MIN_ROWS = 1500
 
 
 def available() -> bool:
@@ -200,10 +201,8 @@ class HighsLP:
         alien basis, which HiGHS completes or repairs.
         """
         h = self._h
-        if (
-            h.getModelStatus() != highspy.HighsModelStatus.kOptimal
-            or h.getInfo().basis_validity != _VALID
-        ):
+        optimal = h.getModelStatus() == highspy.HighsModelStatus.kOptimal
+        if not optimal or _info(h, "basis_validity") != _VALID:
             return None
         cols, rows = self._statuses()
         cols, rows = cols[col_src], rows[row_src]
@@ -225,7 +224,7 @@ class HighsLP:
         t0 = time.perf_counter()
         # a cold solve: no basis set now and none kept from the last solve (the info's validity:
         # getBasis() would build a Python object per status; it reads 0 right after setBasis)
-        ipm = basis is None and self.m >= IPM_MIN_ROWS and h.getInfo().basis_validity != _VALID
+        ipm = basis is None and self.m >= IPM_MIN_ROWS and _info(h, "basis_validity") != _VALID
         if ipm:
             h.setOptionValue("solver", "ipm")
         try:
@@ -234,7 +233,7 @@ class HighsLP:
             if ipm:
                 h.setOptionValue("solver", "choose")
         status = h.getModelStatus()
-        iterations = _iterations(h.getInfo())
+        iterations = _iterations(h)
         cold = False
         # a hot start can stall (status Unknown), and the interior point method may stop short
         # of a definite optimum: then the dual simplex solves afresh (and decides infeasibility)
@@ -242,7 +241,7 @@ class HighsLP:
             h.clearSolver()
             h.run()
             status = h.getModelStatus()
-            iterations += _iterations(h.getInfo())
+            iterations += _iterations(h)
             cold = True
         t_solver = time.perf_counter() - t0
         x = np.asarray(h.getSolution().col_value, dtype=float)
@@ -260,5 +259,11 @@ class HighsLP:
         }
 
 
-def _iterations(info) -> int:
-    return max(int(info.simplex_iteration_count), 0) + max(int(info.ipm_iteration_count), 0)
+def _info(h, name: str) -> int:
+    """One value of HiGHS's info (``getInfo()`` copies the whole record: ten times slower)."""
+    return int(h.getInfoValue(name)[1])
+
+
+def _iterations(h) -> int:
+    simplex, ipm = _info(h, "simplex_iteration_count"), _info(h, "ipm_iteration_count")
+    return max(simplex, 0) + max(ipm, 0)

@@ -87,6 +87,8 @@ class _Compiled:
     # heat pumps: A[rows, cols] = base * (1 / COP) of curve `curve` in interval `k`
     varying: tuple | None = None  # (rows, cols, base, curve, k)
     pushed: np.ndarray | None = None  # the values the solver holds now
+    # rows that bound one variable, handed to HiGHS as column bounds (see _folded_rows)
+    fold: tuple | None = None  # (kept rows, [(rows, columns, coefficients, sign)] per group)
 
 
 def _sparse(M: np.ndarray, rtol: float = 1e-12) -> sp.csr_matrix:
@@ -399,6 +401,17 @@ class Problem:
             col_lo[uc] = np.tile(self._u_lo / self._scale, N)
             col_hi[uc] = np.tile(self._u_hi / self._scale, N)
         varying = _varying_entries(h, plants, r)
+        col_src, row_src = _shift_maps(h, ncol)
+        fold = None
+        if self.solver_name == "highs" and highs_available():
+            fold = _folded_rows(h, A)
+        if fold is not None:  # the solver sees the kept rows only, numbered anew
+            keep = fold[0]
+            renumber = np.full(A.shape[0], -1)
+            renumber[keep] = np.arange(keep.size)
+            A, row_src = A[keep], renumber[row_src[keep]]
+            if varying is not None:
+                varying = (renumber[varying[0]], *varying[1:])
         return _Compiled(
             self._make_solver(A, varying),
             h.rows,
@@ -413,8 +426,9 @@ class Problem:
             col_lo,
             col_hi,
             relaxed,
-            _shift_maps(h, ncol),
+            (col_src, row_src),
             varying=varying,
+            fold=fold,
         )
 
     def _plant_rows(self, h: Horizon) -> list:
@@ -759,7 +773,23 @@ class Problem:
             col_lo[:nx][fixed] = x0[fixed] - X_REF
             col_hi[:nx][fixed] = x0[fixed] - X_REF
         g0 = self._disturbance_terms(hot, d)[: comp.K.shape[0]] + comp.c0  # K @ d + c0
-        return col_lo, col_hi, (hot["lo"] - g0) * comp.r, (hot["hi"] - g0) * comp.r
+        row_lo, row_hi = (hot["lo"] - g0) * comp.r, (hot["hi"] - g0) * comp.r
+        if comp.fold is None:
+            return col_lo, col_hi, row_lo, row_hi
+        # a folded row lo <= a w_j <= hi narrows the bounds of column j (an empty interval
+        # makes HiGHS report the LP infeasible, as the row did)
+        keep, groups = comp.fold
+        for rows, cols, a, sign in groups:  # one group after the other: a column may repeat
+            lo, hi = row_lo[rows], row_hi[rows]
+            if a is not None:
+                lo, hi = lo / a, hi / a
+                if sign < 0:
+                    lo, hi = hi, lo
+                elif sign == 0:
+                    lo, hi = np.where(a > 0, lo, hi), np.where(a > 0, hi, lo)
+            col_lo[cols] = np.maximum(col_lo[cols], lo)
+            col_hi[cols] = np.minimum(col_hi[cols], hi)
+        return col_lo, col_hi, row_lo[keep], row_hi[keep]
 
     @staticmethod
     def _disturbance_terms(hot: dict, d: np.ndarray) -> np.ndarray:
@@ -950,6 +980,41 @@ def _shift_maps(h: Horizon, ncol: int) -> tuple[np.ndarray, np.ndarray]:
             rows.append(at + _one_step_later(g.nodes))
         at += n
     return col_src, np.concatenate(rows)
+
+
+def _folded_rows(h: Horizon, A: sp.csr_matrix) -> tuple | None:
+    """The rows that bound one variable each, to hand to HiGHS as column bounds: ``(kept rows,
+    groups)``, a group ``(its rows, their columns, coefficients, sign)`` (rows a slice, columns
+    a slice when evenly spaced, coefficients None when all 1, sign 1, -1 or 0 for mixed); None
+    when no row folds.
+
+    A comfort band is two such rows per zone and node, about half the rows of a banded LP
+    (192 of 384 for one zone, 576 of 1344 for three): as column bounds they leave HiGHS a
+    basis half the size and fewer bounds to push. Whole groups only (a group's rows keep one
+    shape, so the basis shift maps kept rows onto kept rows), and none on the initial state,
+    which each solve fixes (a band it breaks stays a row). The dynamics never fold.
+    """
+    nnz = np.diff(A.indptr)
+    keep = np.ones(A.shape[0], dtype=bool)
+    groups, at = [], 0
+    for g in h.rows:
+        n = g.expr.n
+        if g.kind == "dynamics" or not n or (nnz[at : at + n] != 1).any():
+            at += n
+            continue
+        first = A.indptr[at : at + n]
+        cols, a = A.indices[first], A.data[first]
+        if (cols >= h.nx).all() and (a != 0.0).all():
+            keep[at : at + n] = False
+            step = int(cols[1] - cols[0]) if n > 1 else 1
+            if step > 0 and (np.diff(cols) == step).all():  # a state or control at each node
+                cols = slice(int(cols[0]), int(cols[-1]) + 1, step)
+            sign = 1 if (a > 0).all() else -1 if (a < 0).all() else 0
+            groups.append((slice(at, at + n), cols, None if (a == 1.0).all() else a, sign))
+        at += n
+    if not groups:
+        return None
+    return np.flatnonzero(keep), groups
 
 
 def _tie_break() -> ObjectiveTerm:

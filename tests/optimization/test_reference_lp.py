@@ -19,7 +19,7 @@ from scipy.optimize import linprog
 
 from core.exodata import Constraint
 from core.models import lbnl71t, multizone, two_r_two_c
-from core.optimization import Problem
+from core.optimization import Problem, highs
 
 N, DT = 96, 900.0
 START = pd.Timestamp("2017-01-02 06:00", tz="UTC")
@@ -122,8 +122,11 @@ def test_receding_horizon_objectives_match_the_reference(case, january_exogenous
         assert sol.objective == pytest.approx(ref, rel=TOL[case])
         assert sol.terms["cost"] == pytest.approx(sol.objective, rel=1e-12)
         x0 = {s: float(sol.states[s].iloc[1]) for s in model.states}
-    if case == "10 zones":
-        assert problem._hard.solver.m >= 2000  # the first solve ran the IPM with crossover
+        if k == 0:
+            first = sol.stats["iterations"]
+    if case == "10 zones":  # the first solve ran the IPM with crossover (~20 iterations; the
+        assert problem._hard.solver.m >= highs.IPM_MIN_ROWS  # dual simplex takes ~2,500)
+        assert first < 100
 
 
 def test_first_order_hold_matches_an_ode_with_linear_disturbances():
