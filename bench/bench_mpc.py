@@ -102,7 +102,7 @@ def zone_case(model, repeats: int, horizon: int = N) -> dict:
     first = time.perf_counter() - t0
     times, solver, iters = [], [], []
     for k in range(1, repeats + 1):
-        x0 = {s: float(v) for s, v in zip(model.states, sol.states.iloc[1], strict=True)}
+        x0 = {s: float(v) for s, v in zip(model.states, sol.values("states")[1], strict=True)}
         t0 = time.perf_counter()
         sol = problem.solve(x0, ex, start=START + pd.Timedelta(seconds=k * DT))
         times.append(time.perf_counter() - t0)

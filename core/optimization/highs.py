@@ -13,6 +13,7 @@ is missing.
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import sys
 import threading
@@ -27,6 +28,8 @@ try:
     import highspy
 except ImportError:  # pragma: no cover - exercised only without the optional wheel
     highspy = None
+
+log = logging.getLogger(__name__)
 
 _BANNER_SHOWN = False
 _DEFINITE = (
@@ -86,6 +89,14 @@ def _quiet_stdout():
 
 _BANNER_LOCK = threading.Lock()
 
+# HiGHS's task scheduler is one per process, made by the first run() with that run's number of
+# threads. One thread: our LPs are solved by the serial dual simplex and IPX either way, and a
+# run() then costs about 90 us less (175 against 90 us on a two-variable LP; its idle workers
+# no longer compete with the caller for the cores). If another user of highspy in the process
+# made the scheduler first with more threads, a run() with threads=1 is refused: then this
+# follows theirs (0, HiGHS's default) from that run on.
+_threads = 1
+
 
 def _new_highs():
     global _BANNER_SHOWN
@@ -98,6 +109,7 @@ def _new_highs():
                 h = highspy.Highs()
             _BANNER_SHOWN = True
     h.setOptionValue("output_flag", False)
+    h.setOptionValue("threads", _threads)
     # Devex pricing: a shifted basis needs no fresh steepest-edge weights (one BTRAN per row,
     # most of a re-solve's time on a multizone LP); re-solves then take tens of iterations
     h.setOptionValue("simplex_dual_edge_weight_strategy", 1)
@@ -184,9 +196,10 @@ class HighsLP:
             (self._x, self._cl, self._cu, True),
             (self._csr @ self._x, self._rl, self._ru, False),
         ):
-            up, down = np.abs(v - hi), np.abs(v - lo)
-            st = np.where(up <= down if tie_up else up < down, 2, 0).astype(np.int8)  # kUpper/kLower
-            st[np.isinf(lo) & np.isinf(hi)] = 3  # kZero
+            # nearer the upper bound: kUpper (2), else kLower (0); an infinite bound is never
+            # the nearer (v - lo or hi - v is then +inf)
+            st = ((v - lo >= hi - v) if tie_up else (v - lo > hi - v)).view(np.int8) * np.int8(2)
+            st[(lo == -np.inf) & (hi == np.inf)] = 3  # kZero
             out.append(st)
         basic = np.asarray(basic)
         out[0][basic[basic >= 0]] = 1  # kBasic
@@ -213,11 +226,14 @@ class HighsLP:
         return basis
 
     def __call__(self, c, col_lo, col_hi, row_lo, row_hi, shift=None) -> dict:
-        """Solve with new costs and bounds; ``shift=(col_src, row_src)`` moves the basis."""
-        c = np.array(c, dtype=float)
+        """Solve with new costs and bounds; ``shift=(col_src, row_src)`` moves the basis.
+
+        Float arrays are kept as given, not copied (the next call compares against them): a
+        caller must not change them afterwards."""
+        c = np.asarray(c, dtype=float)
         basis = None if shift is None else self._shifted_basis(*shift)
-        self._push(c, np.array(col_lo, float), np.array(col_hi, float),
-                   np.array(row_lo, float), np.array(row_hi, float))  # fmt: skip
+        self._push(c, np.asarray(col_lo, float), np.asarray(col_hi, float),
+                   np.asarray(row_lo, float), np.asarray(row_hi, float))  # fmt: skip
         h = self._h
         if basis is not None:
             h.setBasis(basis)
@@ -228,7 +244,7 @@ class HighsLP:
         if ipm:
             h.setOptionValue("solver", "ipm")
         try:
-            h.run()
+            _run(h)
         finally:
             if ipm:
                 h.setOptionValue("solver", "choose")
@@ -239,7 +255,7 @@ class HighsLP:
         # of a definite optimum: then the dual simplex solves afresh (and decides infeasibility)
         if status not in _DEFINITE or (ipm and status != highspy.HighsModelStatus.kOptimal):
             h.clearSolver()
-            h.run()
+            _run(h)
             status = h.getModelStatus()
             iterations += _iterations(h)
             cold = True
@@ -257,6 +273,18 @@ class HighsLP:
             "t_solver": t_solver,
             "restarted": cold,
         }
+
+
+def _run(h) -> None:
+    """``h.run()``; when HiGHS refuses it because the process's scheduler has more threads
+    (made first by another user of highspy), this and later instances follow the scheduler."""
+    global _threads
+    refused = h.run() == highspy.HighsStatus.kError
+    if refused and h.getModelStatus() == highspy.HighsModelStatus.kNotset and _threads == 1:
+        h.setOptionValue("threads", 0)
+        if h.run() == highspy.HighsStatus.kOk:
+            _threads = 0
+            log.info("HiGHS's scheduler has more threads than one: using its number")
 
 
 def _info(h, name: str) -> int:

@@ -220,6 +220,8 @@ def _window_interp(
         return np.repeat(sub, times.size, axis=0)
     pos = np.minimum(np.maximum(t.searchsorted(times, side="right") - 1, 0), t.size - 2)
     frac = ((times - t[pos]) / (t[pos + 1] - t[pos]))[:, None]
+    if not frac.any():  # every time on a row of the frame (a forecast on the control grid)
+        return sub[pos]
     return sub[pos] * (1.0 - frac) + sub[pos + 1] * frac
 
 

@@ -10,6 +10,11 @@ than the basis left where it was (the unmoved one meets every price and forecast
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -123,3 +128,31 @@ def test_only_a_cold_solve_runs_the_interior_point_method(monkeypatch, case):
     for sol in _receding(problem, model, ex, 3, warm=True)[1:]:
         assert sol.stats["success"]
         assert problem._hard.solver._h.getInfo().ipm_iteration_count <= 0
+
+
+def test_a_scheduler_made_first_with_more_threads_is_followed(tmp_path):
+    """HiGHS keeps one task scheduler per process, made by the first run(); ours asks for one
+    thread. When another highspy user ran first with two, HiGHS refuses our run: the LP must
+    follow the scheduler's threads and solve (in a fresh process: the scheduler is global)."""
+    script = tmp_path / "first.py"
+    script.write_text(
+        "import highspy, numpy as np\n"
+        "h = highspy.Highs(); h.setOptionValue('output_flag', False)\n"
+        "h.setOptionValue('threads', 2)\n"
+        "h.addVar(0, 1); h.addVar(0, 1)\n"
+        "h.addRow(0.5, 1.5, 2, np.array([0, 1], np.int32), np.array([1., 1.]))\n"
+        "assert h.run() == highspy.HighsStatus.kOk\n"
+        "import core.optimization.highs as hl\n"
+        "import scipy.sparse as sp\n"
+        "lp = hl.HighsLP(sp.csr_matrix(np.array([[1.0, 1.0]])))\n"
+        "res = lp(np.array([1.0, 2.0]), np.zeros(2), np.ones(2), np.array([0.5]), np.array([1.5]))\n"
+        "assert res['success'], res['status']\n"
+        "assert abs(res['f'] - 0.5) < 1e-9, res['f']\n"
+        "assert hl._threads == 0\n"
+        "print('ok')\n"
+    )
+    root = Path(__file__).resolve().parents[2]
+    out = subprocess.run([sys.executable, str(script)], cwd=root, capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": str(root)}, timeout=120)  # fmt: skip
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip().endswith("ok")
