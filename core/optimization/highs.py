@@ -260,7 +260,7 @@ class HighsLP:
             iterations += _iterations(h)
             cold = True
         t_solver = time.perf_counter() - t0
-        x = np.asarray(h.getSolution().col_value, dtype=float)
+        x = np.fromiter(h.getSolution().col_value, dtype=float)  # a list: faster than asarray
         if x.size != self.n:
             x = np.zeros(self.n)
         self._x = x

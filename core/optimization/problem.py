@@ -88,7 +88,7 @@ class _Compiled:
     varying: tuple | None = None  # (rows, cols, base, curve, k)
     pushed: np.ndarray | None = None  # the values the solver holds now
     # rows that bound one variable, handed to HiGHS as column bounds (see _folded_rows)
-    fold: tuple | None = None  # (kept rows, [(rows, columns, coefficients, sign)] per group)
+    fold: tuple | None = None  # (kept rows, folded rows, columns, starts, coefficients)
 
 
 def _sparse(M: np.ndarray, rtol: float = 1e-12) -> sp.csr_matrix:
@@ -780,17 +780,14 @@ class Problem:
             return col_lo, col_hi, row_lo, row_hi
         # a folded row lo <= a w_j <= hi narrows the bounds of column j (an empty interval
         # makes HiGHS report the LP infeasible, as the row did)
-        keep, groups = comp.fold
-        for rows, cols, a, sign in groups:  # one group after the other: a column may repeat
-            lo, hi = row_lo[rows], row_hi[rows]
-            if a is not None:
-                lo, hi = lo / a, hi / a
-                if sign < 0:
-                    lo, hi = hi, lo
-                elif sign == 0:
-                    lo, hi = np.where(a > 0, lo, hi), np.where(a > 0, hi, lo)
-            col_lo[cols] = np.maximum(col_lo[cols], lo)
-            col_hi[cols] = np.minimum(col_hi[cols], hi)
+        keep, rows, columns, starts, a = comp.fold
+        lo, hi = row_lo[rows], row_hi[rows]
+        if a is not None:
+            lo, hi = lo / a, hi / a
+            lo, hi = np.where(a < 0, hi, lo), np.where(a < 0, lo, hi)
+        # the tightest of each column's rows, and of its own bounds
+        col_lo[columns] = np.maximum(col_lo[columns], np.maximum.reduceat(lo, starts))
+        col_hi[columns] = np.minimum(col_hi[columns], np.minimum.reduceat(hi, starts))
         return col_lo, col_hi, row_lo[keep], row_hi[keep]
 
     @staticmethod
@@ -985,10 +982,11 @@ def _shift_maps(h: Horizon, ncol: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _folded_rows(h: Horizon, A: sp.csr_matrix) -> tuple | None:
-    """The rows that bound one variable each, to hand to HiGHS as column bounds: ``(kept rows,
-    groups)``, a group ``(its rows, their columns, coefficients, sign)`` (rows a slice, columns
-    a slice when evenly spaced, coefficients None when all 1, sign 1, -1 or 0 for mixed); None
-    when no row folds.
+    """The rows that bound one variable each, to hand to HiGHS as column bounds, or None when
+    no row folds: ``(kept rows, folded rows, their columns, starts, coefficients)``, the folded
+    rows ordered by column; ``columns`` lists each column once and ``starts`` where its rows
+    begin (a column may carry several: a band's lower and upper rows); coefficients is None
+    when all are 1.
 
     A comfort band is two such rows per zone and node, about half the rows of a banded LP
     (192 of 384 for one zone, 576 of 1344 for three): as column bounds they leave HiGHS a
@@ -998,25 +996,22 @@ def _folded_rows(h: Horizon, A: sp.csr_matrix) -> tuple | None:
     """
     nnz = np.diff(A.indptr)
     keep = np.ones(A.shape[0], dtype=bool)
-    groups, at = [], 0
+    at = 0
     for g in h.rows:
         n = g.expr.n
-        if g.kind == "dynamics" or not n or (nnz[at : at + n] != 1).any():
-            at += n
-            continue
-        first = A.indptr[at : at + n]
-        cols, a = A.indices[first], A.data[first]
-        if (cols >= h.nx).all() and (a != 0.0).all():
-            keep[at : at + n] = False
-            step = int(cols[1] - cols[0]) if n > 1 else 1
-            if step > 0 and (np.diff(cols) == step).all():  # a state or control at each node
-                cols = slice(int(cols[0]), int(cols[-1]) + 1, step)
-            sign = 1 if (a > 0).all() else -1 if (a < 0).all() else 0
-            groups.append((slice(at, at + n), cols, None if (a == 1.0).all() else a, sign))
+        if g.kind != "dynamics" and n and (nnz[at : at + n] == 1).all():
+            first = A.indptr[at : at + n]
+            if (A.indices[first] >= h.nx).all() and (A.data[first] != 0.0).all():
+                keep[at : at + n] = False
         at += n
-    if not groups:
+    if keep.all():
         return None
-    return np.flatnonzero(keep), groups
+    rows = np.flatnonzero(~keep)
+    cols, a = A.indices[A.indptr[rows]], A.data[A.indptr[rows]]
+    order = np.argsort(cols, kind="stable")
+    rows, cols, a = rows[order], cols[order], a[order]
+    columns, starts = np.unique(cols, return_index=True)
+    return np.flatnonzero(keep), rows, columns, starts, None if (a == 1.0).all() else a
 
 
 def _tie_break() -> ObjectiveTerm:

@@ -55,12 +55,9 @@ def _plain_bounds(problem: Problem, comp, ctx: SolveContext):
     hi = np.concatenate([np.asarray(g.ub(ctx), dtype=float) for g in comp.groups])
     row_lo, row_hi = (lo - g0) * comp.r, (hi - g0) * comp.r
     if comp.fold is not None:  # a row a * w_j in [lo, hi] narrows column j's bounds
-        keep, groups = comp.fold
-        every_row, every_col = np.arange(row_lo.size), np.arange(col_lo.size)
-        rows = np.concatenate([every_row[g[0]] for g in groups])
-        cols = np.concatenate([every_col[g[1]] for g in groups])
-        a = np.concatenate([np.ones(len(every_row[g[0]])) if g[2] is None else g[2]
-                            for g in groups])  # fmt: skip
+        keep, rows, columns, starts, a = comp.fold
+        cols = np.repeat(columns, np.diff(np.append(starts, rows.size)))
+        a = np.ones(rows.size) if a is None else a
         for i, j, aij in zip(rows, cols, a, strict=True):
             below, above = sorted((row_lo[i] / aij, row_hi[i] / aij))
             col_lo[j], col_hi[j] = max(col_lo[j], below), min(col_hi[j], above)
