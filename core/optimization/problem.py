@@ -218,10 +218,11 @@ def _window_interp(
     t = src[i0:i1]
     if t.size == 1:
         return np.repeat(sub, times.size, axis=0)
-    pos = np.minimum(np.maximum(t.searchsorted(times, side="right") - 1, 0), t.size - 2)
-    frac = ((times - t[pos]) / (t[pos + 1] - t[pos]))[:, None]
-    if not frac.any():  # every time on a row of the frame (a forecast on the control grid)
+    pos = np.maximum(t.searchsorted(times, side="right") - 1, 0)  # the last row at or before
+    if (t[pos] == times).all():  # every time on a row of the frame (a forecast on the grid)
         return sub[pos]
+    pos = np.minimum(pos, t.size - 2)
+    frac = ((times - t[pos]) / (t[pos + 1] - t[pos]))[:, None]
     return sub[pos] * (1.0 - frac) + sub[pos + 1] * frac
 
 

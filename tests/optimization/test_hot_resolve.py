@@ -186,17 +186,30 @@ def test_the_frame_price_and_lazy_times_equal_the_series_path(case):
     pd.testing.assert_index_equal(a.states.index, b.states.index, exact=True)
 
 
-def test_window_interpolation_reads_the_same_rows_whole_or_sliced(case, monkeypatch):
+@pytest.mark.parametrize("where", ["between rows", "on rows", "on rows to the last"])
+def test_window_interpolation_reads_the_same_rows_whole_or_sliced(case, monkeypatch, where):
     model, ex, _, _ = case
     cols = ex.columns.get_indexer(list(model.disturbances))
-    times = START.value + np.arange(N + 1, dtype=np.int64) * 900_000_000_000 + 450_000_000_000
+    step = 900_000_000_000
+    times = START.value + np.arange(N + 1, dtype=np.int64) * step
+    if where == "between rows":
+        times = times + step // 2
+    elif where == "on rows to the last":  # the last time is the frame's last row
+        times = times + (ex.index[-1].value - times[-1])
     whole = problem_module._window_interp(ex, cols, times, "f", problem_module._whole_array(ex))
     inside = problem_module._window_interp(ex, cols, times, "f")
-    monkeypatch.setattr(problem_module, "_WHOLE", 0)  # a "large" frame: only the rows needed
-    sliced = problem_module._window_interp(ex, cols, times, "f")
+    with monkeypatch.context() as m:
+        m.setattr(problem_module, "_WHOLE", 0)  # a "large" frame: only the rows needed
+        sliced = problem_module._window_interp(ex, cols, times, "f")
     assert _same(whole, inside) and _same(whole, sliced)
     ref = np.column_stack([np.interp(times, stamps(ex.index)[0], ex.iloc[:, j]) for j in cols])
-    np.testing.assert_allclose(whole, ref, rtol=1e-14)  # the same interpolation, other rounding
+    if where == "between rows":
+        np.testing.assert_allclose(whole, ref, rtol=1e-14)  # the same interpolation, other rounding
+    else:  # the frame's own values, read as they are
+        rows = ex.index.get_indexer(pd.DatetimeIndex(times, tz="UTC"))
+        assert (rows >= 0).all()
+        assert _same(whole, ex.to_numpy(dtype=float)[rows][:, cols])
+        np.testing.assert_array_equal(whole, ref)
 
 
 def test_hold_fast_on_stamps_and_the_shared_band_positions():
