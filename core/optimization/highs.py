@@ -190,17 +190,24 @@ class HighsLP:
         1 ms per 2,000).
         """
         _, basic = self._h.getBasicVariables()
-        out = []
-        # a fixed column is kUpper and a fixed row kLower in HiGHS's own basis: ties go so
-        for v, lo, hi, tie_up in (
-            (self._x, self._cl, self._cu, True),
-            (self._csr @ self._x, self._rl, self._ru, False),
-        ):
-            # nearer the upper bound: kUpper (2), else kLower (0); an infinite bound is never
-            # the nearer (v - lo or hi - v is then +inf)
-            st = ((v - lo >= hi - v) if tie_up else (v - lo > hi - v)).view(np.int8) * np.int8(2)
-            st[(lo == -np.inf) & (hi == np.inf)] = 3  # kZero
-            out.append(st)
+        # columns: a fixed one is kUpper in HiGHS's own basis (ties go up); nearer the upper
+        # bound kUpper (2), else kLower (0); an infinite bound is never the nearer (v - lo or
+        # hi - v is then +inf); free ones kZero (3)
+        x, lo, hi = self._x, self._cl, self._cu
+        cols = (x - lo >= hi - x).view(np.int8) * np.int8(2)
+        cols[(lo == -np.inf) & (hi == np.inf)] = 3
+        # rows: a fixed row (the dynamics) is kLower, a row bounded on one side sits on that
+        # side; only a row with two distinct finite bounds needs its activity (rare: the
+        # product is skipped without one)
+        lo, hi = self._rl, self._ru
+        up_only = lo == -np.inf
+        rows = up_only.view(np.int8) * np.int8(2)
+        rows[up_only & (hi == np.inf)] = 3
+        ranged = ~up_only & (hi != np.inf) & (lo != hi)
+        if ranged.any():
+            v = self._csr @ self._x
+            rows[ranged] = np.where((v - lo > hi - v)[ranged], 2, 0)
+        out = [cols, rows]
         basic = np.asarray(basic)
         out[0][basic[basic >= 0]] = 1  # kBasic
         out[1][-1 - basic[basic < 0]] = 1
@@ -222,7 +229,8 @@ class HighsLP:
         basis = highspy.HighsBasis()
         basis.col_status = _STATUS[cols].tolist()
         basis.row_status = _STATUS[rows].tolist()
-        basis.alien = int((cols == 1).sum() + (rows == 1).sum()) != self.m  # 1: kBasic
+        basic = np.count_nonzero(cols == 1) + np.count_nonzero(rows == 1)  # 1: kBasic
+        basis.alien = int(basic) != self.m
         return basis
 
     def __call__(self, c, col_lo, col_hi, row_lo, row_hi, shift=None) -> dict:

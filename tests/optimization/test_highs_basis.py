@@ -156,3 +156,21 @@ def test_a_scheduler_made_first_with_more_threads_is_followed(tmp_path):
                          env={**os.environ, "PYTHONPATH": str(root)}, timeout=120)  # fmt: skip
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.strip().endswith("ok")
+
+
+def test_statuses_of_ranged_rows_read_their_activity():
+    """A row with two distinct finite bounds is the one whose side needs the row activity."""
+    import scipy.sparse as sp
+
+    from core.optimization.highs import HighsLP
+
+    A = sp.csr_matrix(np.array([[1.0, 1.0], [1.0, -1.0], [1.0, 0.0]]))
+    lp = HighsLP(A)
+    sides = []
+    for c in ([-1.0, -2.0], [1.0, 2.0]):  # push the sum up, then down
+        res = lp(np.array(c), np.zeros(2), np.ones(2), np.array([0.5, -0.25, -np.inf]),
+                 np.array([1.5, 0.25, np.inf]))  # fmt: skip
+        assert res["success"]
+        _assert_highs_statuses(lp)
+        sides.append(int(lp._statuses()[1][0]))  # the ranged sum row
+    assert sides == [2, 0]  # nonbasic on its upper bound, then on its lower one
