@@ -11,7 +11,9 @@ dense); forecasts, prices, the initial state, time-varying bounds and running pe
 bounds and costs of each call. The LP goes to HiGHS, kept in one instance and hot-started from
 the last basis with only the changed bounds and costs pushed (:mod:`core.optimization.highs`),
 or to casadi's ``qpsol`` HiGHS plugin; IPOPT (``nlpsol``, the same LP) is a second method to
-check against. Inside the problem power is in kW, time in hours, states are deviations from
+check against. HiGHS's own instance gets the rows that bound a single variable (a hard comfort
+band, a cap on a control) as bounds of that variable's column: a banded LP keeps only its
+dynamics rows. Inside the problem power is in kW, time in hours, states are deviations from
 :data:`core.optimization.horizon.X_REF` and every row is divided by its largest coefficient;
 results are in base units (:class:`core.optimization.solution.Solution`, frames built lazily).
 """
