@@ -119,13 +119,14 @@ def initial_state(states, x0, initial: dict, constraints) -> np.ndarray:
     (and not ``cyclic``)."""
     from core.errors import OptimizationError
 
+    if type(x0) is dict and len(x0) == len(states):  # a value for every state (a re-solve)
+        try:
+            x = np.array([x0[s] for s in states], dtype=float)
+        except (KeyError, TypeError, ValueError):  # another name, or not a number
+            x = None
+        if x is not None and x.shape == (len(states),) and not np.isnan(x).any():
+            return x
     states = list(states)
-    if type(x0) is dict and len(x0) == len(states) and all(s in x0 for s in states):
-        values = [x0[s] for s in states]  # every state, no other name (a re-solve)
-        if all(v is not None for v in values):
-            x = np.array([float(v) for v in values])
-            if not np.isnan(x).any():
-                return x
     x = np.full(len(states), np.nan)
     if isinstance(x0, dict | pd.Series):
         unknown = [k for k in x0.keys() if k not in states]  # noqa: SIM118 (a Series iterates values)

@@ -185,6 +185,9 @@ def _whole_array(frame: pd.DataFrame) -> np.ndarray | None:
         return None
 
 
+_LAST_POSITIONS: tuple = (None, None, None)  # (stamps, times, positions) of the last window
+
+
 def _window_interp(
     frame: pd.DataFrame, cols: np.ndarray, times: np.ndarray, what: str, whole=None
 ):
@@ -194,17 +197,22 @@ def _window_interp(
     with the same weights (``np.interp``'s rule, once per solve). None when the frame does not
     span the times or holds a NaN there: :func:`series.interpolate` then raises the error.
     whole: the frame's values as one float array (:func:`_whole_array`), if already read.
+    The positions of the times in the frame are kept for :func:`_held_column`.
     """
+    global _LAST_POSITIONS
     index = frame.index
-    ok = isinstance(index, pd.DatetimeIndex) and stamp_entry(index)[3]
-    if not ok:  # not a sorted, unique, UTC-aware index (or an empty one)
+    entry = stamp_entry(index) if isinstance(index, pd.DatetimeIndex) else None
+    if entry is None or not entry[3]:  # not a sorted, unique, UTC-aware index (or empty)
         check_index(frame, what)
         if len(index) == 0:
             return None
-    src, _ = stamps(index)
+        entry = stamp_entry(index)
+    src = entry[1]
     if times[0] < src[0] or times[-1] > src[-1]:
         return None
-    i0 = max(int(src.searchsorted(times[0], side="right")) - 1, 0)
+    at = np.maximum(src.searchsorted(times, side="right") - 1, 0)  # the last row at or before
+    _LAST_POSITIONS = (src, times, at)
+    i0 = int(at[0])
     i1 = min(int(src.searchsorted(times[-1], side="left")) + 1, src.size)
     if whole is None:
         whole = _whole_array(frame)
@@ -220,7 +228,7 @@ def _window_interp(
     t = src[i0:i1]
     if t.size == 1:
         return np.repeat(sub, times.size, axis=0)
-    pos = np.maximum(t.searchsorted(times, side="right") - 1, 0)  # the last row at or before
+    pos = at - i0
     if (t[pos] == times).all():  # every time on a row of the frame (a forecast on the grid)
         return sub[pos]
     pos = np.minimum(pos, t.size - 2)
@@ -228,17 +236,23 @@ def _window_interp(
     return sub[pos] * (1.0 - frac) + sub[pos + 1] * frac
 
 
-def _held_column(frame: pd.DataFrame, whole: np.ndarray, col: int, times: np.ndarray):
-    """Column ``col`` of ``frame`` (its values ``whole[:, col]``) held at ``times`` [ns]: the
-    values :func:`series.hold_fast` gives for ``frame.iloc[:, col]``, or None where it would
-    take its slow path (which then raises the precise error)."""
+def _held_column(frame: pd.DataFrame, whole: np.ndarray, col: int, nodes: np.ndarray):
+    """Column ``col`` of ``frame`` (its values ``whole[:, col]``) held over the intervals that
+    start at ``nodes[:-1]`` [ns]: the values :func:`series.hold_fast` gives for
+    ``frame.iloc[:, col]``, or None where it would take its slow path (which then raises the
+    precise error). The positions :func:`_window_interp` found for ``nodes`` are reused."""
     index = frame.index
     if not isinstance(index, pd.DatetimeIndex):
         return None
     _, src, late, ok = stamp_entry(index)
+    times = nodes[:-1]
     if not ok or (times.size and (times[0] < src[0] or times[-1] > src[-1] + late)):
         return None
-    out = whole[held_positions(src, times, False), col]
+    last = _LAST_POSITIONS
+    if last[0] is src and last[1] is nodes:
+        out = whole[last[2][:-1], col]
+    else:
+        out = whole[held_positions(src, times, False), col]
     if not np.isfinite(out).all():
         return None
     return out
@@ -312,6 +326,7 @@ class Problem:
         self._u_hi = np.array([model.control_bounds[c][1] for c in model.controls], dtype=float)
         self._step_ns = pd.Timedelta(seconds=self.dt).value
         self._offsets = pd.to_timedelta(np.arange(self.N + 1) * self.dt, unit="s").as_unit("ns")
+        self._offsets_ns = self._offsets.asi8
         self._hard = self._compile(relaxed=False)
         self.build_time = time.perf_counter() - t0
         self._relaxed: _Compiled | None = None
@@ -540,7 +555,7 @@ class Problem:
             prices = {"price": prices}
         if prices is None and frame and self._frame_columns(forecasts)[2]:  # a price column
             at = self._frame_columns(forecasts)[1]
-            price = None if at < 0 or whole is None else _held_column(forecasts, whole, at, ns[:-1])
+            price = None if at < 0 or whole is None else _held_column(forecasts, whole, at, ns)
             if price is None:
                 prices = {"price": forecasts["price"]}
             else:  # read from the frame's array; the Series only if something asks for it
@@ -579,7 +594,7 @@ class Problem:
         only when a message or a frame reads ``SolveContext.nodes``)."""
         if not (isinstance(start, pd.Timestamp) and start.tzinfo is not None):
             start = utc_timestamp(start, "start")  # raises for a naive time
-        return start.value + self._offsets.asi8
+        return start.value + self._offsets_ns
 
     def _previous(self, previous) -> dict:
         if previous is None:
