@@ -694,41 +694,37 @@ class Problem:
         weights. Built on the first solve of ``comp``."""
         per = self.__dict__.setdefault("_per_comp", {})
         hot = per.get(id(comp))
-        if hot is not None:
-            p = hot["parts"]
-            if (p[0] is comp and p[1] is comp.K and p[2] is comp.pieces and p[3] is comp.groups
-                    and p[4] is comp.variables and p[5] is comp.col_lo and p[6] is comp.col_hi):  # fmt: skip
-                return hot
         parts = (comp, comp.K, comp.pieces, comp.groups, comp.variables, comp.col_lo, comp.col_hi)
-        col_lo, col_hi = comp.col_lo.copy(), comp.col_hi.copy()
-        cols = []
-        for _, first, n, lb, ub in comp.variables:
-            span = slice(first, first + n)
-            cols += [(lb, col_lo, span, n, "variable"), (ub, col_hi, span, n, "variable")]
-        rows, at = [], 0
-        lo, hi = np.empty(comp.K.shape[0]), np.empty(comp.K.shape[0])
-        for g in comp.groups:
-            n = g.expr.n
-            span = slice(at, at + n)
-            rows += [(g.lb, lo, span, n, g.label), (g.ub, hi, span, n, g.label)]
-            at += n
-        # the rows' and every cost piece's disturbance terms in one product per solve
-        # (a stacked CSR matrix: each row's entries in the same order, the same sums)
-        pieces = [K for tp in comp.pieces for _, K, _, _ in tp]
-        KK = sp.vstack([comp.K, *pieces], format="csr") if pieces else comp.K
-        hot = {
-            "parts": parts,  # rebuilt if any of these is replaced
-            "KK": KK,
-            "Kd": (None, None),  # (d, KK @ d) of the last solve
-            "fills": cols + rows,
-            "last": [None] * (len(cols) + len(rows)),
-            "col_lo": col_lo,
-            "col_hi": col_hi,
-            "lo": lo,
-            "hi": hi,
-            "products": {},
-        }
-        per[id(comp)] = hot
+        if hot is None or any(a is not b for a, b in zip(hot["parts"], parts, strict=True)):
+            col_lo, col_hi = comp.col_lo.copy(), comp.col_hi.copy()
+            cols = []
+            for _, first, n, lb, ub in comp.variables:
+                span = slice(first, first + n)
+                cols += [(lb, col_lo, span, n, "variable"), (ub, col_hi, span, n, "variable")]
+            rows, at = [], 0
+            lo, hi = np.empty(comp.K.shape[0]), np.empty(comp.K.shape[0])
+            for g in comp.groups:
+                n = g.expr.n
+                span = slice(at, at + n)
+                rows += [(g.lb, lo, span, n, g.label), (g.ub, hi, span, n, g.label)]
+                at += n
+            # the rows' and every cost piece's disturbance terms in one product per solve
+            # (a stacked CSR matrix: each row's entries in the same order, the same sums)
+            pieces = [K for tp in comp.pieces for _, K, _, _ in tp]
+            KK = sp.vstack([comp.K, *pieces], format="csr") if pieces else comp.K
+            hot = {
+                "parts": parts,  # rebuilt if any of these is replaced
+                "KK": KK,
+                "Kd": (None, None),  # (d, KK @ d) of the last solve
+                "fills": cols + rows,
+                "last": [None] * (len(cols) + len(rows)),
+                "col_lo": col_lo,
+                "col_hi": col_hi,
+                "lo": lo,
+                "hi": hi,
+                "products": {},
+            }
+            per[id(comp)] = hot
         return hot
 
     def _forget_hot(self, comp: _Compiled | None = None) -> None:
