@@ -1,6 +1,11 @@
 """Re-solve and build time of the MPC problem (24 h at 15 min) for 1, 3, 30 and 100 zones,
 and the single-zone problem against do-mpc configured three ways, in the same run.
 
+Our re-solves read the forecast frame itself; for 1 and 3 zones they are also timed with the
+disturbances handed over on the nodes (one slice of a precomputed array per solve, inside the
+timing), as the closed loop hands over its forecasts and as the lean do-mpc peer writes its
+time-varying parameters.
+
 Peers (all solve the same single-zone cost problem: the same exact first-order-hold matrices,
 the same band on nodes 1..N, the same prices; objectives are printed side by side):
 
@@ -90,8 +95,13 @@ def _fmt(times: list[float], unit: float = 1e3) -> str:
 
 
 # ours -------------------------------------------------------------------------------------
-def zone_case(model, repeats: int, horizon: int = N) -> dict:
-    """Build, first solve and ``repeats`` re-solves from successive starts (x0 from the plan)."""
+def zone_case(model, repeats: int, horizon: int = N, arrays: bool = False) -> dict:
+    """Build, first solve and ``repeats`` re-solves from successive starts (x0 from the plan).
+
+    arrays: the disturbances handed over on the nodes (a slice of one array per solve, inside
+    the timing, as the closed loop hands its forecasts over and as the lean do-mpc peer writes
+    its tvp), the prices as a Series; otherwise the forecast frame itself.
+    """
     ex = exogenous(model, days=2.0 + horizon * DT / 86400)
     x0 = dict.fromkeys(model.states, 295.0)
     t0 = time.perf_counter()
@@ -100,11 +110,17 @@ def zone_case(model, repeats: int, horizon: int = N) -> dict:
     t0 = time.perf_counter()
     sol = problem.solve(x0, ex, start=START)
     first = time.perf_counter() - t0
+    D = ex[list(model.disturbances)].to_numpy(dtype=float)  # ex starts at START, 15-min rows
+    prices = {"price": ex["price"]}
     times, solver, iters = [], [], []
     for k in range(1, repeats + 1):
         x0 = {s: float(v) for s, v in zip(model.states, sol.values("states")[1], strict=True)}
+        start = START + pd.Timedelta(seconds=k * DT)
         t0 = time.perf_counter()
-        sol = problem.solve(x0, ex, start=START + pd.Timedelta(seconds=k * DT))
+        if arrays:
+            sol = problem.solve(x0, D[k : k + horizon + 1], prices=prices, start=start)
+        else:
+            sol = problem.solve(x0, ex, start=start)
         times.append(time.perf_counter() - t0)
         solver.append(sol.stats["t_solver"])
         iters.append(sol.stats["iterations"])
@@ -288,7 +304,9 @@ def main() -> None:
     r = args.repeats
     cases = [
         ("1 zone (2R2C)", 1, two_r_two_c(zone="zon", heater="signal"), r),
+        ("  node arrays", "1 arrays", two_r_two_c(zone="zon", heater="signal"), r),
         ("3 zones (lbnl71t)", 3, lbnl71t(), r),
+        ("  node arrays", "3 arrays", lbnl71t(), r),
         ("30 zones", 30, many_zones(30), max(5, r // 2)),
     ]
     if not args.skip_100:
@@ -299,12 +317,12 @@ def main() -> None:
           f"{'re-solve ms':>26s} {'HiGHS ms':>10s} {'iters':>6s}")  # fmt: skip
     table = {}
     for label, zones, model, reps in cases:
-        res = zone_case(model, reps)
+        res = zone_case(model, reps, arrays=isinstance(zones, str))
         table[zones] = res
         print(f"{label:18s} {res['states']:6d} {res['build']:8.3f} {res['first']:8.2f} "
               f"{_fmt(res['times']):>26s} {statistics.median(res['solver']) * 1e3:10.2f} "
               f"{statistics.median(res['iters']):6.0f}")  # fmt: skip
-    zs = [z for z in table if z >= 3]
+    zs = [z for z in table if isinstance(z, int) and z >= 3]
     if len(zs) >= 2:
         med = [statistics.median(table[z]["times"]) for z in zs]
         builds = [table[z]["build"] for z in zs]
@@ -345,10 +363,14 @@ def main() -> None:
 
     def aim(text: str, value: float, limit: float, unit: str, scale: float = 1.0) -> None:
         ok = "met" if value <= limit else "NOT met"
-        print(f"  {text:34s} {value * scale:9.3f} {unit} (aim <= {limit * scale:g} {unit}): {ok}")
+        print(f"  {text:36s} {value * scale:9.3f} {unit} (aim <= {limit * scale:g} {unit}): {ok}")
 
-    aim("1 zone re-solve", statistics.median(table[1]["times"]), 1.5e-3, "ms", 1e3)
-    aim("3 zones re-solve", statistics.median(table[3]["times"]), 4e-3, "ms", 1e3)
+    aim("1 zone re-solve, forecast frame", statistics.median(table[1]["times"]), 1.5e-3, "ms", 1e3)
+    aim("1 zone re-solve, node arrays", statistics.median(table["1 arrays"]["times"]), 1.5e-3,
+        "ms", 1e3)  # fmt: skip
+    aim("3 zones re-solve, forecast frame", statistics.median(table[3]["times"]), 4e-3, "ms", 1e3)
+    aim("3 zones re-solve, node arrays", statistics.median(table["3 arrays"]["times"]), 4e-3,
+        "ms", 1e3)  # fmt: skip
     aim("30 zones re-solve", statistics.median(table[30]["times"]), 0.1, "s")
     aim("30 zones build", table[30]["build"], 1.0, "s")
     if 100 in table:
@@ -356,7 +378,7 @@ def main() -> None:
         aim("100 zones build", table[100]["build"], 5.0, "s")
     for key, limit in (("lean", 7.0), ("highs", 4.0)):
         ok = "met" if ratio[key] >= limit else "NOT met"
-        print(f"  {'ratio to do-mpc ' + key:34s} {ratio[key]:9.1f} x  (aim >= {limit:g} x): {ok}")
+        print(f"  {'ratio to do-mpc ' + key:36s} {ratio[key]:9.1f} x  (aim >= {limit:g} x): {ok}")
     if not all(math.isfinite(v) for v in m.values()):
         raise SystemExit("a timing is not finite")
 

@@ -47,7 +47,6 @@ from core.optimization.series import (
     held_positions,
     interpolate,
     stamp_entry,
-    stamps,
     utc_timestamp,
 )
 from core.optimization.solution import Solution, explain_infeasible, is_infeasible
