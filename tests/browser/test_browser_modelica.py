@@ -13,6 +13,7 @@ from test_browser_study import (
     _idle,
     _no_errors,
     _number,
+    _one_text,
     _open_sample,
     _run_closed_loop,
     _select,
@@ -48,7 +49,7 @@ def test_upload_a_modelica_model_and_run_mpc(page, app_url):
     _idle(page)
     _run_closed_loop(page, "modelica 1 day")
     page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
-    page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
+    _one_text(page)
     _no_errors(page, "Control (Modelica)")
     _shot(page, "modelica_2_control")
     print(f"\nModelica model to MPC in the browser: {time.time() - t0:.0f} s")

@@ -80,6 +80,23 @@ def _wait_text(page, pattern, timeout_ms: int = RUN_TIMEOUT_MS) -> None:
     _idle(page)
 
 
+SAVINGS = re.compile(r"Over the period, MPC (saves|costs) \$")
+
+
+def _one_text(page, pattern=SAVINGS, timeout_ms: int = 60_000) -> str:
+    """The one element matching ``pattern`` (the savings sentence of the run on show). While
+    Streamlit redraws, the last run's sentence can still be on the page beside the new one
+    (seen once in CI): wait until one is left, then return its text."""
+    found = page.get_by_text(pattern)
+    found.first.wait_for(timeout=timeout_ms)
+    deadline = time.monotonic() + timeout_ms / 1000
+    while (n := found.count()) != 1:
+        if time.monotonic() > deadline:
+            raise AssertionError(f"{n} elements match {pattern.pattern!r}; expected one")
+        page.wait_for_timeout(250)
+    return found.inner_text()
+
+
 def _start_page(page, app_url: str) -> None:
     """Open the app's start page and wait until it is drawn."""
     page.goto(app_url)
@@ -217,7 +234,7 @@ def test_sample_study_with_an_uploaded_fmu(page, app_url, chicago_epw):
         _idle(page)
         _run_closed_loop(page, f"browser {problem} 1 day")
         page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
-        page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
+        _one_text(page)
         # the run's notes: energy was priced with the uploaded series
         page.get_by_text("energy price: sources.prices (prices_cents.csv) used from").wait_for()
         _no_errors(page, f"Control ({problem})")

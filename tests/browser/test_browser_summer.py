@@ -4,11 +4,10 @@ in the plots and the KPIs. One screenshot goes to test-output/browser/."""
 
 from __future__ import annotations
 
-import re
 import time
 
 import pytest
-from test_browser_study import SHOTS, _goto, _idle, _no_errors, _run_closed_loop
+from test_browser_study import SHOTS, _goto, _idle, _no_errors, _one_text, _run_closed_loop
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -41,7 +40,7 @@ def test_summer_sample_study_runs_and_shows_cooling(page, app_url):
     _run_closed_loop(page, "browser summer 1 day")
     print(f"\nclosed loop in the browser: {time.time() - t_run:.0f} s")  # not a timed test
     page.get_by_text("KPIs (BOPTEST definitions)").wait_for()
-    page.get_by_text(re.compile(r"Over the period, MPC (saves|costs) \$")).wait_for()
+    _one_text(page)
     # cooling in the plots: the coolers' power traces of the three zones, in the legend
     for zone in ("wes", "hal", "eas"):
         legend = page.locator("text.legendtext").filter(has_text=f"Cooling power ({zone})")
