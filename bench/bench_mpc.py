@@ -54,9 +54,12 @@ N, DT = 96, 900.0
 START = pd.Timestamp("2017-01-02 06:00", tz="UTC")
 
 
-def exogenous(model, days: float = 4.0) -> pd.DataFrame:
-    """Synthetic January weather and gains for every disturbance of ``model`` (15 min)."""
-    idx = pd.date_range(START, START + pd.Timedelta(days=days), freq="15min")
+def exogenous(model, days: float = 4.0, start: pd.Timestamp = START) -> pd.DataFrame:
+    """Synthetic January for every disturbance of ``model`` (15 min, UTC, from ``start``):
+    outdoor air 268.15 +- 5 K, irradiance up to 400 W/m2 by day, 100 W on every other input
+    from 14:00 to 23:00 UTC, and a ``price`` [$/J] of 0.12 $/kWh, five times that from 18:00
+    to 21:00 Chicago time. The optimisation tests solve on the same data."""
+    idx = pd.date_range(start, start + pd.Timedelta(days=days), freq="15min")
     t = (idx - idx[0]).total_seconds().to_numpy()
     cols = {}
     for d in model.disturbances:

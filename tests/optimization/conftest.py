@@ -3,11 +3,14 @@ the benchmark's synthetic January (``bench/bench_mpc.py``) for any model."""
 
 from __future__ import annotations
 
+import functools
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
 
-from core.exodata import time_of_use
 from core.models import one_r_one_c
 
 C_SIMPLE = 1e5  # [J/K]
@@ -43,22 +46,18 @@ def ambient_weather():
 
 
 def january(model, start: pd.Timestamp, days: float) -> pd.DataFrame:
-    """The benchmark's synthetic January for every disturbance of ``model`` (15 min, UTC):
-    outdoor air 268.15 +- 5 K, irradiance up to 400 W/m2 by day, 100 W on every other input
-    from 14:00 to 23:00 UTC, and a ``price`` [$/J] of 0.12 $/kWh, five times that from 18:00
-    to 21:00 Chicago time."""
-    idx = pd.date_range(start, start + pd.Timedelta(days=days), freq="15min")
-    t = (idx - idx[0]).total_seconds().to_numpy()
-    cols = {}
-    for d in model.disturbances:
-        if d == "weaTDryBul":
-            cols[d] = 268.15 + 5 * np.sin(2 * np.pi * (t / 86400 - 0.4))
-        elif d.startswith("weaHGlo"):
-            cols[d] = np.clip(400 * np.sin(2 * np.pi * (t / 86400 - 0.3)), 0, None)
-        else:
-            cols[d] = 100.0 * ((idx.hour >= 14) & (idx.hour < 23))
-    ex = pd.DataFrame(cols, index=idx)
-    return ex.join(time_of_use(idx, 0.12 / 3.6e6, [(18, 21, 5.0)], "America/Chicago"))
+    """The benchmark's synthetic January (``exogenous`` of ``bench/bench_mpc.py``, read from
+    there so that the tests guard the data the bench times) from ``start``."""
+    return _bench_mpc().exogenous(model, days, start)
+
+
+@functools.cache
+def _bench_mpc():
+    path = Path(__file__).resolve().parents[2] / "bench" / "bench_mpc.py"
+    spec = importlib.util.spec_from_file_location("bench_mpc", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.fixture(scope="session")
